@@ -1,0 +1,36 @@
+"""pinarm: robot arm models and controllers on Pinocchio, checked against their textbooks.
+
+>>> import pinarm
+>>> robot = pinarm.load("planar_2r_point_mass")
+>>> robot.M([0.5, 0.2]).shape
+(2, 2)
+"""
+
+from pinarm.errors import (
+    DependencyError,
+    InputError,
+    MetadataError,
+    PinarmError,
+    SingularityError,
+    UnknownNameError,
+    URDFError,
+)
+from pinarm.robot import Robot, load, robots
+
+__version__ = "0.1.0"
+
+__all__ = sorted(
+    [
+        "DependencyError",
+        "InputError",
+        "MetadataError",
+        "PinarmError",
+        "Robot",
+        "SingularityError",
+        "URDFError",
+        "UnknownNameError",
+        "__version__",
+        "load",
+        "robots",
+    ]
+)

@@ -1,0 +1,85 @@
+"""The exception hierarchy of pinarm: every error it raises is a :class:`PinarmError`."""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+class PinarmError(Exception):
+    """Root of every error pinarm raises."""
+
+
+class InputError(PinarmError, ValueError):
+    """An argument has the wrong type, shape, dtype or value.
+
+    Attributes:
+        argument: name of the offending argument.
+        expected: what was expected, in words.
+        received: what was received, in words.
+    """
+
+    def __init__(self, argument: str, expected: str, received: Any, hint: str = "") -> None:
+        self.argument = argument
+        self.expected = expected
+        self.received = received
+        message = f"{argument}: expected {expected}, received {received}"
+        if hint:
+            message += f" ({hint})"
+        super().__init__(message)
+
+
+class UnknownNameError(PinarmError, KeyError):
+    """A robot, frame or joint name that does not exist; lists the close matches."""
+
+    def __init__(self, argument: str, name: str, valid: list[str], close: list[str]) -> None:
+        self.argument = argument
+        self.name = name
+        self.valid = valid
+        self.close = close
+        message = f"{argument}: unknown name {name!r}"
+        if close:
+            message += f"; did you mean {', '.join(repr(c) for c in close)}?"
+        if len(valid) <= 40:
+            message += f" Valid names: {', '.join(valid)}."
+        super().__init__(message)
+
+    def __str__(self) -> str:  # KeyError would quote the whole message
+        return self.args[0]
+
+
+class URDFError(PinarmError):
+    """A URDF file that cannot be read or describes a non-physical robot.
+
+    Attributes:
+        path: the file.
+        element: the URDF element at fault (``link 'arm'``, ``joint 'j1'``), if known.
+    """
+
+    def __init__(self, path: str, problem: str, element: str | None = None) -> None:
+        self.path = path
+        self.element = element
+        self.problem = problem
+        where = f" [{element}]" if element else ""
+        super().__init__(f"{path}{where}: {problem}")
+
+
+class MetadataError(PinarmError):
+    """robots.toml is inconsistent with a robot's URDF."""
+
+
+class SingularityError(PinarmError):
+    """A matrix that must be invertible is singular at the given state.
+
+    Attributes:
+        quantity: what is singular (``"M(q)"``, ``"J_r(q)"``).
+        state: the configuration where it happened, if known.
+    """
+
+    def __init__(self, quantity: str, detail: str, state: Any = None) -> None:
+        self.quantity = quantity
+        self.state = state
+        super().__init__(f"{quantity} is singular: {detail}")
+
+
+class DependencyError(PinarmError, ImportError):
+    """An optional dependency is missing; the message says how to install it."""

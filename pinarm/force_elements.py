@@ -1,0 +1,140 @@
+"""Joint-space force elements that URDF cannot express: springs, dampers, viscous and Coulomb friction.
+
+They enter the dynamics as a generalized force f_e(q, v) on the left-hand side,
+
+    M(q) a + C(q, v) v + g(q) + f_e(q, v) = S tau,
+
+with f_e(q, v) = K x(q) + D v + F_c sign(v), where x(q) are the coordinates of the one-coordinate
+joints (revolute, prismatic) in velocity order, K collects the springs (potential ½ xᵀ K x),
+D the dampers and viscous friction (dissipated power vᵀ D v) and F_c the Coulomb friction
+(dissipated power F_c·|v|). The exam's Ex. 3, eqs. (7)–(8), is of this form.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from pinarm.catalog import ForceElementSpec
+from pinarm.errors import MetadataError
+
+
+@dataclass(frozen=True)
+class ForceElements:
+    """The force elements of one robot, assembled into matrices.
+
+    Attributes:
+        stiffness: K, shape (nv, nv), symmetric positive semi-definite [N/m, N m/rad].
+        damping: D, shape (nv, nv), symmetric positive semi-definite [N s/m, N m s/rad].
+        coulomb: F_c, shape (nv,), >= 0 [N, N m].
+        specs: the elements they were built from, with the joints they act on.
+        q_index: for each velocity coordinate, the index of its configuration coordinate
+            (used only by springs, which live on one-coordinate joints), shape (nv,).
+    """
+
+    stiffness: np.ndarray
+    damping: np.ndarray
+    coulomb: np.ndarray
+    specs: tuple[ForceElementSpec, ...]
+    q_index: np.ndarray
+
+    @property
+    def empty(self) -> bool:
+        """True when there is no element at all."""
+        return not self.specs
+
+    @property
+    def has_coulomb(self) -> bool:
+        return bool(self.coulomb.any())
+
+    def _x(self, q: np.ndarray) -> np.ndarray:
+        return q if q.shape[0] == self.q_index.shape[0] else q[self.q_index]
+
+    def force(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """f_e(q, v) = K x(q) + D v + F_c sign(v), shape (nv,) [N or N m]."""
+        f = self.stiffness @ self._x(q) + self.damping @ v
+        if self.has_coulomb:
+            f += self.coulomb * np.sign(v)
+        return f
+
+    def potential(self, q: np.ndarray) -> float:
+        """Elastic potential energy ½ xᵀ K x [J]."""
+        x = self._x(q)
+        return 0.5 * float(x @ self.stiffness @ x)
+
+    def dissipation(self, v: np.ndarray) -> float:
+        """Power dissipated, vᵀ D v + F_c·|v| >= 0 [W]."""
+        return float(v @ self.damping @ v + self.coulomb @ np.abs(v))
+
+    def dissipative_force(self, v: np.ndarray) -> np.ndarray:
+        """The dissipative part D v + F_c sign(v), shape (nv,)."""
+        return self.damping @ v + self.coulomb * np.sign(v)
+
+
+@dataclass(frozen=True)
+class JointSlot:
+    """Where a joint's coordinates are: its name, first q and v indices, and nq = nv = 1 or not."""
+
+    name: str
+    idx_q: int
+    idx_v: int
+    scalar: bool
+
+
+def assemble(
+    specs: Iterable[ForceElementSpec],
+    joints: Sequence[JointSlot],
+    nv: int,
+    urdf_dynamics: dict[str, tuple[float, float]] | None = None,
+) -> ForceElements:
+    """Build the matrices from robots.toml specs and URDF ``<dynamics damping friction>``.
+
+    Args:
+        specs: force elements from the metadata.
+        joints: the model's joints (universe excluded).
+        nv: the model's number of velocity coordinates.
+        urdf_dynamics: ``{joint: (damping, friction)}`` read from the URDF.
+    """
+    n = nv
+    slots = {joint.name: joint for joint in joints}
+    q_index = np.zeros(n, dtype=np.intp)
+    for joint in joints:
+        if joint.scalar:
+            q_index[joint.idx_v] = joint.idx_q
+    stiffness = np.zeros((n, n))
+    damping = np.zeros((n, n))
+    coulomb = np.zeros(n)
+    all_specs = list(specs)
+    for joint, (viscous, friction) in (urdf_dynamics or {}).items():
+        if viscous:
+            all_specs.append(ForceElementSpec("viscous", (joint,), viscous))
+        if friction:
+            all_specs.append(ForceElementSpec("coulomb", (joint,), friction))
+    for spec in all_specs:
+        idx = []
+        for joint in spec.joints:
+            if joint not in slots:
+                raise MetadataError(
+                    f"force element {spec.kind} names joint {joint!r}, which the model lacks "
+                    f"(joints: {', '.join(slots)})"
+                )
+            if not slots[joint].scalar:
+                raise MetadataError(
+                    f"force element {spec.kind} on joint {joint!r}: only joints with one "
+                    f"coordinate (revolute, prismatic) can carry force elements"
+                )
+            idx.append(slots[joint].idx_v)
+        if spec.kind in ("spring", "damper"):
+            a, b = idx
+            direction = np.zeros(n)
+            direction[a] += 1.0
+            direction[b] -= 1.0
+            target = stiffness if spec.kind == "spring" else damping
+            target += spec.coefficient * np.outer(direction, direction)
+        elif spec.kind == "viscous":
+            damping[idx[0], idx[0]] += spec.coefficient
+        else:
+            coulomb[idx[0]] += spec.coefficient
+    return ForceElements(stiffness, damping, coulomb, tuple(all_specs), q_index)

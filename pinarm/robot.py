@@ -1,0 +1,481 @@
+"""Robot: a Pinocchio model and data with validated dynamics and kinematics, and :func:`load`.
+
+Equation of motion (MLS eq. (4.24), the notes' eq. (1), the exam's eqs. (7)–(8)):
+
+    M(q) a + C(q, v) v + g(q) + f_e(q, v) = S tau
+
+with M from ``crba`` (symmetrized), C the Christoffel-consistent Coriolis matrix of
+``computeCoriolisMatrix`` (MLS eq. (4.23), so that Ṁ − 2C is skew), g the generalized gravity,
+f_e the force elements (:mod:`pinarm.force_elements`: springs, dampers, joint friction) and S the
+actuation matrix (nv × nu). ``rnea(q, v, a)`` returns the left-hand side, ``nle(q, v)`` the same
+with a = 0, and ``aba(q, v, tau)`` solves for a.
+
+A Robot owns one ``pin.Data``: its methods are not thread-safe; use one Robot per thread.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from pinarm import catalog, urdf
+from pinarm.catalog import RobotInfo
+from pinarm.errors import (
+    InputError,
+    MetadataError,
+    PinarmError,
+    SingularityError,
+    UnknownNameError,
+    URDFError,
+)
+from pinarm.force_elements import ForceElements, JointSlot, assemble
+from pinarm.validation import describe, vector
+
+_REFERENCES = {
+    "local": pin.ReferenceFrame.LOCAL,
+    "world": pin.ReferenceFrame.WORLD,
+    "local_world_aligned": pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
+}
+
+
+def _build_model(path: Path) -> pin.Model:
+    try:
+        return pin.buildModelFromUrdf(str(path))
+    except (RuntimeError, ValueError) as exc:
+        raise PinarmError(f"{path}: Pinocchio cannot build a model from it: {exc}") from None
+
+
+class Robot:
+    """A robot model with its dynamics and kinematics; build it with :func:`pinarm.load`.
+
+    Attributes:
+        model: the ``pin.Model`` (do not change it in place; use :meth:`with_gravity`).
+        data: the ``pin.Data`` that every method works in.
+        info: the robot's metadata (:class:`pinarm.catalog.RobotInfo`).
+        force_elements: springs, dampers and friction added to the dynamics.
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        info: RobotInfo,
+        force_elements: ForceElements,
+    ) -> None:
+        self.model = model
+        self.data = model.createData()
+        self.info = info
+        self.force_elements = force_elements
+        self._fe = None if force_elements.empty else force_elements
+        self._nq = model.nq
+        self._nv = model.nv
+        self._needs_normalization = model.nq != model.nv
+        self._frame_ids: dict[str, int] = {}
+        self._visual_model: pin.GeometryModel | None = None
+        actuated = info.actuated
+        joint_names = list(model.names)[1:]
+        if actuated is None:
+            actuated = tuple(joint_names)
+        columns = []
+        for name in actuated:
+            if not model.existJointName(name):
+                raise MetadataError(
+                    f"{info.name}: actuated joint {name!r} is not in the model "
+                    f"(joints: {', '.join(joint_names)})"
+                )
+            jid = model.getJointId(name)
+            columns.extend(range(model.idx_vs[jid], model.idx_vs[jid] + model.nvs[jid]))
+        self._S = np.zeros((self._nv, len(columns)))
+        self._S[columns, range(len(columns))] = 1.0
+        self._S.flags.writeable = False
+        self._fully_actuated = columns == list(range(self._nv))
+        self._actuated = tuple(actuated)
+        n = self._nv
+        self._lower_pairs = [(i, j) for j in range(n) for i in range(j + 1, n)]
+        self._lower_mask = np.tril(np.ones((n, n), dtype=bool), -1)
+        if info.tip is not None and info.tip not in {f.name for f in model.frames}:
+            raise MetadataError(f"{info.name}: tip frame {info.tip!r} is not in the model")
+
+    # ----------------------------------------------------------------- sizes and metadata
+    @property
+    def name(self) -> str:
+        return self.info.name
+
+    @property
+    def nq(self) -> int:
+        """Number of configuration coordinates."""
+        return self._nq
+
+    @property
+    def nv(self) -> int:
+        """Number of velocity coordinates."""
+        return self._nv
+
+    @property
+    def nu(self) -> int:
+        """Number of actuated velocity coordinates."""
+        return self._S.shape[1]
+
+    @property
+    def S(self) -> np.ndarray:
+        """Actuation matrix, shape (nv, nu): generalized force = S tau (read-only)."""
+        return self._S
+
+    @property
+    def gravity(self) -> np.ndarray:
+        """Gravity vector in the base frame [m/s²], shape (3,) (a copy)."""
+        return np.array(self.model.gravity.linear)
+
+    @property
+    def tip(self) -> str | None:
+        """Name of the tip frame, or None."""
+        return self.info.tip
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Joint names in model order (the universe excluded)."""
+        return tuple(self.model.names)[1:]
+
+    @property
+    def actuated_joints(self) -> tuple[str, ...]:
+        return self._actuated
+
+    @property
+    def parameters(self) -> dict[str, float]:
+        """The closed-form parameters from robots.toml [SI units] (a copy)."""
+        return dict(self.info.parameters)
+
+    @property
+    def masses(self) -> np.ndarray:
+        """Mass carried by each joint's body (fixed links merged) [kg], shape (njoints - 1,)."""
+        return np.array([inertia.mass for inertia in self.model.inertias][1:])
+
+    def __repr__(self) -> str:
+        return (
+            f"Robot({self.name!r}, nq={self.nq}, nv={self.nv}, nu={self.nu}, "
+            f"gravity={self.gravity.tolist()}, tip={self.tip!r})"
+        )
+
+    def configuration(self, name: str) -> np.ndarray:
+        """A named reference configuration from robots.toml (``hanging``, ``upright``...)."""
+        configurations = self.info.configurations
+        if name not in configurations:
+            raise UnknownNameError(
+                "name",
+                name,
+                sorted(configurations),
+                difflib.get_close_matches(name, list(configurations), n=3),
+            )
+        q = np.array(configurations[name])
+        if q.shape != (self.nq,):
+            raise MetadataError(
+                f"{self.name}: configuration {name!r} has {q.size} values, the model nq={self.nq}"
+            )
+        return q
+
+    def neutral(self) -> np.ndarray:
+        """The neutral configuration (zero angles, identity rotations), shape (nq,)."""
+        return pin.neutral(self.model)
+
+    def random_configuration(self, rng: np.random.Generator | None = None) -> np.ndarray:
+        """A configuration drawn uniformly within the joint limits ([−π, π] where unlimited)."""
+        rng = np.random.default_rng() if rng is None else rng
+        lower = np.full(self.nv, -np.pi)
+        upper = np.full(self.nv, np.pi)
+        for jid in range(1, self.model.njoints):
+            iq, iv = self.model.idx_qs[jid], self.model.idx_vs[jid]
+            if self.model.nqs[jid] == 1 and self.model.nvs[jid] == 1:
+                lo, hi = self.model.lowerPositionLimit[iq], self.model.upperPositionLimit[iq]
+                if math.isfinite(lo) and math.isfinite(hi) and lo < hi:
+                    lower[iv], upper[iv] = lo, hi
+        return pin.integrate(self.model, self.neutral(), rng.uniform(lower, upper))
+
+    def with_gravity(self, gravity: Sequence[float] | np.ndarray) -> Robot:
+        """A copy of this robot with another gravity vector [m/s²], shape (3,)."""
+        gravity = vector(gravity, 3, "gravity")
+        model = self.model.copy()
+        model.gravity.linear = gravity
+        return Robot(model, self.info, self.force_elements)
+
+    # ------------------------------------------------------------------------ checks
+    def _q(self, q: Any) -> np.ndarray:
+        q = vector(q, self._nq, "q")
+        if self._needs_normalization and not pin.isNormalized(self.model, q, 1e-9):
+            raise InputError(
+                "q",
+                "a configuration whose unit-complex and quaternion parts have norm 1",
+                describe(q),
+                "use robot.normalize(q) or pinocchio.normalize",
+            )
+        return q
+
+    def normalize(self, q: Any) -> np.ndarray:
+        """q with its unit-complex and quaternion parts normalized, shape (nq,)."""
+        q = np.array(vector(q, self._nq, "q"))
+        pin.normalize(self.model, q)
+        return q
+
+    def _frame(self, frame: str | None) -> int:
+        name = self.info.tip if frame is None else frame
+        if name is None:
+            raise MetadataError(f"{self.name} has no tip frame: pass a frame name")
+        fid = self._frame_ids.get(name)
+        if fid is not None:
+            return fid
+        names = [f.name for f in self.model.frames]
+        matches = [i for i, n in enumerate(names) if n == name]
+        if not matches:
+            raise UnknownNameError(
+                "frame", str(name), names, difflib.get_close_matches(str(name), names, n=3)
+            )
+        # URDF joints and links may share a name: prefer the body frame (the link).
+        bodies = [i for i in matches if self.model.frames[i].type == pin.FrameType.BODY]
+        fid = (bodies or matches)[0]
+        self._frame_ids[name] = fid
+        return fid
+
+    def _symmetrize(self, M: np.ndarray) -> np.ndarray:
+        if len(self._lower_pairs) <= 3:
+            for i, j in self._lower_pairs:
+                M[i, j] = M[j, i]
+        else:
+            np.copyto(M, M.T, where=self._lower_mask)
+        return M
+
+    # ----------------------------------------------------------------------- dynamics
+    def M(self, q: Any) -> np.ndarray:
+        """Joint-space inertia matrix M(q) [kg, kg m, kg m²], shape (nv, nv), symmetric.
+
+        MLS eq. (4.19); Pinocchio's ``crba`` fills the upper triangle, mirrored here.
+        """
+        q = self._q(q)
+        return self._symmetrize(pin.crba(self.model, self.data, q))
+
+    def C(self, q: Any, v: Any) -> np.ndarray:
+        """Coriolis matrix C(q, v) of MLS eq. (4.23) (Christoffel symbols), shape (nv, nv).
+
+        C(q, v) v is the Coriolis and centrifugal force, and Ṁ − 2C is skew-symmetric.
+        """
+        q = self._q(q)
+        v = vector(v, self._nv, "v")
+        return pin.computeCoriolisMatrix(self.model, self.data, q, v)
+
+    def Mdot(self, q: Any, v: Any) -> np.ndarray:
+        """Time derivative of M along (q, v): Ṁ = C + Cᵀ (MLS Lemma 4.2), shape (nv, nv)."""
+        C = self.C(q, v)
+        return C + C.T
+
+    def g(self, q: Any) -> np.ndarray:
+        """Generalized gravity g(q) = ∂V_gravity/∂q [N, N m], shape (nv,) (MLS's N, the notes' G)."""
+        q = self._q(q)
+        return pin.computeGeneralizedGravity(self.model, self.data, q)
+
+    def force_element_force(self, q: Any, v: Any) -> np.ndarray:
+        """f_e(q, v): springs, dampers and joint friction [N, N m], shape (nv,)."""
+        q = self._q(q)
+        v = vector(v, self._nv, "v")
+        if self._fe is None:
+            return np.zeros(self._nv)
+        return self._fe.force(q, v)
+
+    def nle(self, q: Any, v: Any) -> np.ndarray:
+        """Nonlinear effects C(q, v) v + g(q) + f_e(q, v) [N, N m], shape (nv,)."""
+        q = self._q(q)
+        v = vector(v, self._nv, "v")
+        out = pin.nonLinearEffects(self.model, self.data, q, v)
+        if self._fe is not None:
+            out += self._fe.force(q, v)
+        return out
+
+    def rnea(self, q: Any, v: Any, a: Any) -> np.ndarray:
+        """Inverse dynamics M(q) a + C(q, v) v + g(q) + f_e(q, v) [N, N m], shape (nv,).
+
+        Pinocchio's recursive Newton–Euler algorithm (MLS §2.4), plus the force elements.
+        """
+        q = self._q(q)
+        v = vector(v, self._nv, "v")
+        a = vector(a, self._nv, "a")
+        out = pin.rnea(self.model, self.data, q, v, a)
+        if self._fe is not None:
+            out += self._fe.force(q, v)
+        return out
+
+    def generalized_force(self, tau: Any) -> np.ndarray:
+        """S tau: the joint-space force of the actuator efforts tau, shape (nu,) -> (nv,)."""
+        tau = vector(tau, self.nu, "tau")
+        return tau.copy() if self._fully_actuated else self._S @ tau
+
+    def aba(self, q: Any, v: Any, tau: Any) -> np.ndarray:
+        """Forward dynamics a = M⁻¹ (S tau − C v − g − f_e) [m/s², rad/s²], shape (nv,).
+
+        Pinocchio's articulated-body algorithm. ``tau`` has one entry per actuated coordinate
+        (shape (nu,)). Raises SingularityError where M(q) is singular (e.g. the spherical
+        pendulum at θ = 0), where the result would be inf or NaN.
+        """
+        q = self._q(q)
+        v = vector(v, self._nv, "v")
+        tau = vector(tau, self.nu, "tau")
+        force = tau if self._fully_actuated else self._S @ tau
+        if self._fe is not None:
+            force = force - self._fe.force(q, v)
+        a = pin.aba(self.model, self.data, q, v, force)
+        if not math.isfinite(sum(a.tolist())):
+            raise SingularityError(
+                "M(q)",
+                f"the articulated-body algorithm divided by zero at q = {q.tolist()} "
+                f"({self.name}): the acceleration is undefined there",
+                q.copy(),
+            )
+        return a
+
+    def kinetic_energy(self, q: Any, v: Any) -> float:
+        """T = ½ vᵀ M(q) v [J] (MLS eq. (4.18))."""
+        q = self._q(q)
+        v = vector(v, self._nv, "v")
+        return float(pin.computeKineticEnergy(self.model, self.data, q, v))
+
+    def potential_energy(self, q: Any) -> float:
+        """V = gravity potential − Σ m gravity·p_c + spring potential [J]."""
+        q = self._q(q)
+        energy = float(pin.computePotentialEnergy(self.model, self.data, q))
+        if self._fe is not None:
+            energy += self._fe.potential(q)
+        return energy
+
+    def energy(self, q: Any, v: Any) -> float:
+        """Total mechanical energy T + V [J]."""
+        return self.kinetic_energy(q, v) + self.potential_energy(q)
+
+    def dissipated_power(self, v: Any) -> float:
+        """Power the force elements dissipate, vᵀ D v + F_c·|v| >= 0 [W]."""
+        v = vector(v, self._nv, "v")
+        return 0.0 if self._fe is None else self._fe.dissipation(v)
+
+    # ---------------------------------------------------------------------- kinematics
+    def frame_placement(self, q: Any, frame: str | None = None) -> np.ndarray:
+        """Homogeneous transform of a frame (default: the tip) in the base, shape (4, 4) [m]."""
+        q = self._q(q)
+        fid = self._frame(frame)
+        pin.forwardKinematics(self.model, self.data, q)
+        return pin.updateFramePlacement(self.model, self.data, fid).homogeneous
+
+    def frame_position(self, q: Any, frame: str | None = None) -> np.ndarray:
+        """Position of a frame's origin in the base [m], shape (3,)."""
+        q = self._q(q)
+        fid = self._frame(frame)
+        pin.forwardKinematics(self.model, self.data, q)
+        return np.array(pin.updateFramePlacement(self.model, self.data, fid).translation)
+
+    def _reference(self, reference: str) -> pin.ReferenceFrame:
+        if reference not in _REFERENCES:
+            raise UnknownNameError("reference", str(reference), list(_REFERENCES), [])
+        return _REFERENCES[reference]
+
+    def frame_jacobian(
+        self, q: Any, frame: str | None = None, reference: str = "local_world_aligned"
+    ) -> np.ndarray:
+        """Frame Jacobian J(q), rows (linear, angular), shape (6, nv).
+
+        ``reference``: ``"local_world_aligned"`` (velocity of the frame's origin in base axes),
+        ``"local"`` (body twist, MLS's body Jacobian) or ``"world"`` (spatial twist).
+        """
+        q = self._q(q)
+        fid = self._frame(frame)
+        rf = self._reference(reference)
+        return pin.computeFrameJacobian(self.model, self.data, q, fid, rf)
+
+    def frame_bias_acceleration(
+        self, q: Any, v: Any, frame: str | None = None, reference: str = "local_world_aligned"
+    ) -> np.ndarray:
+        """J̇(q, v) v, shape (6,): d/dt (J v) = J a + J̇ v for the Jacobian of the same reference.
+
+        For ``local_world_aligned`` the linear part is the classical acceleration of the frame's
+        origin at a = 0 (Pinocchio's spatial acceleration plus ω × v).
+        """
+        q = self._q(q)
+        v = vector(v, self._nv, "v")
+        fid = self._frame(frame)
+        rf = self._reference(reference)
+        pin.forwardKinematics(self.model, self.data, q, v, np.zeros(self._nv))
+        if rf == pin.ReferenceFrame.LOCAL_WORLD_ALIGNED:
+            motion = pin.getFrameClassicalAcceleration(self.model, self.data, fid, rf)
+        else:
+            motion = pin.getFrameAcceleration(self.model, self.data, fid, rf)
+        return np.array(motion.vector)
+
+    def tip_position(self, q: Any) -> np.ndarray:
+        """Position of the tip frame's origin in the base [m], shape (3,)."""
+        return self.frame_position(q, None)
+
+    def tip_jacobian(self, q: Any) -> np.ndarray:
+        """Translational Jacobian of the tip position, ∂p/∂q·(velocity map), shape (3, nv)."""
+        return self.frame_jacobian(q, None)[:3]
+
+    def tip_bias_acceleration(self, q: Any, v: Any) -> np.ndarray:
+        """J̇ v of the tip position: p̈ = J a + J̇ v [m/s²], shape (3,)."""
+        return self.frame_bias_acceleration(q, v, None)[:3]
+
+    # ------------------------------------------------------------------------ geometry
+    @property
+    def visual_model(self) -> pin.GeometryModel:
+        """The visual geometry (loaded on first use; meshes of example-robot-data included)."""
+        if self._visual_model is None:
+            try:
+                self._visual_model = pin.buildGeomFromUrdf(
+                    self.model,
+                    str(self.info.urdf),
+                    pin.GeometryType.VISUAL,
+                    package_dirs=[str(p) for p in self.info.package_dirs],
+                )
+            except (RuntimeError, ValueError) as exc:
+                raise PinarmError(f"{self.info.urdf}: cannot load the visual geometry: {exc}") from None
+        return self._visual_model
+
+
+def load(name: str | Path, gravity: Sequence[float] | np.ndarray | None = None) -> Robot:
+    """Load a robot by catalog name (see :func:`pinarm.robots`) or from a URDF path.
+
+    Args:
+        name: a bundled robot (``"planar_2r_point_mass"``...), an example-robot-data robot
+            (``"ur5"``, ``"panda"``...), or the path of a URDF file.
+        gravity: gravity vector [m/s²], shape (3,); default: the robot's metadata (−z for
+            example-robot-data robots and URDF paths).
+
+    Raises:
+        UnknownNameError: an unknown name (the message lists the close matches).
+        URDFError: a missing or malformed file, or non-physical inertial data.
+    """
+    if isinstance(name, Path) or (isinstance(name, str) and name.endswith(".urdf")):
+        info = catalog.path_info(Path(name))
+    elif isinstance(name, str):
+        info = catalog.info(name)
+    else:
+        raise InputError("name", "a robot name or a URDF path", describe(name))
+    parsed = urdf.read(info.urdf)
+    errors = [f for f in urdf.inertia_findings(parsed) if f.severity == "error"]
+    if errors:
+        raise URDFError(str(info.urdf), "; ".join(f"{f.element}: {f.message}" for f in errors))
+    model = _build_model(info.urdf)
+    model.gravity.linear = np.array(info.gravity if gravity is None else vector(gravity, 3, "gravity"))
+    slots = [
+        JointSlot(
+            model.names[j],
+            model.idx_qs[j],
+            model.idx_vs[j],
+            model.nqs[j] == 1 and model.nvs[j] == 1,
+        )
+        for j in range(1, model.njoints)
+    ]
+    elements = assemble(info.force_elements, slots, model.nv, urdf.joint_dynamics(parsed))
+    return Robot(model, info, elements)
+
+
+def robots() -> list[str]:
+    """The names :func:`load` accepts: bundled robots, then example-robot-data's."""
+    return catalog.robot_names()
+

@@ -1,0 +1,218 @@
+"""URDF reading with yourdfpy: clear parse errors, physical-inertia findings, joint dynamics.
+
+Pinocchio's parser reports a malformed file with a C++ exception and silently drops
+``<dynamics damping friction>``; this module reads the file first so that pinarm can say which
+element is at fault and keep what Pinocchio drops.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import logging
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yourdfpy
+
+from pinarm.errors import URDFError
+
+# Relative slack on the triangle inequality and on positive semi-definiteness, so that URDFs
+# written with a few significant digits (and point masses, whose inertia is exactly zero) pass.
+INERTIA_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One problem found in a URDF.
+
+    Attributes:
+        severity: ``"error"`` (non-physical or unusable) or ``"warning"`` (suspicious).
+        element: the element at fault, e.g. ``"link 'arm'"``.
+        message: what is wrong, with the numbers.
+    """
+
+    severity: str
+    element: str
+    message: str
+
+    def __str__(self) -> str:
+        return f"{self.severity}: {self.element}: {self.message}"
+
+
+def read(path: str | Path) -> yourdfpy.URDF:
+    """Parse a URDF file (no meshes loaded); raise URDFError naming the faulty element."""
+    path = Path(path)
+    if not path.is_file():
+        raise URDFError(str(path), "no such file")
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise URDFError(str(path), f"malformed XML: {exc}") from None
+    if root.tag != "robot":
+        raise URDFError(str(path), f"the root element is <{root.tag}>, expected <robot>")
+    _check_elements(path, root)
+    log = io.StringIO()
+    handler = logging.StreamHandler(log)
+    yourdfpy_logger = logging.getLogger("yourdfpy")
+    yourdfpy_logger.addHandler(handler)
+    try:
+        with contextlib.redirect_stderr(io.StringIO()):
+            urdf = yourdfpy.URDF.load(
+                str(path),
+                build_scene_graph=False,
+                build_collision_scene_graph=False,
+                load_meshes=False,
+                load_collision_meshes=False,
+            )
+    except Exception as exc:  # yourdfpy raises bare ValueError/KeyError/AttributeError
+        raise URDFError(str(path), f"yourdfpy cannot parse it: {exc}") from None
+    finally:
+        yourdfpy_logger.removeHandler(handler)
+    return urdf
+
+
+def _number(path: Path, element: str, attrib: dict[str, str], key: str) -> None:
+    if key not in attrib:
+        return
+    try:
+        value = float(attrib[key])
+    except ValueError:
+        raise URDFError(str(path), f"{key}={attrib[key]!r} is not a number", element) from None
+    if not np.isfinite(value):
+        raise URDFError(str(path), f"{key}={attrib[key]!r} is not finite", element)
+
+
+def _check_elements(path: Path, root: ET.Element) -> None:
+    """Structural checks with the element named: links, joints, numbers."""
+    links = {}
+    for link in root.findall("link"):
+        name = link.get("name")
+        if not name:
+            raise URDFError(str(path), "a <link> has no name attribute")
+        if name in links:
+            raise URDFError(str(path), "duplicate link name", f"link {name!r}")
+        links[name] = link
+        for inertial in link.findall("inertial"):
+            element = f"link {name!r} <inertial>"
+            mass = inertial.find("mass")
+            if mass is None or "value" not in mass.attrib:
+                raise URDFError(str(path), "<mass value=...> is missing", element)
+            _number(path, element + " <mass>", mass.attrib, "value")
+            inertia = inertial.find("inertia")
+            if inertia is None:
+                raise URDFError(str(path), "<inertia> is missing", element)
+            for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
+                if key not in inertia.attrib:
+                    raise URDFError(str(path), f"<inertia> lacks {key}", element)
+                _number(path, element + " <inertia>", inertia.attrib, key)
+    joints = set()
+    for joint in root.findall("joint"):
+        name = joint.get("name")
+        element = f"joint {name!r}"
+        if not name:
+            raise URDFError(str(path), "a <joint> has no name attribute")
+        if name in joints:
+            raise URDFError(str(path), "duplicate joint name", element)
+        joints.add(name)
+        for tag in ("parent", "child"):
+            node = joint.find(tag)
+            if node is None or node.get("link") not in links:
+                target = None if node is None else node.get("link")
+                raise URDFError(str(path), f"<{tag} link={target!r}> names no link", element)
+        limit = joint.find("limit")
+        if limit is not None:
+            for key in ("lower", "upper", "effort", "velocity"):
+                _number(path, element + " <limit>", limit.attrib, key)
+        dynamics = joint.find("dynamics")
+        if dynamics is not None:
+            for key in ("damping", "friction"):
+                _number(path, element + " <dynamics>", dynamics.attrib, key)
+    if not links:
+        raise URDFError(str(path), "the robot has no <link>")
+
+
+def inertia_findings(urdf: yourdfpy.URDF) -> list[Finding]:
+    """Non-physical inertial data: mass < 0, inertia not PSD, triangle inequality violated.
+
+    A zero rotational inertia (a point mass) is physical and passes. Zero mass is legal (frames
+    such as ``tool0`` carry an empty ``<inertial>``): moving links without mass are reported by
+    :func:`massless_moving_links` instead.
+    """
+    findings = []
+    for link in urdf.robot.links:
+        inertial = link.inertial
+        if inertial is None:
+            continue
+        element = f"link {link.name!r}"
+        mass = float(inertial.mass) if inertial.mass is not None else 0.0
+        if not mass >= 0.0:
+            findings.append(Finding("error", element, f"mass must be >= 0, got {mass!r} kg"))
+        inertia = np.asarray(inertial.inertia, dtype=float)
+        if inertia.shape != (3, 3):
+            findings.append(Finding("error", element, "inertia is not a 3x3 tensor"))
+            continue
+        principal = np.linalg.eigvalsh(inertia)
+        scale = max(float(np.abs(principal).max()), 1e-300)
+        if principal[0] < -INERTIA_TOLERANCE * scale:
+            findings.append(
+                Finding(
+                    "error",
+                    element,
+                    f"inertia is not positive semi-definite: principal moments "
+                    f"{np.array2string(principal, precision=6)} kg m^2",
+                )
+            )
+        elif principal[0] + principal[1] < principal[2] * (1.0 - INERTIA_TOLERANCE):
+            findings.append(
+                Finding(
+                    "error",
+                    element,
+                    f"principal moments {np.array2string(principal, precision=6)} kg m^2 "
+                    f"violate the triangle inequality I1 + I2 >= I3 "
+                    f"({principal[0] + principal[1]:.6g} < {principal[2]:.6g})",
+                )
+            )
+    return findings
+
+
+def moving_links(urdf: yourdfpy.URDF) -> set[str]:
+    """Links downstream of at least one non-fixed joint."""
+    children: dict[str, list[tuple[str, str]]] = {}
+    for joint in urdf.robot.joints:
+        children.setdefault(joint.parent, []).append((joint.child, joint.type))
+    moving: set[str] = set()
+    stack = [(urdf.base_link, False)]
+    while stack:
+        link, moves = stack.pop()
+        if moves:
+            moving.add(link)
+        for child, kind in children.get(link, []):
+            stack.append((child, moves or kind != "fixed"))
+    return moving
+
+
+def massless_moving_links(urdf: yourdfpy.URDF) -> list[str]:
+    """Moving links with no mass of their own (legitimate in gimbals, suspicious elsewhere)."""
+    moving = moving_links(urdf)
+    return [
+        link.name
+        for link in urdf.robot.links
+        if link.name in moving and (link.inertial is None or not link.inertial.mass)
+    ]
+
+
+def joint_dynamics(urdf: yourdfpy.URDF) -> dict[str, tuple[float, float]]:
+    """``{joint: (damping, friction)}`` for joints that declare non-zero ``<dynamics>``."""
+    out = {}
+    for joint in urdf.robot.joints:
+        dynamics = joint.dynamics
+        if dynamics is None:
+            continue
+        damping = float(dynamics.damping or 0.0)
+        friction = float(dynamics.friction or 0.0)
+        if damping or friction:
+            out[joint.name] = (damping, friction)
+    return out

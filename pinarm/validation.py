@@ -1,0 +1,92 @@
+"""Input checks at pinarm's public boundary, cheap on the hot path.
+
+A float64 numpy vector of the right shape costs one type test, one dtype test, one shape test and
+one finiteness test (``sum(x.tolist())``, about 0.15 µs where ``np.isfinite(x).all()`` costs 1 µs:
+NaN and ±inf make the sum non-finite). Anything else (lists, integer arrays, scalars) takes the
+slow path, which converts or raises an :class:`~pinarm.errors.InputError` naming the argument.
+Values so large that their sum overflows (beyond about 1e307) are refused as non-finite.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from pinarm.errors import InputError
+
+_FLOAT64 = np.dtype(np.float64)
+
+
+def describe(x: Any) -> str:
+    """A short description of a received value for error messages."""
+    if isinstance(x, np.ndarray):
+        return f"array of shape {x.shape} and dtype {x.dtype}"
+    if isinstance(x, list | tuple):
+        return f"{type(x).__name__} of length {len(x)}"
+    text = repr(x)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _convert(x: Any, name: str) -> np.ndarray:
+    if isinstance(x, np.ndarray):
+        if x.dtype.kind not in "biuf":
+            raise InputError(name, "a real numeric array", describe(x))
+        return x.astype(np.float64)
+    if isinstance(x, str | bytes) or x is None:
+        raise InputError(name, "an array of numbers", describe(x))
+    try:
+        arr = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(name, "an array of numbers", describe(x)) from None
+    return arr
+
+
+def _non_finite(arr: np.ndarray, name: str) -> InputError:
+    bad = np.flatnonzero(~np.isfinite(arr))
+    return InputError(
+        name,
+        "finite values",
+        f"{arr.ravel()[bad[0]]} at index {np.unravel_index(bad[0], arr.shape)}",
+    )
+
+
+def vector(x: Any, n: int, name: str) -> np.ndarray:
+    """``x`` as a finite float64 vector of shape (n,); raise InputError otherwise."""
+    if type(x) is np.ndarray and x.dtype is _FLOAT64 and x.shape == (n,):
+        if math.isfinite(sum(x.tolist())):
+            return x
+        raise _non_finite(x, name)
+    arr = _convert(x, name)
+    if arr.shape != (n,):
+        if arr.ndim != 1:
+            raise InputError(name, f"a 1-D vector of length {n}", describe(x))
+        raise InputError(name, f"a vector of length {n}", describe(x))
+    if not np.isfinite(arr).all():
+        raise _non_finite(arr, name)
+    return arr
+
+
+def matrix(x: Any, shape: tuple[int, int], name: str) -> np.ndarray:
+    """``x`` as a finite float64 array of the given 2-D shape."""
+    arr = _convert(x, name)
+    if arr.shape != shape:
+        raise InputError(name, f"an array of shape {shape}", describe(x))
+    if not np.isfinite(arr).all():
+        raise _non_finite(arr, name)
+    return arr
+
+
+def scalar(x: Any, name: str, *, positive: bool = False, nonnegative: bool = False) -> float:
+    """``x`` as a finite float, optionally > 0 or >= 0."""
+    if isinstance(x, bool) or not isinstance(x, int | float | np.integer | np.floating):
+        raise InputError(name, "a real number", describe(x))
+    value = float(x)
+    if not math.isfinite(value):
+        raise InputError(name, "a finite number", value)
+    if positive and value <= 0:
+        raise InputError(name, "a number > 0", value)
+    if nonnegative and value < 0:
+        raise InputError(name, "a number >= 0", value)
+    return value
