@@ -19,18 +19,16 @@ from pinarm.robot import Robot, load, robots
 
 __version__ = "0.1.0"
 
-__all__ = sorted(
-    [
-        "DependencyError",
-        "InputError",
-        "MetadataError",
-        "PinarmError",
-        "Robot",
-        "SingularityError",
-        "URDFError",
-        "UnknownNameError",
-        "__version__",
-        "load",
-        "robots",
-    ]
-)
+__all__ = [
+    "DependencyError",
+    "InputError",
+    "MetadataError",
+    "PinarmError",
+    "Robot",
+    "SingularityError",
+    "URDFError",
+    "UnknownNameError",
+    "__version__",
+    "load",
+    "robots",
+]

@@ -1,4 +1,4 @@
-"""Joint-space force elements that URDF cannot express: springs, dampers, viscous and Coulomb friction.
+"""Joint-space force elements that URDF cannot express: springs, dampers, joint friction.
 
 They enter the dynamics as a generalized force f_e(q, v) on the left-hand side,
 

@@ -271,7 +271,7 @@ class Robot:
         return C + C.T
 
     def g(self, q: Any) -> np.ndarray:
-        """Generalized gravity g(q) = ∂V_gravity/∂q [N, N m], shape (nv,) (MLS's N, the notes' G)."""
+        """Generalized gravity g(q) = ∂V/∂q [N, N m], shape (nv,) (MLS's N, the notes' G)."""
         q = self._q(q)
         return pin.computeGeneralizedGravity(self.model, self.data, q)
 
@@ -433,7 +433,9 @@ class Robot:
                     package_dirs=[str(p) for p in self.info.package_dirs],
                 )
             except (RuntimeError, ValueError) as exc:
-                raise PinarmError(f"{self.info.urdf}: cannot load the visual geometry: {exc}") from None
+                raise PinarmError(
+                    f"{self.info.urdf}: cannot load the visual geometry: {exc}"
+                ) from None
         return self._visual_model
 
 
@@ -461,7 +463,9 @@ def load(name: str | Path, gravity: Sequence[float] | np.ndarray | None = None) 
     if errors:
         raise URDFError(str(info.urdf), "; ".join(f"{f.element}: {f.message}" for f in errors))
     model = _build_model(info.urdf)
-    model.gravity.linear = np.array(info.gravity if gravity is None else vector(gravity, 3, "gravity"))
+    model.gravity.linear = np.array(
+        info.gravity if gravity is None else vector(gravity, 3, "gravity")
+    )
     slots = [
         JointSlot(
             model.names[j],
@@ -478,4 +482,3 @@ def load(name: str | Path, gravity: Sequence[float] | np.ndarray | None = None) 
 def robots() -> list[str]:
     """The names :func:`load` accepts: bundled robots, then example-robot-data's."""
     return catalog.robot_names()
-

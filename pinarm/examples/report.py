@@ -1,0 +1,130 @@
+"""The result container of a worked example: rows of (quantity, pinarm's value, printed value).
+
+Every row that has a printed value is judged: ``agrees`` when pinarm's value rounds to the
+printed one (within the printed precision), otherwise ``erratum`` — the source's number is wrong
+and pinarm's, computed by two independent routes, replaces it. Rows without a printed value are
+``computed``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Row:
+    """One quantity of a worked example.
+
+    Attributes:
+        quantity: what it is, with its unit (``"τ [N m]"``).
+        value: pinarm's value (float, list or nested list).
+        printed: the source's printed value, or None when the source prints none.
+        verdict: ``"agrees"``, ``"erratum"`` or ``"computed"``.
+        note: how the value was obtained or why the printed one is wrong.
+    """
+
+    quantity: str
+    value: Any
+    printed: Any = None
+    verdict: str = "computed"
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class Report:
+    """A worked example's result.
+
+    Attributes:
+        key: the tour key (``"planar_2r_computed_torque"``).
+        title: one line.
+        source: document and section.
+        rows: the quantities.
+        checks: named boolean checks the example asserts about itself (two routes agree...).
+        figures: paths of figures written, if any.
+    """
+
+    key: str
+    title: str
+    source: str
+    rows: tuple[Row, ...]
+    checks: dict[str, bool] = field(default_factory=dict)
+    figures: tuple[str, ...] = ()
+
+    @property
+    def errata(self) -> tuple[Row, ...]:
+        return tuple(r for r in self.rows if r.verdict == "erratum")
+
+    @property
+    def ok(self) -> bool:
+        """All self-checks passed."""
+        return all(self.checks.values())
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "title": self.title,
+            "source": self.source,
+            "rows": [
+                {
+                    "quantity": r.quantity,
+                    "value": _plain(r.value),
+                    "printed": _plain(r.printed),
+                    "verdict": r.verdict,
+                    "note": r.note,
+                }
+                for r in self.rows
+            ],
+            "errata": len(self.errata),
+            "checks": dict(self.checks),
+            "ok": self.ok,
+            "figures": list(self.figures),
+        }
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    return value
+
+
+def _decimals(text: str) -> int:
+    return len(text.split(".")[1]) if "." in text else 0
+
+
+def matches_printed(value: Any, printed: Any) -> bool:
+    """True when every entry of ``value`` rounds to the printed entry at its printed precision.
+
+    Printed entries are strings (``"231.96"``) so that their precision is known; a value agrees
+    when it lies within half a unit of the last printed digit (plus a 1e-9 relative slack).
+    """
+    values = np.atleast_1d(np.asarray(value, dtype=float)).ravel()
+    printed_flat = np.atleast_1d(np.asarray(printed, dtype=object)).ravel()
+    if values.size != printed_flat.size:
+        return False
+    for v, p in zip(values, printed_flat, strict=True):
+        text = str(p)
+        target = float(text)
+        half_unit = 0.5 * 10.0 ** (-_decimals(text))
+        if not math.isclose(v, target, rel_tol=1e-9, abs_tol=half_unit * (1 + 1e-9)):
+            return False
+    return True
+
+
+def compare(quantity: str, value: Any, printed: Any, note: str = "") -> Row:
+    """A row judged against the printed value (strings, to keep the printed precision)."""
+    verdict = "agrees" if matches_printed(value, printed) else "erratum"
+    return Row(quantity, _plain(np.asarray(value)), _plain(printed), verdict, note)
+
+
+def computed(quantity: str, value: Any, note: str = "") -> Row:
+    """A row with no printed counterpart."""
+    if isinstance(value, np.ndarray | list | tuple):
+        value = _plain(np.asarray(value))
+    return Row(quantity, _plain(value), None, "computed", note)
