@@ -202,6 +202,29 @@ class Robot:
         model.gravity.linear = gravity
         return Robot(model, self.info, self.force_elements)
 
+    def with_scaled_inertias(self, scale: float | Sequence[float] | np.ndarray) -> Robot:
+        """A copy whose link masses and rotational inertias are multiplied by ``scale``.
+
+        ``scale`` is one factor for every body or one per joint (shape (njoints − 1,)); the
+        centres of mass stay where they are. Use it for a plant that differs from the model a
+        controller uses (e.g. ``scale=1.1``: every link 10 % heavier).
+        """
+        n = self.model.njoints - 1
+        if isinstance(scale, int | float) and not isinstance(scale, bool):
+            factors = np.full(n, float(scale))
+        else:
+            factors = vector(scale, n, "scale")
+        if not (factors > 0).all():
+            raise InputError("scale", "factors > 0", describe(scale))
+        model = self.model.copy()
+        for jid in range(1, model.njoints):
+            inertia = model.inertias[jid]
+            factor = float(factors[jid - 1])
+            model.inertias[jid] = pin.Inertia(
+                factor * inertia.mass, inertia.lever, factor * inertia.inertia
+            )
+        return Robot(model, self.info, self.force_elements)
+
     # ------------------------------------------------------------------------ checks
     def _q(self, q: Any) -> np.ndarray:
         q = vector(q, self._nq, "q")
