@@ -239,9 +239,7 @@ class Robot:
 
     def normalize(self, q: Any) -> np.ndarray:
         """q with its unit-complex and quaternion parts normalized, shape (nq,)."""
-        q = np.array(vector(q, self._nq, "q"))
-        pin.normalize(self.model, q)
-        return q
+        return pin.normalize(self.model, vector(q, self._nq, "q"))
 
     def _frame(self, frame: str | None) -> int:
         name = self.info.tip if frame is None else frame

@@ -1,22 +1,32 @@
 """Input checks at pinarm's public boundary, cheap on the hot path.
 
 A float64 numpy vector of the right shape costs one type test, one dtype test, one shape test and
-one finiteness test (``sum(x.tolist())``, about 0.15 µs where ``np.isfinite(x).all()`` costs 1 µs:
-NaN and ±inf make the sum non-finite). Anything else (lists, integer arrays, scalars) takes the
-slow path, which converts or raises an :class:`~pinarm.errors.InputError` naming the argument.
-Values so large that their sum overflows (beyond about 1e307) are refused as non-finite.
+one range test, ``x.dot(x) <= 1e200`` (about 0.25 µs where ``np.isfinite(x).all()`` costs 1 µs):
+NaN fails every comparison, ±inf exceeds the bound, and so does a vector of norm beyond
+``MAGNITUDE`` = 1e100, whose products would overflow inside the dynamics and come back as inf
+without an error. Anything else (lists, integer arrays, scalars) takes the slow path, which
+converts or raises an :class:`~pinarm.errors.InputError` naming the argument.
 """
 
 from __future__ import annotations
 
 import math
+import warnings
 from typing import Any
 
 import numpy as np
 
 from pinarm.errors import InputError
 
+# x.dot(x) overflows to inf for entries beyond 1e154, which the range test then refuses with an
+# InputError; numpy's RuntimeWarning about it, attributed to this module only, is noise.
+warnings.filterwarnings(
+    "ignore", "overflow encountered in dot", RuntimeWarning, module=r"pinarm\.validation"
+)
+
 _FLOAT64 = np.dtype(np.float64)
+MAGNITUDE = 1e100
+_SQUARED = MAGNITUDE * MAGNITUDE
 
 
 def describe(x: Any) -> str:
@@ -43,28 +53,32 @@ def _convert(x: Any, name: str) -> np.ndarray:
     return arr
 
 
-def _non_finite(arr: np.ndarray, name: str) -> InputError:
+def _in_range(arr: np.ndarray) -> bool:
+    return bool(np.isfinite(arr).all()) and math.hypot(*arr.ravel().tolist()) <= MAGNITUDE
+
+
+def _out_of_range(arr: np.ndarray, name: str) -> InputError:
+    expected = f"finite values of norm at most {MAGNITUDE:g}"
     bad = np.flatnonzero(~np.isfinite(arr))
-    return InputError(
-        name,
-        "finite values",
-        f"{arr.ravel()[bad[0]]} at index {np.unravel_index(bad[0], arr.shape)}",
-    )
+    if bad.size:
+        where = np.unravel_index(bad[0], arr.shape)
+        return InputError(name, expected, f"{arr.ravel()[bad[0]]} at index {where}")
+    return InputError(name, expected, f"norm {math.hypot(*arr.ravel().tolist()):.3g}")
 
 
 def vector(x: Any, n: int, name: str) -> np.ndarray:
     """``x`` as a finite float64 vector of shape (n,); raise InputError otherwise."""
     if type(x) is np.ndarray and x.dtype is _FLOAT64 and x.shape == (n,):
-        if math.isfinite(sum(x.tolist())):
+        if x.dot(x) <= _SQUARED:
             return x
-        raise _non_finite(x, name)
+        raise _out_of_range(x, name)
     arr = _convert(x, name)
     if arr.shape != (n,):
         if arr.ndim != 1:
             raise InputError(name, f"a 1-D vector of length {n}", describe(x))
         raise InputError(name, f"a vector of length {n}", describe(x))
-    if not np.isfinite(arr).all():
-        raise _non_finite(arr, name)
+    if not _in_range(arr):
+        raise _out_of_range(arr, name)
     return arr
 
 
@@ -73,8 +87,8 @@ def matrix(x: Any, shape: tuple[int, int], name: str) -> np.ndarray:
     arr = _convert(x, name)
     if arr.shape != shape:
         raise InputError(name, f"an array of shape {shape}", describe(x))
-    if not np.isfinite(arr).all():
-        raise _non_finite(arr, name)
+    if not _in_range(arr):
+        raise _out_of_range(arr, name)
     return arr
 
 
