@@ -61,8 +61,9 @@ def _out_of_range(arr: np.ndarray, name: str) -> InputError:
     expected = f"finite values of norm at most {MAGNITUDE:g}"
     bad = np.flatnonzero(~np.isfinite(arr))
     if bad.size:
-        where = np.unravel_index(bad[0], arr.shape)
-        return InputError(name, expected, f"{arr.ravel()[bad[0]]} at index {where}")
+        where = tuple(int(i) for i in np.unravel_index(bad[0], arr.shape))
+        index = where[0] if len(where) == 1 else where
+        return InputError(name, expected, f"{arr.ravel()[bad[0]]} at index {index}")
     return InputError(name, expected, f"norm {math.hypot(*arr.ravel().tolist()):.3g}")
 
 
