@@ -183,8 +183,10 @@ def moving_links(urdf: yourdfpy.URDF) -> set[str]:
     children: dict[str, list[tuple[str, str]]] = {}
     for joint in urdf.robot.joints:
         children.setdefault(joint.parent, []).append((joint.child, joint.type))
+    child_links = {joint.child for joint in urdf.robot.joints}
+    roots = [link.name for link in urdf.robot.links if link.name not in child_links]
     moving: set[str] = set()
-    stack = [(urdf.base_link, False)]
+    stack = [(root, False) for root in roots]
     while stack:
         link, moves = stack.pop()
         if moves:
@@ -195,12 +197,28 @@ def moving_links(urdf: yourdfpy.URDF) -> set[str]:
 
 
 def massless_moving_links(urdf: yourdfpy.URDF) -> list[str]:
-    """Moving links with no mass of their own (legitimate in gimbals, suspicious elsewhere)."""
-    moving = moving_links(urdf)
-    return [
-        link.name
+    """Children of non-fixed joints whose rigid body carries no mass.
+
+    A rigid body is the link plus the links welded to it by fixed joints (tip frames, tool
+    flanges), as Pinocchio merges them. Such a massless body is legitimate in a gimbal (the
+    spherical pendulum's) but usually means a forgotten ``<inertial>``.
+    """
+    mass = {
+        link.name: float(link.inertial.mass or 0.0) if link.inertial is not None else 0.0
         for link in urdf.robot.links
-        if link.name in moving and (link.inertial is None or not link.inertial.mass)
+    }
+    welded: dict[str, list[str]] = {}
+    for joint in urdf.robot.joints:
+        if joint.type == "fixed":
+            welded.setdefault(joint.parent, []).append(joint.child)
+
+    def body_mass(link: str) -> float:
+        return mass.get(link, 0.0) + sum(body_mass(child) for child in welded.get(link, []))
+
+    return [
+        joint.child
+        for joint in urdf.robot.joints
+        if joint.type != "fixed" and body_mass(joint.child) <= 0.0
     ]
 
 
