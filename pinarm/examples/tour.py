@@ -11,6 +11,7 @@ from pathlib import Path
 from types import ModuleType
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 import pinarm.examples
@@ -75,7 +76,7 @@ def _format(value: object) -> str:
 def render(reports: Sequence[Report], console: Console) -> None:
     """Print one table per example: quantity, pinarm, printed, verdict."""
     for report in reports:
-        table = Table(title=f"{report.key}: {report.title}", caption=report.source)
+        table = Table(title=escape(f"{report.key}: {report.title}"), caption=escape(report.source))
         table.add_column("quantity")
         table.add_column("pinarm")
         table.add_column("printed")
@@ -86,13 +87,14 @@ def render(reports: Sequence[Report], console: Console) -> None:
             verdict = row.verdict + (
                 f" — {row.note}" if row.note and row.verdict == "erratum" else ""
             )
-            table.add_row(row.quantity, _format(row.value), printed, verdict, style=style)
+            cells = (row.quantity, _format(row.value), printed, verdict)
+            table.add_row(*(escape(c) for c in cells), style=style)
         console.print(table)
         failed = [name for name, ok in report.checks.items() if not ok]
         summary = f"checks: {len(report.checks) - len(failed)}/{len(report.checks)} passed"
         if failed:
             summary += " — FAILED: " + ", ".join(failed)
-        console.print(summary + f"; errata: {len(report.errata)}\n")
+        console.print(escape(summary + f"; errata: {len(report.errata)}"), end="\n\n")
 
 
 def tour(
