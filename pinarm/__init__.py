@@ -6,6 +6,8 @@
 (2, 2)
 """
 
+from pinarm.certify import certify
+from pinarm.check import check_urdf
 from pinarm.errors import (
     DependencyError,
     InputError,
@@ -29,6 +31,8 @@ __all__ = [
     "URDFError",
     "UnknownNameError",
     "__version__",
+    "certify",
+    "check_urdf",
     "load",
     "robots",
 ]

@@ -40,7 +40,7 @@ class UnknownNameError(PinarmError, KeyError):
         if close:
             message += f"; did you mean {', '.join(repr(c) for c in close)}?"
         if len(valid) <= 40:
-            message += f" Valid names: {', '.join(valid)}."
+            message += f". Valid names: {', '.join(valid)}."
         super().__init__(message)
 
     def __str__(self) -> str:  # KeyError would quote the whole message
@@ -81,5 +81,53 @@ class SingularityError(PinarmError):
         super().__init__(f"{quantity} is singular: {detail}")
 
 
+class QPError(PinarmError):
+    """A quadratic program that has no solution, or that the solver did not solve.
+
+    Attributes:
+        problem: what the QP was for (``"redundancy: task acceleration"``...).
+        status: the solver's status (``"primal_infeasible"``, ``"max_iter_reached"``...; see
+            :data:`pinarm.qp.STATUSES`), or ``"not_run"`` when the data was refused before.
+        result: the solver's :class:`pinarm.qp.QPResult`, when the solver ran.
+    """
+
+    def __init__(self, problem: str, status: str, detail: str = "", result: Any = None) -> None:
+        self.problem = problem
+        self.status = status
+        self.result = result
+        message = f"{problem}: the QP was not solved (solver status {status!r})"
+        if detail:
+            message += f": {detail}"
+        super().__init__(message)
+
+
 class DependencyError(PinarmError, ImportError):
     """An optional dependency is missing; the message says how to install it."""
+
+
+class SimulationError(PinarmError):
+    """A simulation stopped before ``t_final``: the state diverged (NaN, inf) or M(q) or a
+    controller's Jacobian became singular.
+
+    Attributes:
+        t: time of the last state reached [s].
+        q: configuration there, shape (nq,).
+        v: velocity there, shape (nv,).
+        reason: what went wrong, in words.
+        trajectory: the partial :class:`pinarm.sim.Trajectory`, from the start up to and
+            including the state at ``t``.
+    """
+
+    def __init__(self, reason: str, t: float, q: Any, v: Any, trajectory: Any) -> None:
+        self.reason = reason
+        self.t = t
+        self.q = q
+        self.v = v
+        self.trajectory = trajectory
+        super().__init__(
+            f"simulation stopped at t = {t:.6g} s, q = {_floats(q)}, v = {_floats(v)}: {reason}"
+        )
+
+
+def _floats(values: Any) -> str:
+    return "[" + ", ".join(f"{float(x):.6g}" for x in values) + "]"

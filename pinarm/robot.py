@@ -44,13 +44,6 @@ _REFERENCES = {
 }
 
 
-def _build_model(path: Path) -> pin.Model:
-    try:
-        return pin.buildModelFromUrdf(str(path))
-    except (RuntimeError, ValueError) as exc:
-        raise PinarmError(f"{path}: Pinocchio cannot build a model from it: {exc}") from None
-
-
 class Robot:
     """A robot model with its dynamics and kinematics; build it with :func:`pinarm.load`.
 
@@ -483,7 +476,7 @@ def load(name: str | Path, gravity: Sequence[float] | np.ndarray | None = None) 
     errors = [f for f in urdf.inertia_findings(parsed) if f.severity == "error"]
     if errors:
         raise URDFError(str(info.urdf), "; ".join(f"{f.element}: {f.message}" for f in errors))
-    model = _build_model(info.urdf)
+    model = urdf.build_model(info.urdf)
     model.gravity.linear = np.array(
         info.gravity if gravity is None else vector(gravity, 3, "gravity")
     )

@@ -10,11 +10,17 @@ from __future__ import annotations
 import contextlib
 import io
 import logging
+import os
+import re
+import sys
+import tempfile
 import xml.etree.ElementTree as ET
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import yourdfpy
 
 from pinarm.errors import URDFError
@@ -54,13 +60,9 @@ def read(path: str | Path) -> yourdfpy.URDF:
     if root.tag != "robot":
         raise URDFError(str(path), f"the root element is <{root.tag}>, expected <robot>")
     _check_elements(path, root)
-    log = io.StringIO()
-    handler = logging.StreamHandler(log)
-    yourdfpy_logger = logging.getLogger("yourdfpy")
-    yourdfpy_logger.addHandler(handler)
     try:
-        with contextlib.redirect_stderr(io.StringIO()):
-            urdf = yourdfpy.URDF.load(
+        with quiet():
+            return yourdfpy.URDF.load(
                 str(path),
                 build_scene_graph=False,
                 build_collision_scene_graph=False,
@@ -69,9 +71,69 @@ def read(path: str | Path) -> yourdfpy.URDF:
             )
     except Exception as exc:  # yourdfpy raises bare ValueError/KeyError/AttributeError
         raise URDFError(str(path), f"yourdfpy cannot parse it: {exc}") from None
-    finally:
-        yourdfpy_logger.removeHandler(handler)
-    return urdf
+
+
+def build_model(path: str | Path) -> pin.Model:
+    """Pinocchio's model of a URDF; urdfdom's complaint (on the C-level stderr) becomes the
+    message of a URDFError naming the element, instead of reaching the terminal."""
+    with quiet() as captured:
+        try:
+            return pin.buildModelFromUrdf(str(path))
+        except Exception as exc:  # Boost.Python raises ValueError/RuntimeError/IndexError
+            failure = str(exc)
+    text = captured.getvalue()
+    detail = urdfdom_problem(text) or failure
+    raise URDFError(
+        str(path), f"Pinocchio cannot build a model from it: {detail}", urdfdom_element(text)
+    )
+
+
+@contextlib.contextmanager
+def quiet() -> Iterator[io.StringIO]:
+    """Silence yourdfpy's logger, Python's stderr and the C-level stderr (urdfdom's messages).
+
+    Yields a buffer that holds, on exit, what was written to the C-level stderr.
+    """
+    captured = io.StringIO()
+    logger = logging.getLogger("yourdfpy")
+    handler = logging.NullHandler()
+    logger.addHandler(handler)
+    saved_fd = None
+    with tempfile.TemporaryFile(mode="w+b") as tmp:
+        try:
+            sys.stderr.flush()
+            try:
+                saved_fd = os.dup(2)
+                os.dup2(tmp.fileno(), 2)
+            except OSError:  # no usable fd 2: nothing to silence at the C level
+                saved_fd = None
+            with contextlib.redirect_stderr(io.StringIO()):
+                yield captured
+        finally:
+            if saved_fd is not None:
+                os.dup2(saved_fd, 2)
+                os.close(saved_fd)
+            logger.removeHandler(handler)
+            tmp.seek(0)
+            captured.write(tmp.read().decode("utf-8", errors="replace"))
+
+
+def urdfdom_element(text: str) -> str | None:
+    """The element urdfdom's message names (``Joint [j1] is of type REVOLUTE ...``), if any."""
+    match = re.search(r"\b(joint|link)\s*\[([^\]]+)\]", text, flags=re.IGNORECASE)
+    if match is None:
+        return None
+    return f"{match.group(1).lower()} {match.group(2)!r}"
+
+
+def urdfdom_problem(text: str) -> str:
+    """urdfdom's first error line, without its source-file location lines."""
+    lines = [
+        line.strip()
+        for line in text.splitlines()
+        if line.strip() and not line.strip().startswith("at line")
+    ]
+    return " / ".join(line.removeprefix("Error:").strip() for line in lines[:2])
 
 
 def _number(path: Path, element: str, attrib: dict[str, str], key: str) -> None:
@@ -196,7 +258,25 @@ def moving_links(urdf: yourdfpy.URDF) -> set[str]:
     return moving
 
 
-def massless_moving_links(urdf: yourdfpy.URDF) -> list[str]:
+@dataclass(frozen=True)
+class MasslessBody:
+    """A moving rigid body without mass.
+
+    Attributes:
+        link: the body's first link (the child of the joint that moves it).
+        joint: that joint's name.
+        joint_type: its URDF type.
+        mass_downstream: whether links further down the tree carry mass (a gimbal's middle
+            link); if not, the joint moves no inertia at all and M(q) is singular.
+    """
+
+    link: str
+    joint: str
+    joint_type: str
+    mass_downstream: bool
+
+
+def massless_moving_links(urdf: yourdfpy.URDF) -> list[MasslessBody]:
     """Children of non-fixed joints whose rigid body carries no mass.
 
     A rigid body is the link plus the links welded to it by fixed joints (tip frames, tool
@@ -207,18 +287,20 @@ def massless_moving_links(urdf: yourdfpy.URDF) -> list[str]:
         link.name: float(link.inertial.mass or 0.0) if link.inertial is not None else 0.0
         for link in urdf.robot.links
     }
-    welded: dict[str, list[str]] = {}
+    children: dict[str, list] = {}
     for joint in urdf.robot.joints:
-        if joint.type == "fixed":
-            welded.setdefault(joint.parent, []).append(joint.child)
+        children.setdefault(joint.parent, []).append(joint)
 
-    def body_mass(link: str) -> float:
-        return mass.get(link, 0.0) + sum(body_mass(child) for child in welded.get(link, []))
+    def total(link: str, rigid_only: bool) -> float:
+        below = children.get(link, [])
+        return mass.get(link, 0.0) + sum(
+            total(j.child, rigid_only) for j in below if not rigid_only or j.type == "fixed"
+        )
 
     return [
-        joint.child
+        MasslessBody(joint.child, joint.name, joint.type, total(joint.child, False) > 0.0)
         for joint in urdf.robot.joints
-        if joint.type != "fixed" and body_mass(joint.child) <= 0.0
+        if joint.type != "fixed" and total(joint.child, True) <= 0.0
     ]
 
 

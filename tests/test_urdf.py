@@ -60,7 +60,8 @@ def test_point_masses_are_physical_and_gimbals_are_massless() -> None:
     point = urdf.read(catalog.robots_dir() / "planar_2r_point_mass.urdf")
     assert urdf.inertia_findings(point) == []
     pendulum = urdf.read(catalog.robots_dir() / "spherical_pendulum.urdf")
-    assert urdf.massless_moving_links(pendulum) == ["gimbal"]
+    (gimbal,) = urdf.massless_moving_links(pendulum)
+    assert (gimbal.link, gimbal.joint, gimbal.mass_downstream) == ("gimbal", "phi", True)
     assert "tip" in urdf.moving_links(pendulum)
 
 

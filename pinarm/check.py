@@ -1,0 +1,357 @@
+"""Check a URDF file: parse errors, physical inertia, joint limits, two forward kinematics.
+
+:func:`check_urdf` reads a URDF and never raises for a bad file: it collects findings
+(:class:`~pinarm.urdf.Finding`: parse errors, non-physical inertia, massless moving bodies,
+joint-limit problems) and compares the forward kinematics of two independent implementations,
+yourdfpy's and Pinocchio's, link by link at random configurations. :func:`pinarm.certify`
+certifies a loaded robot's dynamics.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+import yourdfpy
+from rich.markup import escape
+from rich.table import Table
+
+from pinarm import urdf as urdf_module
+from pinarm.errors import URDFError
+from pinarm.urdf import Finding
+
+#: Largest acceptable disagreement of the two forward kinematics [m for positions, rad for
+#: rotations].
+FK_TOLERANCE = 1e-9
+_SCALAR_TYPES = ("revolute", "continuous", "prismatic")
+_TINY = 1e-300
+
+
+def _fmt(x: float | None) -> str:
+    if x is None:
+        return "—"
+    if isinstance(x, float) and not math.isfinite(x):
+        return str(x)
+    return f"{x:.3g}"
+
+
+@dataclass(frozen=True)
+class UrdfReport:
+    """The findings of :func:`check_urdf` on one file.
+
+    Attributes:
+        path: the URDF file.
+        findings: errors and warnings, in the order they were found.
+        fk_max_error: largest disagreement of yourdfpy's and Pinocchio's link placements over
+            the random configurations [m or rad], or None when the comparison could not run.
+        n_configurations: configurations compared (0 when the comparison could not run).
+        n_links: links whose placements were compared.
+        fk_tolerance: the largest acceptable ``fk_max_error``.
+    """
+
+    path: str
+    findings: tuple[Finding, ...]
+    fk_max_error: float | None
+    n_configurations: int
+    n_links: int = 0
+    fk_tolerance: float = FK_TOLERANCE
+
+    @property
+    def errors(self) -> tuple[Finding, ...]:
+        return tuple(f for f in self.findings if f.severity == "error")
+
+    @property
+    def warnings(self) -> tuple[Finding, ...]:
+        return tuple(f for f in self.findings if f.severity == "warning")
+
+    @property
+    def ok(self) -> bool:
+        """No error (warnings allowed)."""
+        return not self.errors
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "path": self.path,
+            "ok": self.ok,
+            "errors": len(self.errors),
+            "warnings": len(self.warnings),
+            "findings": [
+                {"severity": f.severity, "element": f.element, "message": f.message}
+                for f in self.findings
+            ],
+            "fk_max_error": self.fk_max_error,
+            "fk_tolerance": self.fk_tolerance,
+            "n_configurations": self.n_configurations,
+            "n_links": self.n_links,
+        }
+
+    def table(self) -> Table:
+        """The findings as a rich table (severity, element, message)."""
+        table = Table(title=escape(f"URDF check: {self.path}"), min_width=80)
+        table.add_column("severity", no_wrap=True)
+        table.add_column("element", overflow="fold")
+        table.add_column("message")
+        for f in self.findings:
+            style = "bold red" if f.severity == "error" else "yellow"
+            table.add_row(f.severity, escape(f.element), escape(f.message), style=style)
+        if not self.findings:
+            table.add_row("ok", "robot", "no errors, no warnings", style="green")
+        if self.fk_max_error is None:
+            fk = "yourdfpy vs Pinocchio forward kinematics: not compared"
+        else:
+            verdict = "agree" if self.fk_max_error <= self.fk_tolerance else "DISAGREE"
+            fk = (
+                f"yourdfpy vs Pinocchio forward kinematics {verdict}: max error "
+                f"{self.fk_max_error:.3g} (tolerance {self.fk_tolerance:g}) over "
+                f"{self.n_links} links x {self.n_configurations} configurations"
+            )
+        table.caption = escape(
+            f"{len(self.errors)} error(s), {len(self.warnings)} warning(s); {fk}"
+        )
+        return table
+
+
+def _limit_findings(parsed: yourdfpy.URDF) -> list[Finding]:
+    findings = []
+    for joint in parsed.robot.joints:
+        if joint.type not in ("revolute", "prismatic", "continuous"):
+            continue
+        element = f"joint {joint.name!r}"
+        limit = joint.limit
+        if limit is None:
+            if joint.type != "continuous":
+                findings.append(
+                    Finding(
+                        "error",
+                        element,
+                        f"a {joint.type} joint needs <limit lower upper effort velocity> "
+                        f"(URDF requires it; Pinocchio refuses the file without it)",
+                    )
+                )
+            continue
+        if joint.type != "continuous":
+            lower = 0.0 if limit.lower is None else float(limit.lower)
+            upper = 0.0 if limit.upper is None else float(limit.upper)
+            if lower > upper:
+                findings.append(
+                    Finding("error", element, f"lower limit {lower:g} > upper limit {upper:g}")
+                )
+            elif lower == upper:
+                findings.append(
+                    Finding(
+                        "warning",
+                        element,
+                        f"lower limit = upper limit = {lower:g}: the joint cannot move"
+                        + (
+                            " (lower/upper missing: URDF's default is 0)"
+                            if limit.lower is None and limit.upper is None
+                            else ""
+                        ),
+                    )
+                )
+        for key, unit in (("effort", "N or N m"), ("velocity", "m/s or rad/s")):
+            value = getattr(limit, key)
+            if value is None:
+                findings.append(
+                    Finding(
+                        "error",
+                        element,
+                        f"<limit> has no {key} (URDF requires it; Pinocchio refuses the file "
+                        f"without it)",
+                    )
+                )
+            elif not float(value) > 0.0:
+                findings.append(
+                    Finding("warning", element, f"{key} limit {float(value):g} {unit} is not > 0")
+                )
+    return findings
+
+
+def _mass_findings(parsed: yourdfpy.URDF) -> list[Finding]:
+    """Moving rigid bodies without mass (:func:`pinarm.urdf.massless_moving_links`)."""
+    findings = []
+    for body in urdf_module.massless_moving_links(parsed):
+        moved_by = f"child of {body.joint_type} joint {body.joint!r}"
+        if body.mass_downstream:
+            message = (
+                f"moving link without mass ({moved_by}); legitimate for an intermediate link of "
+                f"a gimbal, as links further down carry mass, suspicious otherwise"
+            )
+        else:
+            message = (
+                f"moving link without mass ({moved_by}), and nothing downstream carries mass "
+                f"either: joint {body.joint!r} moves no inertia, so M(q) is singular"
+            )
+        findings.append(Finding("warning", f"link {body.link!r}", message))
+    return findings
+
+
+def _build_pinocchio(path: Path) -> tuple[pin.Model | None, list[Finding]]:
+    try:
+        return urdf_module.build_model(path), []
+    except URDFError as exc:
+        return None, [Finding("error", exc.element or "robot", exc.problem)]
+
+
+def _scene(parsed: yourdfpy.URDF) -> yourdfpy.URDF:
+    return yourdfpy.URDF(
+        robot=parsed.robot,
+        build_scene_graph=True,
+        build_collision_scene_graph=False,
+        load_meshes=False,
+        load_collision_meshes=False,
+    )
+
+
+def _fk_compare(
+    parsed: yourdfpy.URDF, model: pin.Model, n: int, seed: int
+) -> tuple[float | None, int, list[Finding]]:
+    """Max link-placement disagreement of yourdfpy and Pinocchio over n random configurations."""
+    findings: list[Finding] = []
+    try:
+        scene = _scene(parsed)
+    except Exception as exc:  # yourdfpy's scene graph construction
+        findings.append(Finding("error", "robot", f"yourdfpy cannot build its scene graph: {exc}"))
+        return None, 0, findings
+    joints = {j.name: j for j in parsed.robot.joints}
+    free = [j for j in parsed.robot.joints if j.type in _SCALAR_TYPES and j.mimic is None]
+    mimics = [j for j in parsed.robot.joints if j.type in _SCALAR_TYPES and j.mimic is not None]
+    others = sorted(
+        {j.type for j in parsed.robot.joints if j.type not in (*_SCALAR_TYPES, "fixed")}
+    )
+    if others:
+        findings.append(
+            Finding(
+                "warning",
+                "robot",
+                f"joints of type {', '.join(others)} are held at their neutral configuration in "
+                f"the forward-kinematics comparison (yourdfpy does not move them)",
+            )
+        )
+    # Where each URDF joint's coordinates sit in Pinocchio's q (mapped by name).
+    slots: dict[str, tuple[int, int]] = {}
+    for joint in free + mimics:
+        if not model.existJointName(joint.name):
+            findings.append(
+                Finding("error", f"joint {joint.name!r}", "missing from Pinocchio's model")
+            )
+            return None, 0, findings
+        jid = model.getJointId(joint.name)
+        slots[joint.name] = (model.idx_qs[jid], model.nqs[jid])
+    for joint in mimics:
+        leader = joints.get(joint.mimic.joint)
+        if leader is None or leader.type not in _SCALAR_TYPES or leader.mimic is not None:
+            findings.append(
+                Finding(
+                    "error",
+                    f"joint {joint.name!r}",
+                    f"mimics {joint.mimic.joint!r}, which is not a free revolute, continuous or "
+                    f"prismatic joint",
+                )
+            )
+            return None, 0, findings
+        findings.append(
+            Finding(
+                "warning",
+                f"joint {joint.name!r}",
+                f"mimic joint ({joint.mimic.multiplier:g} x {joint.mimic.joint!r} + "
+                f"{joint.mimic.offset:g}): Pinocchio's model (mimic=False) treats it as an "
+                f"independent coordinate; the FK comparison sets it to the mimicked value",
+            )
+        )
+    frame_ids = {}
+    for link in parsed.robot.links:
+        fid = model.getFrameId(link.name, pin.FrameType.BODY)
+        if fid >= model.nframes:
+            findings.append(
+                Finding("error", f"link {link.name!r}", "has no BODY frame in Pinocchio's model")
+            )
+            continue
+        frame_ids[link.name] = fid
+    data = model.createData()
+    rng = np.random.default_rng(seed)
+    worst = 0.0
+    worst_at = ""
+    for _ in range(n):
+        values: dict[str, float] = {}
+        for joint in free:
+            lo, hi = -math.pi, math.pi
+            limit = joint.limit
+            if joint.type != "continuous" and limit is not None:
+                lower = limit.lower if limit.lower is not None else 0.0
+                upper = limit.upper if limit.upper is not None else 0.0
+                if math.isfinite(lower) and math.isfinite(upper) and lower < upper:
+                    lo, hi = float(lower), float(upper)
+            values[joint.name] = float(rng.uniform(lo, hi))
+        all_values = dict(values)
+        for joint in mimics:
+            mimic = joint.mimic
+            all_values[joint.name] = mimic.multiplier * values[mimic.joint] + mimic.offset
+        q = pin.neutral(model)
+        for name, value in all_values.items():
+            iq, nq = slots[name]
+            if nq == 1:
+                q[iq] = value
+            else:  # unbounded revolute: (cos, sin)
+                q[iq], q[iq + 1] = math.cos(value), math.sin(value)
+        scene.update_cfg(values)
+        pin.framesForwardKinematics(model, data, q)
+        for link, fid in frame_ids.items():
+            T = np.asarray(scene.get_transform(link), dtype=float)
+            oMf = data.oMf[fid]
+            position = float(np.linalg.norm(T[:3, 3] - oMf.translation))
+            rotation = float(np.linalg.norm(pin.log3(T[:3, :3].T @ oMf.rotation)))
+            error = max(position, rotation)
+            if not error <= worst:  # also catches NaN
+                worst = error if math.isfinite(error) else math.inf
+                worst_at = link
+    if worst > FK_TOLERANCE:
+        findings.append(
+            Finding(
+                "error",
+                f"link {worst_at!r}",
+                f"yourdfpy's and Pinocchio's placements of the link differ by {worst:.3g} "
+                f"(> {FK_TOLERANCE:g} m or rad)",
+            )
+        )
+    return worst, len(frame_ids), findings
+
+
+def check_urdf(path: str | Path, n_configurations: int = 20, seed: int = 0) -> UrdfReport:
+    """Check a URDF file: parse errors, inertia, masses, joint limits, FK of two libraries.
+
+    Never raises for a bad file: every problem is a :class:`~pinarm.urdf.Finding` of the report.
+
+    Args:
+        path: the URDF file.
+        n_configurations: random configurations at which yourdfpy's and Pinocchio's link
+            placements are compared (uniform within the joint limits, [−π, π] where unlimited).
+        seed: seed of those configurations.
+
+    Returns:
+        The :class:`UrdfReport`; ``report.ok`` is False when there is any error.
+    """
+    path = Path(path)
+    findings: list[Finding] = []
+    try:
+        parsed = urdf_module.read(path)
+    except URDFError as exc:
+        return UrdfReport(
+            str(path), (Finding("error", exc.element or "file", exc.problem),), None, 0
+        )
+    findings += urdf_module.inertia_findings(parsed)
+    findings += _mass_findings(parsed)
+    findings += _limit_findings(parsed)
+    model, build_findings = _build_pinocchio(path)
+    findings += build_findings
+    fk_max_error, n_links, n_done = None, 0, 0
+    if model is not None and n_configurations > 0:
+        with urdf_module.quiet():  # yourdfpy logs through its logger while it updates the scene
+            fk_max_error, n_links, fk_findings = _fk_compare(parsed, model, n_configurations, seed)
+        findings += fk_findings
+        n_done = n_configurations if fk_max_error is not None else 0
+    return UrdfReport(str(path), tuple(findings), fk_max_error, n_done, n_links)
