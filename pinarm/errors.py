@@ -39,8 +39,10 @@ class UnknownNameError(PinarmError, KeyError):
         message = f"{argument}: unknown name {name!r}"
         if close:
             message += f"; did you mean {', '.join(repr(c) for c in close)}?"
+        else:
+            message += "."
         if len(valid) <= 40:
-            message += f". Valid names: {', '.join(valid)}."
+            message += f" Valid names: {', '.join(valid)}."
         super().__init__(message)
 
     def __str__(self) -> str:  # KeyError would quote the whole message
