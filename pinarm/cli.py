@@ -248,6 +248,14 @@ def _tour(args: argparse.Namespace, console: Console) -> int:
     return tour(args.examples or None, args.json, args.out)
 
 
+# ------------------------------------------------------------------------------ derive
+def _derive(args: argparse.Namespace, console: Console) -> int:
+    from pinarm.symbolic import derive_command
+
+    print(derive_command(args.name, latex=args.latex), end="")
+    return 0
+
+
 # ------------------------------------------------------------------------------ main
 def _positive_int(text: str) -> int:
     try:
@@ -298,6 +306,16 @@ def _parser() -> argparse.ArgumentParser:
     tour.add_argument("--out", metavar="DIR", help="also write results.json and figures there")
     tour.add_argument("examples", nargs="*", metavar="EXAMPLE", help="example keys (default: all)")
     tour.set_defaults(run=_tour)
+
+    derive = sub.add_parser(
+        "derive",
+        help="derive M, C, g and the Euler–Lagrange equations symbolically (sympy)",
+        description="Lagrange's equations of a robot with revolute and prismatic joints "
+        "(up to 6), with its link parameters as symbols and their values listed.",
+    )
+    derive.add_argument("name", help="a robot name (see `pinarm robots`) or a URDF path")
+    derive.add_argument("--latex", action="store_true", help="print LaTeX instead of text")
+    derive.set_defaults(run=_derive)
     return parser
 
 

@@ -234,3 +234,17 @@ def test_console_script():
     assert done.returncode == 2
     assert done.stderr.startswith("pinarm: error: ")
     assert "Traceback" not in done.stderr
+
+
+def test_derive_prints_the_lagrangian(capsys):
+    assert main(["derive", "planar_2r_point_mass"]) == 0
+    out = capsys.readouterr().out
+    assert "M11 = " in out
+    assert "Euler-Lagrange" in out
+    assert main(["derive", "planar_2r_point_mass", "--latex"]) == 0
+    assert "\\begin{align*}" in capsys.readouterr().out
+
+
+def test_derive_refuses_continuous_joints(capsys):
+    assert main(["derive", "kinova"]) == 2
+    assert "continuous" in capsys.readouterr().err

@@ -10,7 +10,7 @@ def test_every_closed_form_is_compared_and_agrees() -> None:
     report = example.run()
     assert set(example.ROBOTS) == set(MODULES)
     assert report.ok, [name for name, ok in report.checks.items() if not ok]
-    assert len(report.checks) == 6 * len(MODULES)
+    assert len(report.checks) == (6 + 5) * len(MODULES) + 2  # 4 routes, 2 symbolic identities
 
 
 def test_errata_carry_both_expressions() -> None:

@@ -1,0 +1,57 @@
+"""exam Ex. 1: the PRR robot's base parameters and coefficients a1…a5."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pinarm
+from pinarm.examples import prr_regressor as example
+from pinarm.examples.report import Report
+
+
+@pytest.fixture(scope="module")
+def report() -> Report:
+    return example.run()
+
+
+def rows(report: Report) -> dict[str, object]:
+    return {row.quantity: row for row in report.rows}
+
+
+def test_self_checks_pass(report: Report) -> None:
+    assert report.ok, report.checks
+
+
+def test_counts_match_the_exercise(report: Report) -> None:
+    found = rows(report)
+    for quantity in (
+        "standard parameters 10 n",
+        "never appear",
+        "appear in combinations",
+        "base parameters p (exam's assumptions)",
+    ):
+        assert found[quantity].verdict == "agrees", quantity
+
+
+def test_corrected_regressor_reproduces_rnea_and_printed_does_not() -> None:
+    robot = pinarm.load("prr")
+    a = example.exam_coefficients(robot.parameters)
+    rng = np.random.default_rng(11)
+    worst_printed = 0.0
+    for _ in range(10):
+        q = robot.random_configuration(rng)
+        v, acc = rng.uniform(-2, 2, 3), rng.uniform(-2, 2, 3)
+        tau = robot.rnea(q, v, acc)
+        Y = example.exam_regressor(q, v, acc, 9.81, printed=False)
+        assert np.abs(Y @ a - tau).max() <= 1e-10 * (1 + np.abs(tau).max())
+        Yp = example.exam_regressor(q, v, acc, 9.81, printed=True)
+        worst_printed = max(worst_printed, np.abs(Yp @ a - tau).max())
+    assert worst_printed > 1e-3
+    assert rows(example.run())["eq. (3) Y23"].verdict == "erratum"
+
+
+def test_coefficients_from_the_parameters() -> None:
+    p = pinarm.load("prr").parameters
+    a = example.exam_coefficients(p)
+    assert a == pytest.approx([7.5, 0.034, 0.21975, 0.525, 0.22375])
