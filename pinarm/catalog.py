@@ -15,7 +15,7 @@ import importlib.resources
 import math
 import tomllib
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -79,6 +79,19 @@ class RobotInfo:
     force_elements: tuple[ForceElementSpec, ...] = ()
     notes: str = ""
     bundled: bool = False
+
+    def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
+        # MappingProxyType does not pickle: send plain dicts, wrap them again on arrival.
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        values["parameters"] = dict(self.parameters)
+        values["configurations"] = dict(self.configurations)
+        return (_restore_info, (values,))
+
+
+def _restore_info(values: dict[str, Any]) -> RobotInfo:
+    values["parameters"] = MappingProxyType(values["parameters"])
+    values["configurations"] = MappingProxyType(values["configurations"])
+    return RobotInfo(**values)
 
 
 # name -> (path below example-robot-data/robots, tip frame, title)

@@ -148,6 +148,11 @@ class Robot:
         """Mass carried by each joint's body (fixed links merged) [kg], shape (njoints - 1,)."""
         return np.array([inertia.mass for inertia in self.model.inertias][1:])
 
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
+        # Pickles (for process pools) as its model, metadata and force elements; the copy gets a
+        # fresh Data and loads its visual geometry again when asked.
+        return (Robot, (self.model, self.info, self.force_elements))
+
     def __repr__(self) -> str:
         return (
             f"Robot({self.name!r}, nq={self.nq}, nv={self.nv}, nu={self.nu}, "

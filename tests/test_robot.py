@@ -316,3 +316,15 @@ def test_metadata_errors_are_clear() -> None:
     bare = pinarm.Robot(model, replace(info, tip=None), elements)
     with pytest.raises(MetadataError, match="no tip frame"):
         bare.tip_position([0.0, 0.0])
+
+
+def test_robots_pickle_for_process_pools() -> None:
+    import pickle
+
+    for name in ("two_mass_elastic", "kinova"):
+        r = robot(name).with_scaled_inertias(1.1)
+        copy = pickle.loads(pickle.dumps(r))
+        q, v, a = random_states(r, 1, seed=9)[0]
+        assert np.array_equal(copy.rnea(q, v, a), r.rnea(q, v, a))
+        assert copy.info == r.info
+        assert copy.data is not r.data

@@ -32,11 +32,6 @@ from pinarm.analysis.equilibria import (
     unactuated_residual,
     unforced_equilibria,
 )
-from pinarm.analysis.exceptions import (
-    NotAnEquilibriumError,
-    NotAnEquilibriumWarning,
-    UncontrollableError,
-)
 from pinarm.analysis.linearize import (
     Linearization,
     finite_difference_linearization,
@@ -76,6 +71,11 @@ from pinarm.analysis.regressor import (
 )
 from pinarm.analysis.stability import Stability, classify
 from pinarm.analysis.variants import viscous_damping, with_force_elements
+from pinarm.errors import (
+    NotAnEquilibriumError,
+    NotAnEquilibriumWarning,
+    UncontrollableError,
+)
 
 __all__ = [
     "LQR",

@@ -28,9 +28,8 @@ import scipy.linalg
 import scipy.signal
 
 from pinarm.analysis._arrays import finite, floats, square
-from pinarm.analysis.exceptions import UncontrollableError
 from pinarm.analysis.linearize import Linearization
-from pinarm.errors import InputError
+from pinarm.errors import InputError, UncontrollableError
 from pinarm.validation import describe, matrix, vector
 
 

@@ -31,8 +31,7 @@ import numpy as np
 from scipy import optimize
 
 from pinarm.analysis._arrays import floats
-from pinarm.analysis.exceptions import NotAnEquilibriumError
-from pinarm.errors import InputError
+from pinarm.errors import InputError, NotAnEquilibriumError
 from pinarm.robot import Robot
 from pinarm.validation import describe, vector
 

@@ -33,8 +33,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from pinarm.analysis.exceptions import NotAnEquilibriumError, NotAnEquilibriumWarning
-from pinarm.errors import InputError
+from pinarm.errors import InputError, NotAnEquilibriumError, NotAnEquilibriumWarning
 from pinarm.robot import Robot
 from pinarm.validation import vector
 
