@@ -149,6 +149,28 @@ class NotAnEquilibriumWarning(UserWarning):
         self.residual = residual
 
 
+class UnreachableError(PinarmError, ValueError):
+    """A point of a constraint surface that the arm cannot reach.
+
+    Attributes:
+        argument: the offending argument (``"s"``).
+        value: its value.
+        distance: the distance of the target point from the base [m].
+        reach: the interval of reachable distances (|l1 − l2|, l1 + l2) [m].
+    """
+
+    def __init__(self, argument: str, value: float, distance: float, reach: tuple[float, float]):
+        self.argument = argument
+        self.value = value
+        self.distance = distance
+        self.reach = reach
+        super().__init__(
+            f"{argument} = {value:.6g}: the slot point is at {distance:.6g} m from the base, "
+            f"outside the arm's reach [{reach[0]:.6g}, {reach[1]:.6g}] m; choose a point of the "
+            "slot within that annulus"
+        )
+
+
 class DependencyError(PinarmError, ImportError):
     """An optional dependency is missing; the message says how to install it."""
 
