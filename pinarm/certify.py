@@ -20,7 +20,6 @@ Each property reports the worst residual found, its tolerance and whether it pas
 from __future__ import annotations
 
 import importlib
-import importlib.util
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -47,7 +46,6 @@ SIM_TOLERANCE = 1e-6
 #: Same, when Coulomb friction (a discontinuous force that RK4 integrates to first order) acts.
 SIM_TOLERANCE_COULOMB = 5e-2
 
-_SCALAR_TYPES = ("revolute", "continuous", "prismatic")
 _TINY = 1e-300
 
 
@@ -71,7 +69,6 @@ class Property:
         passed: ``residual <= tolerance`` (``residual > tolerance`` when ``sense`` is ``">"``).
         detail: how it was measured and where the worst value occurred.
         sense: ``"<="`` or ``">"``.
-        skipped: True when the check could not run (``passed`` is then True).
     """
 
     name: str
@@ -80,7 +77,6 @@ class Property:
     passed: bool
     detail: str = ""
     sense: str = "<="
-    skipped: bool = False
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -89,7 +85,6 @@ class Property:
             "tolerance": self.tolerance,
             "sense": self.sense,
             "passed": self.passed,
-            "skipped": self.skipped,
             "detail": self.detail,
         }
 
@@ -137,20 +132,18 @@ class Certificate:
         table.add_column("verdict", no_wrap=True)
         table.add_column("detail")
         for p in self.properties:
-            if p.skipped:
-                verdict, style = "skipped", "dim"
-            elif p.passed:
+            if p.passed:
                 verdict, style = "passed", "green"
             else:
                 verdict, style = "FAILED", "bold red"
-            bound = "" if p.skipped else f"{p.sense} {p.tolerance:.3g}"
+            bound = f"{p.sense} {p.tolerance:.3g}"
             table.add_row(
                 escape(p.name), _fmt(p.residual), bound, verdict, escape(p.detail), style=style
             )
-        passed = sum(p.passed and not p.skipped for p in self.properties)
-        ran = sum(not p.skipped for p in self.properties)
+        passed = sum(p.passed for p in self.properties)
         table.caption = (
-            f"{passed}/{ran} properties passed at {self.n_states} random states (seed {self.seed})"
+            f"{passed}/{len(self.properties)} properties passed at {self.n_states} random "
+            f"states (seed {self.seed})"
         )
         return table
 
@@ -234,18 +227,7 @@ def _simulation_property(
     model property is that the balance holds as dt → 0, hence the retry at a tenth of the step.
     """
     name = "energy balance, passive simulation"
-    sim = None
-    if importlib.util.find_spec("pinarm.sim") is not None:
-        sim = importlib.import_module("pinarm.sim")
-    if not callable(getattr(sim, "simulate", None)):
-        return Property(
-            name,
-            0.0,
-            SIM_TOLERANCE,
-            True,
-            "pinarm.sim.simulate is not available: not run",
-            skipped=True,
-        )
+    sim = importlib.import_module("pinarm.sim")  # looked up at call time: tests substitute it
 
     q0 = robot.random_configuration(rng)
     v0 = rng.uniform(-1.0, 1.0, robot.nv)

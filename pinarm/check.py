@@ -28,15 +28,6 @@ from pinarm.urdf import Finding
 #: rotations].
 FK_TOLERANCE = 1e-9
 _SCALAR_TYPES = ("revolute", "continuous", "prismatic")
-_TINY = 1e-300
-
-
-def _fmt(x: float | None) -> str:
-    if x is None:
-        return "—"
-    if isinstance(x, float) and not math.isfinite(x):
-        return str(x)
-    return f"{x:.3g}"
 
 
 @dataclass(frozen=True)

@@ -60,7 +60,7 @@ def test_bundled_robot_is_certified(name):
     assert "Ṁ − 2C skew" in names
     assert "energy balance, passive simulation" in names
     for p in certificate.properties:
-        if not p.skipped and p.sense == "<=":
+        if p.sense == "<=":
             assert 0.0 <= p.residual <= p.tolerance
 
 
@@ -137,7 +137,6 @@ def test_simulation_energy_balance_with_a_conforming_simulator(monkeypatch, name
     certificate = certify(pinarm.load(name), n_states=2, sim_time=0.3)
     prop = certificate.properties[-1]
     assert prop.name == "energy balance, passive simulation"
-    assert not prop.skipped
     assert prop.passed, prop.detail
     assert calls == [(None, 0.3, 1e-3)]  # controller None: zero torque
 
