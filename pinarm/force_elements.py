@@ -13,7 +13,7 @@ D the dampers and viscous friction (dissipated power vᵀ D v) and F_c the Coulo
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -39,6 +39,18 @@ class ForceElements:
     coulomb: np.ndarray
     specs: tuple[ForceElementSpec, ...]
     q_index: np.ndarray
+    # Derived once, for the hot path: which terms exist, and D's diagonal when D is diagonal
+    # (viscous friction only: an elementwise product instead of a matrix product).
+    _springs: bool = field(init=False, repr=False, compare=False)
+    _coulomb: bool = field(init=False, repr=False, compare=False)
+    _diagonal: np.ndarray | None = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        diagonal = np.diag(self.damping).copy()
+        is_diagonal = np.array_equal(self.damping, np.diag(diagonal))
+        object.__setattr__(self, "_springs", bool(self.stiffness.any()))
+        object.__setattr__(self, "_coulomb", bool(self.coulomb.any()))
+        object.__setattr__(self, "_diagonal", diagonal if is_diagonal else None)
 
     @property
     def empty(self) -> bool:
@@ -47,15 +59,17 @@ class ForceElements:
 
     @property
     def has_coulomb(self) -> bool:
-        return bool(self.coulomb.any())
+        return self._coulomb
 
     def _x(self, q: np.ndarray) -> np.ndarray:
         return q if q.shape[0] == self.q_index.shape[0] else q[self.q_index]
 
     def force(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """f_e(q, v) = K x(q) + D v + F_c sign(v), shape (nv,) [N or N m]."""
-        f = self.stiffness @ self._x(q) + self.damping @ v
-        if self.has_coulomb:
+        f = self._diagonal * v if self._diagonal is not None else self.damping @ v
+        if self._springs:
+            f += self.stiffness @ self._x(q)
+        if self._coulomb:
             f += self.coulomb * np.sign(v)
         return f
 

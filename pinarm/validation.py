@@ -1,32 +1,26 @@
 """Input checks at pinarm's public boundary, cheap on the hot path.
 
 A float64 numpy vector of the right shape costs one type test, one dtype test, one shape test and
-one range test, ``x.dot(x) <= 1e200`` (about 0.25 µs where ``np.isfinite(x).all()`` costs 1 µs):
-NaN fails every comparison, ±inf exceeds the bound, and so does a vector of norm beyond
-``MAGNITUDE`` = 1e100, whose products would overflow inside the dynamics and come back as inf
-without an error. Anything else (lists, integer arrays, scalars) takes the slow path, which
-converts or raises an :class:`~pinarm.errors.InputError` naming the argument.
+one range test, ``math.hypot(*x.tolist()) <= 1e100`` (about 0.15 µs where
+``np.isfinite(x).all()`` costs 1 µs; hypot scales internally, so it never overflows): NaN fails
+every comparison, ±inf exceeds the bound, and so does a vector of norm beyond ``MAGNITUDE`` =
+1e100, whose products would overflow inside the dynamics and come back as inf without an error.
+Anything else (lists, integer arrays, scalars) takes the slow path, which converts or raises an
+:class:`~pinarm.errors.InputError` naming the argument.
 """
 
 from __future__ import annotations
 
 import math
-import warnings
 from typing import Any
 
 import numpy as np
 
 from pinarm.errors import InputError
 
-# x.dot(x) overflows to inf for entries beyond 1e154, which the range test then refuses with an
-# InputError; numpy's RuntimeWarning about it, attributed to this module only, is noise.
-warnings.filterwarnings(
-    "ignore", "overflow encountered in dot", RuntimeWarning, module=r"pinarm\.validation"
-)
-
 _FLOAT64 = np.dtype(np.float64)
 MAGNITUDE = 1e100
-_SQUARED = MAGNITUDE * MAGNITUDE
+_hypot = math.hypot
 
 
 def describe(x: Any) -> str:
@@ -54,7 +48,7 @@ def _convert(x: Any, name: str) -> np.ndarray:
 
 
 def _in_range(arr: np.ndarray) -> bool:
-    return bool(np.isfinite(arr).all()) and math.hypot(*arr.ravel().tolist()) <= MAGNITUDE
+    return _hypot(*arr.ravel().tolist()) <= MAGNITUDE  # False for NaN and inf too
 
 
 def _out_of_range(arr: np.ndarray, name: str) -> InputError:
@@ -70,7 +64,7 @@ def _out_of_range(arr: np.ndarray, name: str) -> InputError:
 def vector(x: Any, n: int, name: str) -> np.ndarray:
     """``x`` as a finite float64 vector of shape (n,); raise InputError otherwise."""
     if type(x) is np.ndarray and x.dtype is _FLOAT64 and x.shape == (n,):
-        if x.dot(x) <= _SQUARED:
+        if _hypot(*x.tolist()) <= MAGNITUDE:
             return x
         raise _out_of_range(x, name)
     arr = _convert(x, name)
