@@ -35,7 +35,7 @@ from pinarm.errors import (
     URDFError,
 )
 from pinarm.force_elements import ForceElements, JointSlot, assemble
-from pinarm.validation import describe, vector
+from pinarm.validation import describe, fast_path, vector
 
 _REFERENCES = {
     "local": pin.ReferenceFrame.LOCAL,
@@ -68,6 +68,9 @@ class Robot:
         self._nq = model.nq
         self._nv = model.nv
         self._needs_normalization = model.nq != model.nv
+        self._fast_q = fast_path(model.nq)
+        self._fast_qv = fast_path(model.nq, model.nv)
+        self._fast_qva = fast_path(model.nq, model.nv, model.nv)
         self._frame_ids: dict[str, int] = {}
         self._visual_model: pin.GeometryModel | None = None
         actuated = info.actuated
@@ -88,6 +91,7 @@ class Robot:
         self._S.flags.writeable = False
         self._fully_actuated = columns == list(range(self._nv))
         self._actuated = tuple(actuated)
+        self._fast_qvu = fast_path(model.nq, model.nv, len(columns))
         n = self._nv
         self._lower_pairs = [(i, j) for j in range(n) for i in range(j + 1, n)]
         self._lower_mask = np.tril(np.ones((n, n), dtype=bool), -1)
@@ -272,7 +276,8 @@ class Robot:
 
         MLS eq. (4.19); Pinocchio's ``crba`` fills the upper triangle, mirrored here.
         """
-        q = self._q(q)
+        if not self._fast_q(q) or self._needs_normalization:
+            q = self._q(q)
         return self._symmetrize(pin.crba(self.model, self.data, q))
 
     def C(self, q: Any, v: Any) -> np.ndarray:
@@ -280,8 +285,8 @@ class Robot:
 
         C(q, v) v is the Coriolis and centrifugal force, and Ṁ − 2C is skew-symmetric.
         """
-        q = self._q(q)
-        v = vector(v, self._nv, "v")
+        if not self._fast_qv(q, v) or self._needs_normalization:
+            q, v = self._q(q), vector(v, self._nv, "v")
         return pin.computeCoriolisMatrix(self.model, self.data, q, v)
 
     def Mdot(self, q: Any, v: Any) -> np.ndarray:
@@ -291,7 +296,8 @@ class Robot:
 
     def g(self, q: Any) -> np.ndarray:
         """Generalized gravity g(q) = ∂V/∂q [N, N m], shape (nv,) (MLS's N, the notes' G)."""
-        q = self._q(q)
+        if not self._fast_q(q) or self._needs_normalization:
+            q = self._q(q)
         return pin.computeGeneralizedGravity(self.model, self.data, q)
 
     def force_element_force(self, q: Any, v: Any) -> np.ndarray:
@@ -304,8 +310,8 @@ class Robot:
 
     def nle(self, q: Any, v: Any) -> np.ndarray:
         """Nonlinear effects C(q, v) v + g(q) + f_e(q, v) [N, N m], shape (nv,)."""
-        q = self._q(q)
-        v = vector(v, self._nv, "v")
+        if not self._fast_qv(q, v) or self._needs_normalization:
+            q, v = self._q(q), vector(v, self._nv, "v")
         out = pin.nonLinearEffects(self.model, self.data, q, v)
         if self._fe is not None:
             out += self._fe.force(q, v)
@@ -316,9 +322,8 @@ class Robot:
 
         Pinocchio's recursive Newton–Euler algorithm (MLS §2.4), plus the force elements.
         """
-        q = self._q(q)
-        v = vector(v, self._nv, "v")
-        a = vector(a, self._nv, "a")
+        if not self._fast_qva(q, v, a) or self._needs_normalization:
+            q, v, a = self._q(q), vector(v, self._nv, "v"), vector(a, self._nv, "a")
         out = pin.rnea(self.model, self.data, q, v, a)
         if self._fe is not None:
             out += self._fe.force(q, v)
@@ -336,14 +341,13 @@ class Robot:
         (shape (nu,)). Raises SingularityError where M(q) is singular (e.g. the spherical
         pendulum at θ = 0), where the result would be inf or NaN.
         """
-        q = self._q(q)
-        v = vector(v, self._nv, "v")
-        tau = vector(tau, self.nu, "tau")
+        if not self._fast_qvu(q, v, tau) or self._needs_normalization:
+            q, v, tau = self._q(q), vector(v, self._nv, "v"), vector(tau, self.nu, "tau")
         force = tau if self._fully_actuated else self._S @ tau
         if self._fe is not None:
             force = force - self._fe.force(q, v)
         a = pin.aba(self.model, self.data, q, v, force)
-        if not math.isfinite(sum(a.tolist())):
+        if not math.hypot(*a.tolist()) < math.inf:
             raise SingularityError(
                 "M(q)",
                 f"the articulated-body algorithm divided by zero at q = {q.tolist()} "

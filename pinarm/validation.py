@@ -12,6 +12,7 @@ Anything else (lists, integer arrays, scalars) takes the slow path, which conver
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -75,6 +76,60 @@ def vector(x: Any, n: int, name: str) -> np.ndarray:
     if not _in_range(arr):
         raise _out_of_range(arr, name)
     return arr
+
+
+def fast_path(*sizes: int) -> Callable[..., bool]:
+    """A predicate for 1 to 3 arrays: all float64 vectors of these sizes, jointly in range.
+
+    It is the fast path of :func:`vector` for several arguments at once (one range test over
+    their concatenation); when it says False, check each argument with :func:`vector`, which
+    names the one at fault (or passes them all: the joint norm may exceed the bound alone).
+    """
+    shapes = [(n,) for n in sizes]
+    nd, f64, hypot, bound = np.ndarray, _FLOAT64, _hypot, MAGNITUDE
+    if len(shapes) == 1:
+        (s1,) = shapes
+
+        def ok1(x: Any) -> bool:
+            return (
+                type(x) is nd and x.dtype is f64 and x.shape == s1 and hypot(*x.tolist()) <= bound
+            )
+
+        return ok1
+    if len(shapes) == 2:
+        s1, s2 = shapes
+
+        def ok2(x: Any, y: Any) -> bool:
+            return (
+                type(x) is nd
+                and type(y) is nd
+                and x.dtype is f64
+                and y.dtype is f64
+                and x.shape == s1
+                and y.shape == s2
+                and hypot(*x.tolist(), *y.tolist()) <= bound
+            )
+
+        return ok2
+    if len(shapes) == 3:
+        s1, s2, s3 = shapes
+
+        def ok3(x: Any, y: Any, z: Any) -> bool:
+            return (
+                type(x) is nd
+                and type(y) is nd
+                and type(z) is nd
+                and x.dtype is f64
+                and y.dtype is f64
+                and z.dtype is f64
+                and x.shape == s1
+                and y.shape == s2
+                and z.shape == s3
+                and hypot(*x.tolist(), *y.tolist(), *z.tolist()) <= bound
+            )
+
+        return ok3
+    raise ValueError(f"fast_path takes 1 to 3 sizes, got {len(sizes)}")
 
 
 def matrix(x: Any, shape: tuple[int, int], name: str) -> np.ndarray:
