@@ -248,6 +248,23 @@ def _tour(args: argparse.Namespace, console: Console) -> int:
     return tour(args.examples or None, args.json, args.out)
 
 
+# ------------------------------------------------------------------------------ bench
+def _bench(args: argparse.Namespace, console: Console) -> int:
+    root = Path(pinarm.__file__).resolve().parent.parent
+    if not (root / "benchmarks" / "run.py").is_file():
+        raise PinarmError(
+            f"pinarm bench needs a source checkout: no benchmarks/run.py beside {root / 'pinarm'}"
+        )
+    if str(root) not in sys.path:
+        sys.path.insert(0, str(root))
+    from benchmarks.run import main as bench_main
+
+    argv = ["--quick"] if args.quick else []
+    for name in args.only or []:
+        argv += ["--only", name]
+    return bench_main(argv)
+
+
 # ------------------------------------------------------------------------------ derive
 def _derive(args: argparse.Namespace, console: Console) -> int:
     from pinarm.symbolic import derive_command
@@ -306,6 +323,15 @@ def _parser() -> argparse.ArgumentParser:
     tour.add_argument("--out", metavar="DIR", help="also write results.json and figures there")
     tour.add_argument("examples", nargs="*", metavar="EXAMPLE", help="example keys (default: all)")
     tour.set_defaults(run=_tour)
+
+    bench = sub.add_parser(
+        "bench",
+        help="time Pinocchio, pinarm and the closed forms; write benchmarks/results/ and "
+        "benchmarks/RESULTS.md",
+    )
+    bench.add_argument("--quick", action="store_true", help="a short run (under a minute)")
+    bench.add_argument("--only", action="append", metavar="NAME", help="run only this benchmark")
+    bench.set_defaults(run=_bench)
 
     derive = sub.add_parser(
         "derive",

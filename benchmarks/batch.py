@@ -1,0 +1,257 @@
+"""Batches of states: the vectorized closed form against a Python loop over pin.rnea.
+
+For N = 10⁵ random states (q within the joint limits, v and a uniform in [−2, 2]) of each bundled
+robot, τ for every state from
+
+* a Python loop over ``pin.rnea`` (the reference): ``out[i] = pin.rnea(model, data, Q[i], V[i],
+  A[i])``, the fastest plain loop found (row views, one assignment per state);
+* a Python loop over ``robot.rnea`` (the validated wrapper);
+* ``pinarm.closed_form.MODULES[name].rnea(Q, V, A, p, gravity)``: the numpy closed form,
+  vectorized over the state axis (the target: ≥ 20× faster per state than the pin.rnea loop);
+* the scalar formulas of ``benchmarks/closed_form_scalar.py`` on numpy columns (same source as the
+  scalar kernels, ``lib=numpy``): what a vectorized closed form costs with the fewest numpy calls;
+* a numba loop of the scalar kernel over the rows (compiled, no Python per state).
+
+two_mass_elastic: pin.rnea has no force elements; its loop adds them for the whole batch after
+the loop with one vectorized numpy expression (K x + D v), as every other variant includes them.
+All variants are verified against the loop on every one of the N states before timing.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+import pinarm
+from benchmarks import closed_form_scalar as scalar
+from benchmarks import harness
+from benchmarks.dynamics import BUNDLED
+from benchmarks.harness import Benchmark, Settings, Variant
+from pinarm.closed_form import MODULES
+
+NAME = "batch"
+N = 100_000
+TARGET = 20.0
+TARGET_ROBOTS = ("planar_2r_point_mass", "planar_2r")
+
+
+def batch_states(robot: pinarm.Robot, n: int, seed: int = 0) -> tuple[np.ndarray, ...]:
+    """(Q, V, A) of shape (n, nv): q uniform within the joint limits ([−π, π] where unlimited)."""
+    rng = np.random.default_rng(seed)
+    model = robot.model
+    assert robot.nq == robot.nv, "bundled robots have nq == nv"
+    lower = np.where(np.isfinite(model.lowerPositionLimit), model.lowerPositionLimit, -np.pi)
+    upper = np.where(np.isfinite(model.upperPositionLimit), model.upperPositionLimit, np.pi)
+    lower, upper = np.maximum(lower, -np.pi), np.minimum(upper, np.pi)
+    Q = rng.uniform(lower, upper, (n, robot.nv))
+    V = rng.uniform(-2.0, 2.0, (n, robot.nv))
+    A = rng.uniform(-2.0, 2.0, (n, robot.nv))
+    return Q, V, A
+
+
+def pin_loop(robot: pinarm.Robot):
+    model, data = robot.model, robot.data
+    rnea = pin.rnea
+    fe = None if robot.force_elements.empty else robot.force_elements
+
+    def loop(Q: np.ndarray, V: np.ndarray, A: np.ndarray) -> np.ndarray:
+        out = np.empty_like(Q)
+        for i in range(Q.shape[0]):
+            out[i] = rnea(model, data, Q[i], V[i], A[i])
+        if fe is not None:  # K x + D v (+ F_c sign v) for all states at once
+            out += Q[:, fe.q_index] @ fe.stiffness.T + V @ fe.damping.T
+            if fe.has_coulomb:
+                out += np.sign(V) * fe.coulomb
+        return out
+
+    return loop
+
+
+def chunked(fn, chunk: int = 4096):
+    """fn applied to consecutive blocks of ``chunk`` rows (temporaries stay in the cache)."""
+
+    def blocks(Q: np.ndarray, V: np.ndarray, A: np.ndarray) -> np.ndarray:
+        out = np.empty_like(Q)
+        for i in range(0, Q.shape[0], chunk):
+            j = i + chunk
+            out[i:j] = fn(Q[i:j], V[i:j], A[i:j])
+        return out
+
+    return blocks
+
+
+def robot_loop(robot: pinarm.Robot):
+    rnea = robot.rnea
+
+    def loop(Q: np.ndarray, V: np.ndarray, A: np.ndarray) -> np.ndarray:
+        out = np.empty_like(Q)
+        for i in range(Q.shape[0]):
+            out[i] = rnea(Q[i], V[i], A[i])
+        return out
+
+    return loop
+
+
+def run(
+    quick: bool = False,
+    results_dir: Path | str = harness.RESULTS_DIR,
+    robots: Sequence[str] = BUNDLED,
+    n: int = N,
+) -> Path:
+    bench = Benchmark(NAME, quick=quick)
+    settings = Settings(repeats=3 if quick else 11, batch_ns=1, warmup_ns=1)
+    numba, why = harness.optional("numba")
+    if why:
+        bench.notes.append(f"numba variant skipped: {why}")
+    if quick:
+        robots = [r for r in robots if r in TARGET_ROBOTS]
+    for name in robots:
+        robot = pinarm.load(name)
+        states = [batch_states(robot, n, seed=3)]
+        module = MODULES[name]
+        p, gravity = robot.parameters, robot.gravity
+        variants = [
+            Variant("loop over pin.rnea", pin_loop(robot)),
+            Variant("loop over robot.rnea", robot_loop(robot)),
+            Variant(
+                "closed form (numpy, vectorized)",
+                module.rnea,
+                lambda s, p=p, gravity=gravity: (*s, p, gravity),
+                note="pinarm.closed_form, one call for the batch",
+            ),
+            Variant(
+                "scalar formulas on numpy columns",
+                scalar.vectorized_rnea(scalar.for_robot(robot, np)),
+                note="benchmarks/closed_form_scalar.py with lib=numpy",
+            ),
+            Variant(
+                "same, in blocks of 4096 states",
+                chunked(scalar.vectorized_rnea(scalar.for_robot(robot, np))),
+                note="the temporaries of a block fit in the CPU cache",
+            ),
+        ]
+        if numba is not None:
+            fn = scalar.numba_batch(scalar.for_robot(robot), numba)
+            fn(*[x[:2] for x in states[0]])  # compile outside timing
+            variants.append(Variant("numba loop of the scalar kernel", fn))
+        case = bench.case(
+            "batch rnea", name, variants, states, settings=settings, nv=robot.nv, n_states=n
+        )
+        for v in case["variants"]:
+            v["per_state_ns"] = v["median_ns"] / n
+            v["speedup"] = 1.0 / v["ratio"]
+        if name in TARGET_ROBOTS or not quick:
+            speedup = harness.find_variant(case, "closed form (numpy, vectorized)")["speedup"]
+            bench.target(
+                f"pin.rnea loop ÷ vectorized closed form (per state), {name}",
+                speedup,
+                ">=",
+                TARGET,
+                family="vectorized closed form ≥ 20× faster per state than a pin.rnea loop",
+            )
+    x = np.random.default_rng(4).uniform(-np.pi, np.pi, n)
+    cost = bench.measure(
+        "numpy elementwise",
+        f"{n} values",
+        [
+            Variant("np.cos(x)", np.cos, lambda s: (x,)),
+            Variant("np.multiply(x, x)", np.multiply, lambda s: (x, x)),
+        ],
+        settings=settings,
+    )
+    for v in cost["variants"]:
+        v["per_value_ns"] = v["median_ns"] / n
+    bench.extra["n_states"] = n
+    return bench.write(results_dir)
+
+
+# ------------------------------------------------------------------------------ report
+def report(data: dict[str, Any]) -> str:
+    fmt = harness.fmt_ns
+    n = data["extra"]["n_states"]
+    out = [f"## Batches of {n:,} states (`benchmarks/batch.py`)\n"]
+    out.append(
+        "Time per state (median batch time ÷ N) and speed-up over the Python loop over "
+        "`pin.rnea` (loop time ÷ variant time). Every variant was verified against the loop "
+        f"on all {n:,} states (1e-10 relative) before timing; "
+        f"{data['cases'][0]['variants'][0]['repeats']} interleaved repetitions of each batch.\n"
+    )
+    for note in data.get("notes", []):
+        out.append(f"> {note}\n")
+    batches = [c for c in data["cases"] if c["group"] == "batch rnea"]
+    names = list(dict.fromkeys(v["name"] for c in batches for v in c["variants"]))
+    rows = []
+    for c in batches:
+        by = {v["name"]: v for v in c["variants"]}
+        row = [f"`{c['subject']}`"]
+        for name in names:
+            v = by.get(name)
+            if v is None:
+                row.append("—")
+            elif name == c["reference"]:
+                row.append(fmt(v["per_state_ns"]))
+            else:
+                row.append(f"{fmt(v['per_state_ns'])} ({v['speedup']:.1f}×)")
+        rows.append(row)
+    out.append(harness.markdown_table(["robot", *names], rows, "l" + "r" * len(names)))
+    out.append("\n### Targets\n")
+    out.append(harness.targets_table(data["targets"]))
+    out.append("\n" + _statements(data) + "\n")
+    return "\n".join(out)
+
+
+def _statements(data: dict[str, Any]) -> str:
+    batches = [c for c in data["cases"] if c["group"] == "batch rnea"]
+    speed = {
+        c["subject"]: harness.find_variant(c, "closed form (numpy, vectorized)")["speedup"]
+        for c in batches
+    }
+    columns = {
+        c["subject"]: max(
+            harness.find_variant(c, "scalar formulas on numpy columns")["speedup"],
+            harness.find_variant(c, "same, in blocks of 4096 states")["speedup"],
+        )
+        for c in batches
+    }
+    batches = [c for c in data["cases"] if c["group"] == "batch rnea"]
+    loop = [c["variants"][0]["per_state_ns"] for c in batches]
+    loop_2r = [c["variants"][0]["per_state_ns"] for c in batches if c["subject"] in TARGET_ROBOTS]
+    met = [t for t in data["targets"] if t["met"]]
+    lines = [
+        "What the numbers say:",
+        "",
+        f"- The Python loop costs {harness.fmt_ns(min(loop))} to {harness.fmt_ns(max(loop))} "
+        "per state: several times one `pin.rnea` call alone, because every iteration also "
+        "makes three row views and one row assignment, each a numpy call of a few hundred ns.",
+        f"- The vectorized `pinarm.closed_form` is {min(speed.values()):.1f}× to "
+        f"{max(speed.values()):.1f}× faster per state; the target ≥ {TARGET:g}× is met in "
+        f"{len(met)} of {len(data['targets'])} robots.",
+        f"- The same formulas written with the fewest numpy calls (scalar formulas on columns) "
+        f"are {min(columns.values()):.0f}× to {max(columns.values()):.0f}× faster than the loop: "
+        "the vectorized closed form's cost is in how it assembles M and C (stacking entries into "
+        "(N, n, n) arrays, then einsum products) rather than in the arithmetic.",
+    ]
+    cost = [c for c in data["cases"] if c["group"] == "numpy elementwise"]
+    if cost:
+        cos = harness.find_variant(cost[0], "np.cos(x)")["per_value_ns"]
+        mul = harness.find_variant(cost[0], "np.multiply(x, x)")["per_value_ns"]
+        lines.append(
+            f"- On this CPU numpy's `cos` costs {cos:.1f} ns per value (a multiplication "
+            f"{mul:.2f} ns): the 2R arms need four sines and cosines per state, about "
+            f"{4 * cos:.0f} ns, which alone bounds any numpy closed form to "
+            f"{min(loop_2r or loop) / (4 * cos):.0f}× their loop at best. The compiled loop "
+            "(numba) pays the same libm trigonometry and is the only variant at or near 20×."
+        )
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    return harness.script_main(run, argv, __doc__.splitlines()[0])
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
