@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup tour test bench bench-quick lint clean
+.PHONY: setup chromium tour test bench bench-quick lint clean
 
 setup: $(STAMP)
 
@@ -17,7 +17,23 @@ $(STAMP): pyproject.toml
 tour: setup
 	$(BIN)/pinarm tour --out tour
 
-test: setup
+# The browser test drives the system Chromium (never playwright's downloads). Installed quietly,
+# only when missing and only as root (CI runs `make test` as root on a fresh clone); otherwise
+# tests/viz/test_browser.py is skipped and says why.
+chromium:
+	@command -v chromium >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "installing Debian's chromium for the browser test..."; \
+	    { DEBIAN_FRONTEND=noninteractive apt-get update -qq && \
+	      DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+	        chromium; } >/dev/null 2>&1 \
+	    || echo "chromium could not be installed: the browser test will be skipped"; \
+	  else \
+	    echo "chromium is missing (install it as root: apt-get install chromium):" \
+	      "the browser test will be skipped"; \
+	  fi; }
+
+test: setup chromium
 	$(BIN)/ruff check pinarm tests benchmarks
 	$(BIN)/python -m pytest -q
 

@@ -248,6 +248,20 @@ def _tour(args: argparse.Namespace, console: Console) -> int:
     return tour(args.examples or None, args.json, args.out)
 
 
+# ------------------------------------------------------------------------------ play
+def _play(args: argparse.Namespace, console: Console) -> int:
+    from pinarm.examples.tour import play_command
+
+    return play_command(
+        args.example,
+        motion=args.motion,
+        speed=args.speed,
+        open_browser=args.open,
+        html=args.html,
+        console=console,
+    )
+
+
 # ------------------------------------------------------------------------------ bench
 def _bench(args: argparse.Namespace, console: Console) -> int:
     root = Path(pinarm.__file__).resolve().parent.parent
@@ -323,6 +337,17 @@ def _parser() -> argparse.ArgumentParser:
     tour.add_argument("--out", metavar="DIR", help="also write results.json and figures there")
     tour.add_argument("examples", nargs="*", metavar="EXAMPLE", help="example keys (default: all)")
     tour.set_defaults(run=_tour)
+
+    play = sub.add_parser(
+        "play",
+        help="play a worked example's motion in meshcat (prints the viewer's URL)",
+    )
+    play.add_argument("example", help="an example key (see `pinarm tour`)")
+    play.add_argument("--motion", help="which of the example's motions (default: the first)")
+    play.add_argument("--speed", type=float, default=1.0, help="playback speed factor")
+    play.add_argument("--open", action="store_true", help="open the viewer in a browser")
+    play.add_argument("--html", metavar="FILE", help="write a self-contained HTML file instead")
+    play.set_defaults(run=_play)
 
     bench = sub.add_parser(
         "bench",

@@ -9,6 +9,7 @@ and pinarm's, computed by two independent routes, replaces it. Rows without a pr
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -35,6 +36,47 @@ class Row:
 
 
 @dataclass(frozen=True)
+class Motion:
+    """A simulated motion a worked example shows; the tour plays it and plots it.
+
+    Attributes:
+        name: a short file-name-safe label (``"tracking"``); the tour writes ``KEY/NAME.html``
+            (the playback) and ``KEY/NAME_*.png`` (standard figures).
+        robot: the robot's name for :func:`pinarm.load` (or a URDF path); only its kinematics
+            and visuals are used.
+        trajectory: the :class:`pinarm.sim.Trajectory`, or the path of the ``.npz`` file that
+            :meth:`~pinarm.sim.Trajectory.save` wrote (relative paths: to the example's folder).
+        title: one line shown over the playback.
+        desired_q: desired configurations at the trajectory's times [rad, m], shape (N, nq):
+            the joint tracking error figure.
+        desired_tip: the desired tip path [m], shape (M, 3): drawn in the playback and the tip
+            path figure; with M = N (the trajectory's times) also the task error figure.
+        slot: two end points of a slot or guide [m], shape (2, 3).
+        force: a force at the tip [N], shape (N, 3), one row per trajectory sample: drawn as an
+            arrow.
+    """
+
+    name: str
+    robot: str
+    trajectory: Any
+    title: str = ""
+    desired_q: Any = None
+    desired_tip: Any = None
+    slot: Any = None
+    force: Any = None
+
+    def to_json(self) -> dict[str, Any]:
+        trajectory = self.trajectory
+        where = str(trajectory) if isinstance(trajectory, str | os.PathLike) else None
+        return {
+            "name": self.name,
+            "robot": str(self.robot),
+            "title": self.title,
+            "trajectory": where,
+        }
+
+
+@dataclass(frozen=True)
 class Report:
     """A worked example's result.
 
@@ -45,6 +87,7 @@ class Report:
         rows: the quantities.
         checks: named boolean checks the example asserts about itself (two routes agree...).
         figures: paths of figures written, if any.
+        motions: simulated motions to play and plot (:class:`Motion`), if any.
     """
 
     key: str
@@ -53,6 +96,7 @@ class Report:
     rows: tuple[Row, ...]
     checks: dict[str, bool] = field(default_factory=dict)
     figures: tuple[str, ...] = ()
+    motions: tuple[Motion, ...] = ()
 
     @property
     def errata(self) -> tuple[Row, ...]:
@@ -78,9 +122,10 @@ class Report:
                 for r in self.rows
             ],
             "errata": len(self.errata),
-            "checks": dict(self.checks),
+            "checks": {name: bool(ok) for name, ok in self.checks.items()},
             "ok": self.ok,
-            "figures": list(self.figures),
+            "figures": [str(f) for f in self.figures],
+            "motions": [m.to_json() for m in self.motions],
         }
 
 
