@@ -30,7 +30,7 @@ from benchmarks import harness
 
 #: Benchmark modules in the order they run and appear in RESULTS.md; any other module of
 #: benchmarks/ with a ``run`` function (see :func:`discover`) runs after them.
-BENCHMARKS = ("dynamics", "closed_form", "batch", "scaling", "peer", "simulation")
+BENCHMARKS = ("dynamics", "closed_form", "batch", "scaling", "peer", "simulation", "qp")
 #: Modules of benchmarks/ that are not benchmarks.
 INFRASTRUCTURE = ("__init__", "harness", "run", "compare", "closed_form_scalar")
 

@@ -102,8 +102,8 @@ def hand_loop(
     offset = s["offset"]
     if tracking:
         amp, phase = s["amplitude"], s["phase"]
-        w = np.ones(nv)
-        aw, aw2 = amp * w, -amp * w * w
+        omega = 1.0  # rad/s, every joint
+        aw, aw2 = amp * omega, -amp * omega * omega
     kp, kv = np.full(nv, KP), np.full(nv, KV)
     n = round(t_final / DT)
     h, half, sixth, two = (np.full(nv, c) for c in (DT, DT / 2, DT / 6, 2.0))
@@ -111,7 +111,7 @@ def hand_loop(
 
     def f(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if tracking:
-            angle = w * t + phase
+            angle = phase + omega * t
             sin = np.sin(angle)
             u = aw2 * sin - kv * (v - aw * np.cos(angle)) - kp * (q - (offset + amp * sin))
         else:

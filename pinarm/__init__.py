@@ -14,8 +14,10 @@ from pinarm.errors import (
     MetadataError,
     PinarmError,
     QPError,
+    SimulationError,
     SingularityError,
     UnknownNameError,
+    UnreachableError,
     URDFError,
 )
 from pinarm.robot import Robot, load, robots
@@ -29,9 +31,11 @@ __all__ = [
     "PinarmError",
     "QPError",
     "Robot",
+    "SimulationError",
     "SingularityError",
     "URDFError",
     "UnknownNameError",
+    "UnreachableError",
     "__version__",
     "certify",
     "check_urdf",

@@ -126,7 +126,7 @@ class Slot:
         self.normal.flags.writeable = False
         self.direction.flags.writeable = False
         self._model, self._data = robot.model, robot.data
-        self._fid = robot._frame(None)
+        self._fid = robot.frame_id(None)
         self._zero = np.zeros(2)
 
     def __repr__(self) -> str:

@@ -243,6 +243,15 @@ class Robot:
         """q with its unit-complex and quaternion parts normalized, shape (nq,)."""
         return pin.normalize(self.model, vector(q, self._nq, "q"))
 
+    def frame_id(self, frame: str | None = None) -> int:
+        """Index of a frame in ``model.frames`` (default: the tip), for direct Pinocchio calls.
+
+        URDF joints and links may share a name; the link's (BODY) frame is preferred, as in every
+        frame method of this class. Raises UnknownNameError (with close matches) for an unknown
+        name and MetadataError when ``frame`` is None and the robot has no tip frame.
+        """
+        return self._frame(frame)
+
     def _frame(self, frame: str | None) -> int:
         name = self.info.tip if frame is None else frame
         if name is None:

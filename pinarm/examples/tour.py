@@ -61,6 +61,7 @@ ORDER = (
     "pendubot",
     "open_chain_models",
     "joint_space_control",
+    "model_error",
     "workspace_vs_joint",
     "slot",
 )

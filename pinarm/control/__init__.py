@@ -1,0 +1,54 @@
+"""Controllers of robot manipulators, one module per family (MLS ch. 4 §5, the notes §14–§19).
+
+Every controller is a callable ``controller(t, q, v) -> tau`` (:class:`Controller`); references
+give the desired (q_d, v_d, a_d) at time t.
+"""
+
+from pinarm.control.augmented_pd import AugmentedPD
+from pinarm.control.base import Controller, gain_matrix
+from pinarm.control.computed_torque import ComputedTorque
+from pinarm.control.hybrid import HybridForcePosition, HybridQP
+from pinarm.control.naive import NaiveStateFeedback
+from pinarm.control.pd import PD, PDGravityCompensation
+from pinarm.control.redundancy import (
+    RedundancyController,
+    TaskAccelerationQP,
+    TipTask,
+    closed_form_acceleration,
+)
+from pinarm.control.references import (
+    Analytic,
+    Constant,
+    Quintic,
+    Reference,
+    Sinusoid,
+    Step,
+    as_reference,
+    notes_reference,
+)
+from pinarm.control.workspace import WorkspaceComputedTorque
+
+__all__ = [
+    "PD",
+    "Analytic",
+    "AugmentedPD",
+    "ComputedTorque",
+    "Constant",
+    "Controller",
+    "HybridForcePosition",
+    "HybridQP",
+    "NaiveStateFeedback",
+    "PDGravityCompensation",
+    "Quintic",
+    "RedundancyController",
+    "Reference",
+    "Sinusoid",
+    "Step",
+    "TaskAccelerationQP",
+    "TipTask",
+    "WorkspaceComputedTorque",
+    "as_reference",
+    "closed_form_acceleration",
+    "gain_matrix",
+    "notes_reference",
+]

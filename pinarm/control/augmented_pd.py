@@ -1,0 +1,55 @@
+"""Augmented PD control, MLS eq. (4.53).
+
+    τ = M(q) a_d + C(q, v) v_d + N(q, v) − K_v ė − K_p e,   e = q − q_d,  ė = v − v_d
+
+with N = g + f_e (gravity and the force elements). The Coriolis term multiplies v_d, not v: the
+closed loop is then M ë + C ė + K_v ė + K_p e = 0 (eq. (4.54)), whose skewed energy
+V = ½ ėᵀ M ė + ½ eᵀ K_p e + ε eᵀ M ė proves exponential tracking for K_v, K_p > 0
+(MLS Prop. 4.10). With θ̇_d ≡ 0 it reduces to PD (4.51) plus N.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from pinarm.control.base import JointSpaceController, apply_gain, gain_matrix
+from pinarm.control.references import as_reference
+from pinarm.robot import Robot
+
+
+class AugmentedPD(JointSpaceController):
+    """Augmented PD, MLS eq. (4.53).
+
+    Args:
+        robot: the model the controller uses.
+        reference: the desired trajectory: set-point, Reference or callable.
+        Kp: proportional gain [N m/rad, N/m]: scalar, shape (nv,) or (nv, nv), symmetric
+            positive definite.
+        Kv: derivative gain [N m s/rad, N s/m]: same forms.
+    """
+
+    def __init__(self, robot: Robot, reference: Any, Kp: Any, Kv: Any) -> None:
+        super().__init__(robot)
+        self.reference = as_reference(reference, robot.nq, robot.nv)
+        self.Kp = gain_matrix(Kp, robot.nv, "Kp")
+        self.Kv = gain_matrix(Kv, robot.nv, "Kv")
+        self._kp = apply_gain(self.Kp)
+        self._kv = apply_gain(self.Kv)
+
+    def __call__(self, t: float, q: Any, v: Any) -> np.ndarray:
+        """τ of eq. (4.53) [N m, N], shape (nu,)."""
+        q, v = self._checked(q, v)
+        model, data = self._model, self._data
+        q_d, v_d, a_d = self.reference(t)
+        e = q - q_d if self._euclidean else pin.difference(model, q_d, q)
+        M = pin.crba(model, data, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        C = pin.computeCoriolisMatrix(model, data, q, v)
+        tau = M @ a_d + C @ v_d + pin.computeGeneralizedGravity(model, data, q)
+        tau -= self._kv(v - v_d) + self._kp(e)
+        if self._fe is not None:
+            tau += self._fe(q, v)
+        return tau if self._fully_actuated else self._St @ tau

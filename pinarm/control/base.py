@@ -1,0 +1,169 @@
+"""The controller interface and the shared work of every controller: gains, states, actuation.
+
+Every controller is a callable ``controller(t, q, v) -> tau``: time t [s], configuration q
+[rad or m], shape (nq,), velocity v [rad/s or m/s], shape (nv,), returning the actuator efforts
+tau [N m or N], shape (nu,). The simulator (:func:`pinarm.sim.simulate`) knows only this
+protocol.
+
+The joint-space laws compute a generalized force of shape (nv,); on an underactuated robot
+(nu < nv, actuation matrix S of shape (nv, nu)) they return Sᵀ of it, the components on the
+actuated joints, so that S tau is that force with the unactuated rows removed. Exact
+cancellation of the dynamics (computed torque) is then impossible and the error equations of
+the sources no longer hold.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+import pinocchio as pin
+
+from pinarm.errors import InputError
+from pinarm.robot import Robot
+from pinarm.validation import describe, vector
+
+_FLOAT64 = np.dtype(np.float64)
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """A feedback law ``tau = controller(t, q, v)``.
+
+    Args:
+        t: time [s].
+        q: configuration [rad, m], shape (nq,).
+        v: velocity [rad/s, m/s], shape (nv,).
+
+    Returns:
+        Actuator efforts [N m, N], shape (nu,).
+    """
+
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray: ...
+
+
+def gain_matrix(value: Any, n: int, name: str, *, positive_definite: bool = True) -> np.ndarray:
+    """A gain as an (n, n) float64 matrix: a scalar k (k I), a vector (diag) or a matrix.
+
+    Args:
+        value: scalar, shape (n,) or shape (n, n).
+        n: the dimension.
+        name: the gain's name for error messages (``"Kp"``).
+        positive_definite: require a symmetric positive-definite matrix (the stability proofs
+            of MLS Props. 4.8–4.10 use K = Kᵀ > 0): a scalar or every diagonal entry > 0.
+
+    Returns:
+        The matrix, shape (n, n), read-only.
+
+    Raises:
+        InputError: naming ``name``, for a wrong shape, non-finite entries, or (with
+            ``positive_definite``) a non-symmetric or not positive-definite matrix.
+    """
+    if isinstance(value, bool) or value is None or isinstance(value, str | bytes):
+        raise InputError(name, f"a number, a vector of length {n} or an ({n}, {n}) matrix", value)
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(
+            name, f"a number, a vector of length {n} or an ({n}, {n}) matrix", describe(value)
+        ) from None
+    if arr.ndim == 0:
+        K = float(arr) * np.eye(n)
+    elif arr.shape == (n,):
+        K = np.diag(arr)
+    elif arr.shape == (n, n):
+        K = arr.copy()
+    else:
+        raise InputError(
+            name, f"a number, a vector of length {n} or an ({n}, {n}) matrix", describe(value)
+        )
+    if not np.isfinite(K).all():
+        raise InputError(name, "finite entries", describe(value))
+    if positive_definite:
+        scale = max(1.0, float(np.abs(K).max()))
+        if not np.allclose(K, K.T, rtol=0.0, atol=1e-12 * scale):
+            raise InputError(
+                name,
+                "a symmetric positive-definite matrix",
+                f"a non-symmetric matrix {K.tolist()}",
+            )
+        K = 0.5 * (K + K.T)
+        smallest = float(np.linalg.eigvalsh(K)[0])
+        if not smallest > 0.0:
+            raise InputError(
+                name,
+                "a positive-definite gain (scalar > 0, entries > 0, or eigenvalues > 0)",
+                f"smallest eigenvalue {smallest:.6g}",
+            )
+    K.flags.writeable = False
+    return K
+
+
+def apply_gain(K: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
+    """The fastest function x -> K x: an elementwise product when K is diagonal."""
+    if np.count_nonzero(K - np.diag(np.diag(K))) == 0:
+        return np.diag(K).copy().__mul__
+    return K.__matmul__
+
+
+def force_element_function(
+    robot: Robot,
+) -> Callable[[np.ndarray, np.ndarray], np.ndarray] | None:
+    """f_e(q, v) of the robot's force elements (``robot.force_elements.force``, unchecked, for
+    the hot path), or None when it has none."""
+    fe = robot.force_elements
+    return None if fe.empty else fe.force
+
+
+class JointSpaceController:
+    """Shared state of the joint-space laws: the robot, its model and data, the actuation.
+
+    Subclasses compute a generalized force of shape (nv,) and return ``self._actuated(f)``.
+    """
+
+    def __init__(self, robot: Robot) -> None:
+        if not isinstance(robot, Robot):
+            raise InputError("robot", "a pinarm.Robot (see pinarm.load)", describe(robot))
+        self.robot = robot
+        self._model = robot.model
+        self._data = robot.data
+        self._nq = robot.nq
+        self._nv = robot.nv
+        self._q_shape = (robot.nq,)
+        self._v_shape = (robot.nv,)
+        self._euclidean = robot.nq == robot.nv
+        S = robot.S
+        self._fully_actuated = S.shape[1] == S.shape[0] and bool((np.eye(S.shape[0]) == S).all())
+        self._St = np.array(S.T)
+        self._fe = force_element_function(robot)
+
+    def _state(self, q: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
+        """q and v checked (the slow path; __call__ tests the fast path inline)."""
+        q = vector(q, self._nq, "q")
+        v = vector(v, self._nv, "v")
+        if not self._euclidean and not pin.isNormalized(self._model, q, 1e-9):
+            raise InputError("q", "a normalized configuration", describe(q))
+        return q, v
+
+    def _checked(self, q: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
+        if (
+            type(q) is np.ndarray
+            and type(v) is np.ndarray
+            and q.dtype is _FLOAT64
+            and v.dtype is _FLOAT64
+            and q.shape == self._q_shape
+            and v.shape == self._v_shape
+        ):
+            return q, v
+        return self._state(q, v)
+
+    def _error(self, q: np.ndarray, q_d: np.ndarray) -> np.ndarray:
+        """e = q ⊖ q_d, shape (nv,) (q − q_d on vector-space joints)."""
+        if self._euclidean:
+            return q - q_d
+        return pin.difference(self._model, q_d, q)
+
+    def _actuated(self, force: np.ndarray) -> np.ndarray:
+        """Sᵀ force: the efforts of the actuated joints, shape (nu,)."""
+        return force if self._fully_actuated else self._St @ force

@@ -1,0 +1,100 @@
+"""Computed torque (feedback linearization): the notes' eqs. (2)–(4), MLS eq. (4.49).
+
+    τ = M(q) (a_d − K_v ė − K_p e) + C(q, v) v + g(q) + f_e(q, v),   e = q − q_d,  ė = v − v_d
+
+With a perfect model, substituting τ into M a + C v + g + f_e = τ leaves the linear error
+equation ë + K_v ė + K_p e = 0 (MLS eq. (4.50), the notes' eq. (5)), exponentially stable for
+symmetric positive-definite K_p, K_v (MLS Prop. 4.8). The notes write the error the other way,
+e = θ_d − θ, and their eq. (4) prints K_v twice, u = θ̈_d + K_v(θ̇_d − θ̇) + K_v(θ_d − θ); the
+second gain is K_p, as their eq. (5) requires. Both sign conventions give the same law.
+
+The torque is one recursive Newton–Euler call, rnea(q, v, u) = M(q) u + C(q, v) v + g(q), plus
+the force elements: the same value as ``robot.rnea(q, v, u)``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from pinarm.control.base import JointSpaceController, apply_gain, gain_matrix
+from pinarm.control.references import Constant, as_reference
+from pinarm.robot import Robot
+
+_FLOAT64 = np.dtype(np.float64)
+
+
+class ComputedTorque(JointSpaceController):
+    """Joint-space computed torque, MLS eq. (4.49).
+
+    Args:
+        robot: the model the controller uses (not necessarily the simulated plant).
+        reference: the desired joint trajectory: a set-point [rad, m], shape (nq,), a
+            :class:`~pinarm.control.references.Reference` or a callable t -> (q_d, v_d, a_d).
+        Kp: proportional gain [1/s²]: scalar, shape (nv,) or (nv, nv), symmetric positive
+            definite.
+        Kv: derivative gain [1/s]: same forms.
+
+    Attributes:
+        Kp, Kv: the gains as (nv, nv) matrices.
+        reference: the checked reference.
+    """
+
+    def __init__(self, robot: Robot, reference: Any, Kp: Any, Kv: Any) -> None:
+        super().__init__(robot)
+        self.reference = as_reference(reference, robot.nq, robot.nv)
+        self.Kp = gain_matrix(Kp, robot.nv, "Kp")
+        self.Kv = gain_matrix(Kv, robot.nv, "Kv")
+        self._kp = apply_gain(self.Kp)
+        self._kv = apply_gain(self.Kv)
+        # a set-point (v_d = a_d = 0): u = −K_v v − K_p e, three array operations fewer
+        self._set_point = (
+            self.reference.position
+            if isinstance(self.reference, Constant) and self._euclidean
+            else None
+        )
+        # what __call__ needs, in one attribute (one load instead of ten per call)
+        self._hot = (
+            (robot.nq,),
+            (robot.nv,),
+            self._set_point,
+            self.reference,
+            self._kp,
+            self._kv,
+            self._euclidean,
+            self._model,
+            self._data,
+            self._fe,
+            None if self._fully_actuated else self._St,
+        )
+
+    def command(self, t: float, q: Any, v: Any) -> np.ndarray:
+        """The commanded acceleration u = a_d − K_v ė − K_p e [rad/s², m/s²], shape (nv,)."""
+        q, v = self._checked(q, v)
+        q_d, v_d, a_d = self.reference(t)
+        return a_d - self._kv(v - v_d) - self._kp(self._error(q, q_d))
+
+    def __call__(self, t: float, q: Any, v: Any) -> np.ndarray:
+        """τ of eq. (4.49) [N m, N], shape (nu,)."""
+        q_shape, v_shape, set_point, reference, kp, kv, euclidean, model, data, fe, St = self._hot
+        if not (
+            type(q) is np.ndarray
+            and type(v) is np.ndarray
+            and q.dtype is _FLOAT64
+            and v.dtype is _FLOAT64
+            and q.shape == q_shape
+            and v.shape == v_shape
+        ):
+            q, v = self._state(q, v)
+        if set_point is not None:
+            u = -kv(v) - kp(q - set_point)
+        else:
+            q_d, v_d, a_d = reference(t)
+            e = q - q_d if euclidean else pin.difference(model, q_d, q)
+            u = a_d - kv(v - v_d) - kp(e)
+        tau = pin.rnea(model, data, q, v, u)
+        if fe is not None:
+            tau += fe(q, v)
+        return tau if St is None else St @ tau

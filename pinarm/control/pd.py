@@ -1,0 +1,64 @@
+"""PD control, MLS eq. (4.51), and PD with gravity compensation.
+
+    τ = −K_v ė − K_p e,            e = q − q_d,  ė = v − v_d        (4.51)
+    τ = g(q) − K_v ė − K_p e       (gravity compensation)
+
+With θ̇_d ≡ 0 and K_v, K_p > 0, (4.51) makes the set-point θ_d globally asymptotically stable
+for a robot without gravity (MLS Prop. 4.9: V = ½ vᵀ M v + ½ eᵀ K_p e, V̇ = −vᵀ K_v v, LaSalle).
+Under gravity plain PD settles where K_p e = −g(q_d + e), off the set-point; adding g(q) cancels
+gravity and restores Prop. 4.9. The law has no feedforward term, so it cannot track a moving
+reference exactly.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from pinarm.control.base import JointSpaceController, apply_gain, gain_matrix
+from pinarm.control.references import as_reference
+from pinarm.robot import Robot
+
+
+class PD(JointSpaceController):
+    """PD control, MLS eq. (4.51): τ = −K_v ė − K_p e.
+
+    Args:
+        robot: the robot (its actuation selects the efforts returned).
+        reference: set-point [rad, m], shape (nq,), a Reference or a callable.
+        Kp: proportional gain [N m/rad, N/m]: scalar, shape (nv,) or (nv, nv), symmetric
+            positive definite.
+        Kv: derivative gain [N m s/rad, N s/m]: same forms.
+    """
+
+    def __init__(self, robot: Robot, reference: Any, Kp: Any, Kv: Any) -> None:
+        super().__init__(robot)
+        self.reference = as_reference(reference, robot.nq, robot.nv)
+        self.Kp = gain_matrix(Kp, robot.nv, "Kp")
+        self.Kv = gain_matrix(Kv, robot.nv, "Kv")
+        self._kp = apply_gain(self.Kp)
+        self._kv = apply_gain(self.Kv)
+
+    def _pd(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        q_d, v_d, _ = self.reference(t)
+        e = q - q_d if self._euclidean else pin.difference(self._model, q_d, q)
+        return -self._kv(v - v_d) - self._kp(e)
+
+    def __call__(self, t: float, q: Any, v: Any) -> np.ndarray:
+        """τ of eq. (4.51) [N m, N], shape (nu,)."""
+        q, v = self._checked(q, v)
+        tau = self._pd(t, q, v)
+        return tau if self._fully_actuated else self._St @ tau
+
+
+class PDGravityCompensation(PD):
+    """PD with gravity compensation: τ = g(q) − K_v ė − K_p e (arguments as :class:`PD`)."""
+
+    def __call__(self, t: float, q: Any, v: Any) -> np.ndarray:
+        """τ [N m, N], shape (nu,)."""
+        q, v = self._checked(q, v)
+        tau = self._pd(t, q, v)
+        tau += pin.computeGeneralizedGravity(self._model, self._data, q)
+        return tau if self._fully_actuated else self._St @ tau

@@ -1,0 +1,159 @@
+"""Workspace computed torque, MLS §5.4 (eq. (4.55) and the control law after Lemma 4.11).
+
+Workspace coordinates x = f(q): the tip position, restricted to ``axes`` (the xy-plane for the
+planar arms), with ẋ = J(q) v. In them the dynamics read M̃ ẍ + C̃ ẋ + Ñ = F (4.55) with
+
+    M̃ = J⁻ᵀ M J⁻¹,   C̃ = J⁻ᵀ (C J⁻¹ + M d/dt(J⁻¹)),   Ñ = J⁻ᵀ N,   F = J⁻ᵀ τ,
+
+and the computed-torque law is
+
+    F = M̃ (ẍ_d − K_v ė − K_p e) + C̃ ẋ + Ñ,   τ = Jᵀ F,   e = x − x_d,
+
+which leaves ë + K_v ė + K_p e = 0 in the workspace: a set-point step moves the tip along a
+straight line (MLS Example 4.8, Fig. 4.11). MLS prints the law with the joint-space C and N;
+the effective C̃ and Ñ are meant (with C and N the error equation does not follow).
+
+Since d/dt(J⁻¹) = −J⁻¹ J̇ J⁻¹, τ = Jᵀ F equals M J⁻¹ (ẍ* − J̇ v) + C v + N with
+ẍ* = ẍ_d − K_v ė − K_p e: one linear solve and one RNEA, which is how it is computed here;
+:meth:`WorkspaceComputedTorque.effective_dynamics` gives M̃, C̃, Ñ themselves.
+
+J must be square (as many workspace coordinates as joints, MLS's n = p) and invertible:
+otherwise :class:`~pinarm.errors.SingularityError`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from pinarm.control.base import JointSpaceController, apply_gain, gain_matrix
+from pinarm.control.references import as_reference
+from pinarm.errors import InputError, MetadataError, SingularityError
+from pinarm.robot import Robot
+from pinarm.validation import describe
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+def _default_axes(robot: Robot) -> tuple[int, ...]:
+    """The tip coordinates that move: the rows of J that are not zero at random configurations."""
+    rng = np.random.default_rng(0)
+    norms = np.zeros(3)
+    for _ in range(5):
+        norms += np.abs(robot.tip_jacobian(robot.random_configuration(rng))).sum(axis=1)
+    return tuple(int(i) for i in np.flatnonzero(norms > 1e-9 * max(1.0, norms.max())))
+
+
+class WorkspaceComputedTorque(JointSpaceController):
+    """Workspace computed torque on the tip position, MLS §5.4.
+
+    Args:
+        robot: the model the controller uses; it needs a tip frame.
+        reference: desired tip coordinates x_d [m], shape (p,): a set-point, a
+            :class:`~pinarm.control.references.Reference` or a callable t -> (x_d, ẋ_d, ẍ_d).
+        Kp: workspace proportional gain [1/s²]: scalar, shape (p,) or (p, p), symmetric positive
+            definite.
+        Kv: workspace derivative gain [1/s]: same forms.
+        axes: indices of the workspace coordinates among the tip's (x, y, z); default: those
+            the joints move ((0, 1) for the planar arms in the xy-plane).
+        singular_tolerance: J is refused as singular when σ_min(J) ≤ tolerance · σ_max(J).
+
+    Raises:
+        SingularityError: when J is not square (p ≠ nv); at a call, when J(q) is singular.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        reference: Any,
+        Kp: Any,
+        Kv: Any,
+        axes: Sequence[int] | None = None,
+        singular_tolerance: float = 1e-6,
+    ) -> None:
+        super().__init__(robot)
+        if robot.tip is None:
+            raise MetadataError(f"{robot.name} has no tip frame: workspace control needs one")
+        if axes is None:
+            axes = _default_axes(robot)
+        else:
+            try:
+                axes = tuple(int(i) for i in axes)
+            except (TypeError, ValueError):
+                raise InputError(
+                    "axes", "indices among 0, 1, 2 (x, y, z)", describe(axes)
+                ) from None
+            if not axes or len(set(axes)) != len(axes) or not set(axes) <= {0, 1, 2}:
+                raise InputError("axes", "distinct indices among 0, 1, 2 (x, y, z)", axes)
+        self.axes = axes
+        p = len(axes)
+        if p != robot.nv:
+            raise SingularityError(
+                "J(q)",
+                f"the workspace Jacobian of {robot.name} is {p} × {robot.nv} (tip coordinates "
+                f"{axes} × joints), not square: workspace computed torque needs as many "
+                f"workspace coordinates as joints (MLS §5.4, n = p)",
+            )
+        self._rows = list(axes)
+        self._fid = robot.frame_id()
+        self._zero = np.zeros(robot.nv)
+        self.tolerance = float(singular_tolerance)
+        self.reference = as_reference(reference, p, p)
+        self.Kp = gain_matrix(Kp, p, "Kp")
+        self.Kv = gain_matrix(Kv, p, "Kv")
+        self._kp = apply_gain(self.Kp)
+        self._kv = apply_gain(self.Kv)
+
+    def _kinematics(self, q: np.ndarray, v: np.ndarray):
+        """x, ẋ [m, m/s] shape (p,), J shape (p, nv), J̇ v [m/s²] shape (p,) at (q, v)."""
+        model, data, rows = self._model, self._data, self._rows
+        J = pin.computeFrameJacobian(model, data, q, self._fid, _LWA)[rows]
+        pin.forwardKinematics(model, data, q, v, self._zero)
+        x = pin.updateFramePlacement(model, data, self._fid).translation[rows]
+        bias = pin.getFrameClassicalAcceleration(model, data, self._fid, _LWA).linear[rows]
+        sigma = np.linalg.svd(J, compute_uv=False)
+        if not sigma[-1] > self.tolerance * sigma[0]:
+            raise SingularityError(
+                "J(q)",
+                f"the workspace Jacobian of {self.robot.name} at q = {q.tolist()} has singular "
+                f"values {sigma.tolist()}: the tip cannot move in every workspace direction",
+                q.copy(),
+            )
+        return x, J @ v, J, bias
+
+    def workspace_state(self, q: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
+        """x = f(q) [m] and ẋ = J(q) v [m/s], shapes (p,)."""
+        q, v = self._checked(q, v)
+        x, xdot, _, _ = self._kinematics(q, v)
+        return x, xdot
+
+    def effective_dynamics(self, q: Any, v: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """M̃ [kg] (p, p), C̃ [kg/s] (p, p) and Ñ [N] (p,) of MLS eq. (4.55) at (q, v)."""
+        q, v = self._checked(q, v)
+        model, data = self._model, self._data
+        _, _, J, _ = self._kinematics(q, v)
+        pin.computeJointJacobiansTimeVariation(model, data, q, v)
+        Jdot = pin.getFrameJacobianTimeVariation(model, data, self._fid, _LWA)[self._rows]
+        M = self.robot.M(q)
+        C = self.robot.C(q, v)
+        N = self.robot.g(q) + self.robot.force_element_force(q, v)
+        J_inv = np.linalg.inv(J)
+        dJ_inv = -J_inv @ Jdot @ J_inv
+        M_tilde = J_inv.T @ M @ J_inv
+        C_tilde = J_inv.T @ (C @ J_inv + M @ dJ_inv)
+        return 0.5 * (M_tilde + M_tilde.T), C_tilde, J_inv.T @ N
+
+    def __call__(self, t: float, q: Any, v: Any) -> np.ndarray:
+        """τ = Jᵀ F [N m, N], shape (nu,)."""
+        q, v = self._checked(q, v)
+        x, xdot, J, bias = self._kinematics(q, v)
+        x_d, xdot_d, xddot_d = self.reference(t)
+        command = xddot_d - self._kv(xdot - xdot_d) - self._kp(x - x_d)
+        u = np.linalg.solve(J, command - bias)
+        tau = pin.rnea(self._model, self._data, q, v, u)
+        if self._fe is not None:
+            tau += self._fe(q, v)
+        return tau if self._fully_actuated else self._St @ tau

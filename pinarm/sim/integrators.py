@@ -1,0 +1,77 @@
+"""Fixed-step integrators of the closed loop q̇ = v, v̇ = a(t, q, v).
+
+An integrator is a factory ``integrator(model, h) -> step`` that fixes the step length h [s]
+(its coefficients are precomputed as arrays, since numpy's Python-float-times-array costs more
+than an array product) and returns ``step(dynamics, t, q, v) -> (q_next, v_next, tau, a)``.
+``dynamics(t, q, v) -> (tau, a)`` is the closed loop: the controller's effort [N m, N], shape
+(nu,), and the plant's acceleration [rad/s², m/s²], shape (nv,); the returned tau and a are
+those of the step's initial state. Configurations are advanced with ``pinocchio.integrate``
+(q ⊕ δ), so robots whose configuration is not a vector space (nq ≠ nv: unbounded revolute
+joints, quaternions) stay on their manifold.
+
+- ``semi_implicit_euler`` (symplectic Euler): v⁺ = v + h a(t, q, v), q⁺ = q ⊕ h v⁺. First
+  order, one evaluation per step; for a passive conservative system its energy error stays
+  bounded instead of drifting.
+- ``rk4``: the classical fourth-order Runge–Kutta scheme, four evaluations per step, the
+  controller evaluated at every stage (a continuous-time control law, not a sample-and-hold).
+  Stage configurations are q ⊕ (c h v_i); on vector-space and commutative joints this is the
+  textbook scheme, of order 4.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pinocchio as pin
+
+Dynamics = Callable[[float, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
+StepResult = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+Step = Callable[[Dynamics, float, np.ndarray, np.ndarray], StepResult]
+
+
+def semi_implicit_euler(model: pin.Model, h: float) -> Step:
+    """The semi-implicit Euler step of length h [s] for ``model``."""
+    integrate = pin.integrate
+    hv = np.full(model.nv, h)
+
+    def step(dynamics: Dynamics, t: float, q: np.ndarray, v: np.ndarray) -> StepResult:
+        tau, a = dynamics(t, q, v)
+        v_next = v + hv * a
+        return integrate(model, q, hv * v_next), v_next, tau, a
+
+    return step
+
+
+def rk4(model: pin.Model, h: float) -> Step:
+    """The classical Runge–Kutta step of length h [s] for ``model``."""
+    integrate = pin.integrate
+    n = model.nv
+    half_h = 0.5 * h
+    half = np.full(n, half_h)
+    full = np.full(n, h)
+    sixth = np.full(n, h / 6.0)
+    two = np.full(n, 2.0)
+
+    def step(dynamics: Dynamics, t: float, q: np.ndarray, v: np.ndarray) -> StepResult:
+        tau, a1 = dynamics(t, q, v)
+        v2 = v + half * a1
+        _, a2 = dynamics(t + half_h, integrate(model, q, half * v), v2)
+        v3 = v + half * a2
+        _, a3 = dynamics(t + half_h, integrate(model, q, half * v2), v3)
+        v4 = v + full * a3
+        _, a4 = dynamics(t + h, integrate(model, q, full * v3), v4)
+        q_next = integrate(model, q, sixth * (v + two * (v2 + v3) + v4))
+        v_next = v + sixth * (a1 + two * (a2 + a3) + a4)
+        return q_next, v_next, tau, a1
+
+    return step
+
+
+INTEGRATORS: dict[str, Callable[[pin.Model, float], Step]] = {
+    "rk4": rk4,
+    "semi_implicit_euler": semi_implicit_euler,
+}
+"""The integrators by name (``simulate(..., integrator=name)``)."""
+
+ALIASES = {"symplectic_euler": "semi_implicit_euler"}

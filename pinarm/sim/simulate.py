@@ -1,0 +1,361 @@
+"""Fixed-step simulation of a robot under a controller: :func:`simulate`.
+
+The plant obeys M(q) a + C(q, v) v + g(q) + f_e(q, v) = S tau + d(t, q, v): Pinocchio's
+articulated-body algorithm with the robot's force elements f_e (springs, dampers, friction),
+the actuation matrix S (nv × nu) and an optional external generalized force d. The controller is
+any callable ``controller(t, q, v) -> tau`` (:class:`pinarm.control.base.Controller`); the
+simulator knows nothing else about it.
+
+The inner loop calls Pinocchio directly on the plant's model and data: inputs are checked once
+before it, the controller's output by a type-and-shape test per call, and divergence by one
+dot product of the acceleration per evaluation.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pinocchio as pin
+
+from pinarm.errors import InputError, SimulationError, SingularityError, UnknownNameError
+from pinarm.robot import Robot
+from pinarm.sim.integrators import ALIASES, INTEGRATORS
+from pinarm.sim.trajectory import Trajectory
+from pinarm.validation import describe, scalar, vector
+
+if TYPE_CHECKING:
+    from pinarm.control.base import Controller
+
+_FLOAT64 = np.dtype(np.float64)
+# ‖a‖² beyond this (or NaN) counts as divergence: |a| > 1e100 is no physical acceleration.
+_DIVERGED = 1e200
+
+
+class _DivergedError(Exception):
+    """Raised inside the loop; :func:`simulate` turns it into a SimulationError."""
+
+    def __init__(
+        self, t: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray | None, reason: str
+    ) -> None:
+        super().__init__(reason)
+        self.t = t
+        self.q = np.array(q)
+        self.v = np.array(v)
+        self.tau = tau
+        self.reason = reason
+
+
+def _diagnose(
+    t: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray, force: np.ndarray
+) -> _DivergedError:
+    """Why the acceleration at (t, q, v) is not finite (called only when it is not)."""
+
+    def bad(x: np.ndarray) -> bool:
+        return not bool((np.abs(x) <= 1e100).all())
+
+    if bad(tau):
+        return _DivergedError(t, q, v, tau, f"the controller returned efforts tau = {tau.tolist()}")
+    if bad(q) or bad(v):
+        return _DivergedError(t, q, v, tau, "the motion diverged (the state is not finite)")
+    if bad(force):
+        return _DivergedError(
+            t, q, v, tau, f"the generalized force is not finite: {force.tolist()}"
+        )
+    if np.abs(force).max() > 1e50 or np.abs(v).max() > 1e50:
+        return _DivergedError(t, q, v, tau, "the motion diverged (the acceleration overflowed)")
+    cause = SingularityError(
+        "M(q)",
+        f"the articulated-body algorithm divided by zero at q = {q.tolist()}: the acceleration "
+        "is undefined there",
+        np.array(q),
+    )
+    divergence = _DivergedError(t, q, v, tau, str(cause))
+    divergence.__cause__ = cause
+    return divergence
+
+
+def _effort(tau: Any, nu: int, t: float, joints: tuple[str, ...]) -> np.ndarray:
+    """A controller's output as float64 of shape (nu,), or InputError naming ``controller``."""
+    expected = f"efforts tau of shape ({nu},), one per actuated joint ({', '.join(joints)})"
+    if tau is None or isinstance(tau, str | bytes):
+        raise InputError("controller", expected, f"{describe(tau)} at t = {t:g} s")
+    try:
+        arr = np.asarray(tau, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError("controller", expected, f"{describe(tau)} at t = {t:g} s") from None
+    if arr.shape != (nu,):
+        raise InputError("controller", expected, f"{describe(tau)} at t = {t:g} s")
+    return arr
+
+
+def _limits(torque_limits: Any, nu: int) -> np.ndarray | None:
+    if torque_limits is None:
+        return None
+    if isinstance(torque_limits, int | float | np.integer | np.floating) and not isinstance(
+        torque_limits, bool
+    ):
+        limits = np.full(nu, scalar(torque_limits, "torque_limits", positive=True))
+    else:
+        limits = vector(torque_limits, nu, "torque_limits")
+    if not (limits > 0).all():
+        raise InputError("torque_limits", "limits > 0 [N m, N]", describe(torque_limits))
+    return limits
+
+
+def _force_elements(robot: Robot) -> Callable[[np.ndarray, np.ndarray], np.ndarray] | None:
+    """f_e(q, v) = K x(q) + D v + F_c sign(v) (unchecked), or None without force elements."""
+    fe = robot.force_elements
+    return None if fe.empty else fe.force
+
+
+def _records(robot: Robot, Q: np.ndarray, V: np.ndarray) -> tuple[np.ndarray | None, np.ndarray]:
+    """Tip positions (N, 3) or None and energies T + V (N,) of the sampled states."""
+    model, data = robot.model, robot.data
+    n = Q.shape[0]
+    energy = np.empty(n)
+    fid = None if robot.tip is None else robot.frame_id()
+    tip = None if fid is None else np.empty((n, 3))
+    mechanical = pin.computeMechanicalEnergy  # forward kinematics, then T + V (gravity)
+    place = pin.updateFramePlacement
+    if tip is None:
+        for k, (q, v) in enumerate(zip(Q, V, strict=True)):
+            energy[k] = mechanical(model, data, q, v)
+    else:
+        for k, (q, v) in enumerate(zip(Q, V, strict=True)):
+            energy[k] = mechanical(model, data, q, v)
+            tip[k] = place(model, data, fid).translation
+    fe = robot.force_elements
+    if not fe.empty and fe.stiffness.any():
+        X = Q if fe.q_index.shape[0] == Q.shape[1] else Q[:, fe.q_index]
+        energy += 0.5 * np.einsum("ij,jk,ik->i", X, fe.stiffness, X)
+    return tip, energy
+
+
+def _time_grid(t_final: float, dt: float) -> list[float]:
+    """Sample times 0, dt, 2 dt, ..., t_final (the last step shortened to land on t_final)."""
+    n_steps = math.ceil(t_final / dt - 1e-9) if t_final > 0 else 0
+    times = [k * dt for k in range(n_steps)]
+    times.append(t_final)
+    return times
+
+
+def simulate(
+    robot: Robot,
+    controller: Controller | Callable[[float, np.ndarray, np.ndarray], Any] | None,
+    q0: Any,
+    v0: Any,
+    t_final: float,
+    dt: float,
+    integrator: str = "rk4",
+    torque_limits: float | Any | None = None,
+    disturbance: Callable[[float, np.ndarray, np.ndarray], Any] | None = None,
+    plant: Robot | None = None,
+    progress: bool = False,
+) -> Trajectory:
+    """Simulate ``robot`` (or ``plant``) under ``controller`` from (q0, v0) over [0, t_final].
+
+    Args:
+        robot: the robot; the controller's model when ``plant`` is given.
+        controller: ``controller(t, q, v) -> tau`` [N m, N], shape (nu,); None for zero torque.
+        q0: initial configuration [rad, m], shape (nq,).
+        v0: initial velocity [rad/s, m/s], shape (nv,).
+        t_final: duration [s], >= 0 (t_final = 0 gives the initial sample only).
+        dt: step [s], > 0; the last step is shortened to end at t_final.
+        integrator: ``"rk4"`` (controller evaluated at every stage) or
+            ``"semi_implicit_euler"`` (alias ``"symplectic_euler"``); see
+            :mod:`pinarm.sim.integrators`.
+        torque_limits: symmetric saturation |tau_i| <= limit_i [N m, N]: a scalar or shape
+            (nu,); the recorded tau is the saturated one.
+        disturbance: ``disturbance(t, q, v)`` -> external generalized force [N m, N], shape
+            (nv,), added to S tau.
+        plant: the robot that is integrated (for instance ``robot.with_scaled_inertias(1.1)``,
+            a model error); default ``robot``. Same nq, nv and nu as ``robot``.
+        progress: show a progress bar (rich); the library is silent otherwise.
+
+    Returns:
+        The :class:`Trajectory` of the samples at 0, dt, 2 dt, ..., t_final; its tip and
+        energy are those of the plant.
+
+    Raises:
+        InputError: a wrong argument, or a controller (disturbance) returning a wrong shape,
+            naming ``controller`` (``disturbance``).
+        UnknownNameError: an unknown integrator.
+        SimulationError: the motion diverged (non-finite acceleration or efforts, singular
+            M(q), then chained to a SingularityError) or the controller raised SingularityError
+            (chained); it says when (t) and where (q, v) — an RK4 stage state if it happened
+            inside a step — and carries the partial trajectory up to the last sample reached.
+    """
+    if not isinstance(robot, Robot):
+        raise InputError("robot", "a pinarm.Robot (see pinarm.load)", describe(robot))
+    if plant is None:
+        plant = robot
+    elif not isinstance(plant, Robot):
+        raise InputError("plant", "a pinarm.Robot or None", describe(plant))
+    elif (plant.nq, plant.nv, plant.nu) != (robot.nq, robot.nv, robot.nu):
+        raise InputError(
+            "plant",
+            f"a robot with nq, nv, nu = {robot.nq}, {robot.nv}, {robot.nu} like {robot.name}",
+            f"{plant.name} with nq, nv, nu = {plant.nq}, {plant.nv}, {plant.nu}",
+        )
+    nq, nv, nu = plant.nq, plant.nv, plant.nu
+    model, data = plant.model, plant.data
+    q = np.array(vector(q0, nq, "q0"))
+    v = np.array(vector(v0, nv, "v0"))
+    if nq != nv and not pin.isNormalized(model, q, 1e-9):
+        raise InputError(
+            "q0",
+            "a configuration whose unit-complex and quaternion parts have norm 1",
+            describe(q0),
+            "use robot.normalize(q0)",
+        )
+    t_final = scalar(t_final, "t_final", nonnegative=True)
+    dt = scalar(dt, "dt", positive=True)
+    if not isinstance(integrator, str):
+        raise InputError("integrator", "a name", describe(integrator))
+    name = ALIASES.get(integrator, integrator)
+    if name not in INTEGRATORS:
+        names = [*INTEGRATORS, *ALIASES]
+        raise UnknownNameError(
+            "integrator", integrator, names, difflib.get_close_matches(integrator, names)
+        )
+    make_step = INTEGRATORS[name]
+    limits = _limits(torque_limits, nu)
+    if controller is None:
+        zero = np.zeros(nu)
+        zero.flags.writeable = False
+
+        def control(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+            return zero
+
+    elif callable(controller):
+        control = controller
+    else:
+        raise InputError(
+            "controller", "a callable controller(t, q, v) -> tau, or None", describe(controller)
+        )
+    if disturbance is not None and not callable(disturbance):
+        raise InputError(
+            "disturbance",
+            "a callable disturbance(t, q, v) -> force, or None",
+            describe(disturbance),
+        )
+    if not isinstance(progress, bool):
+        raise InputError("progress", "True or False", describe(progress))
+
+    aba = pin.aba
+    S = np.array(plant.S)
+    fully_actuated = nu == nv and bool((np.eye(nv) == S).all())
+    fe = _force_elements(plant)
+    shape_u = (nu,)
+    shape_v = (nv,)
+    joints = plant.actuated_joints
+    lower = None if limits is None else -limits
+
+    def general(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The closed loop at (t, q, v): the controller's tau and the plant's acceleration."""
+        try:
+            tau = control(t, q, v)
+        except SingularityError as exc:
+            raise _DivergedError(t, q, v, None, f"the controller failed: {exc}") from exc
+        if type(tau) is not np.ndarray or tau.dtype is not _FLOAT64 or tau.shape != shape_u:
+            tau = _effort(tau, nu, t, joints)
+        if limits is not None:
+            tau = np.minimum(np.maximum(tau, lower), limits)
+        force = tau if fully_actuated else S @ tau
+        if fe is not None:
+            force = force - fe(q, v)
+        if disturbance is not None:
+            d = disturbance(t, q, v)
+            if type(d) is not np.ndarray or d.dtype is not _FLOAT64 or d.shape != shape_v:
+                d = vector(d, nv, "disturbance")
+            force = force + d
+        a = aba(model, data, q, v, force)
+        if not a.dot(a) <= _DIVERGED:
+            raise _diagnose(t, q, v, tau, force)
+        return tau, a
+
+    def lean(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``general`` without saturation and disturbance, fully actuated (the common case)."""
+        try:
+            tau = control(t, q, v)
+        except SingularityError as exc:
+            raise _DivergedError(t, q, v, None, f"the controller failed: {exc}") from exc
+        if type(tau) is not np.ndarray or tau.dtype is not _FLOAT64 or tau.shape != shape_u:
+            tau = _effort(tau, nu, t, joints)
+        force = tau if fe is None else tau - fe(q, v)
+        a = aba(model, data, q, v, force)
+        if not a.dot(a) <= _DIVERGED:
+            raise _diagnose(t, q, v, tau, force)
+        return tau, a
+
+    lean_case = limits is None and disturbance is None and fully_actuated
+    dynamics = lean if lean_case else general
+
+    times = _time_grid(t_final, dt)
+    n = len(times)
+    Q = np.empty((n, nq))
+    V = np.empty((n, nv))
+    A = np.full((n, nv), np.nan)
+    TAU = np.full((n, nu), np.nan)
+    Q[0] = q
+    V[0] = v
+    n_steps = n - 1
+    chunk = max(1, n_steps // 200) if progress else max(1, n_steps)
+    bar = _Bar(n_steps) if progress else None
+    # Every step but the last has length dt; the last one ends exactly at t_final.
+    step = make_step(model, dt)
+    final = n_steps - 1
+    k = 0
+    try:
+        for start in range(0, n_steps, chunk):
+            stop = min(start + chunk, n_steps)
+            for k in range(start, stop):
+                if k == final:
+                    step = make_step(model, times[-1] - times[-2])
+                q, v, tau, a = step(dynamics, times[k], q, v)
+                TAU[k] = tau
+                A[k] = a
+                Q[k + 1] = q
+                V[k + 1] = v
+            if bar is not None:
+                bar.advance(stop - start)
+        k = n_steps
+        TAU[k], A[k] = dynamics(times[k], q, v)
+    except _DivergedError as exc:
+        if exc.tau is not None and exc.t == times[k]:
+            TAU[k] = exc.tau
+        partial = _trajectory(plant, times[: k + 1], Q[: k + 1], V[: k + 1], A, TAU)
+        raise SimulationError(exc.reason, exc.t, exc.q, exc.v, partial) from exc.__cause__
+    finally:
+        if bar is not None:
+            bar.stop()
+    return _trajectory(plant, times, Q, V, A, TAU)
+
+
+def _trajectory(
+    robot: Robot, times: list[float], Q: np.ndarray, V: np.ndarray, A: np.ndarray, TAU: np.ndarray
+) -> Trajectory:
+    n = len(times)
+    tip, energy = _records(robot, Q[:n], V[:n])
+    return Trajectory(np.array(times), Q[:n], V[:n], A[:n], TAU[:n], tip, energy)
+
+
+class _Bar:
+    """A rich progress bar, imported only when asked for."""
+
+    def __init__(self, total: int) -> None:
+        from rich.progress import Progress
+
+        self._progress = Progress(transient=True)
+        self._task = self._progress.add_task("simulating", total=total)
+        self._progress.start()
+
+    def advance(self, steps: int) -> None:
+        self._progress.advance(self._task, steps)
+
+    def stop(self) -> None:
+        self._progress.stop()
