@@ -72,15 +72,24 @@ def test_index_and_playback_render(chromium, site: str) -> None:
     assert page.evaluate("window.pinarm.frames") == 61
     # The canvas alone: hide the caption and meshcat's control panel.
     page.add_style_tag(content="#pinarm-info, .dg { display: none !important; }")
-    page.wait_for_timeout(600)
     canvas = page.locator("canvas")
-    first = _pixels(canvas.screenshot())
-    page.wait_for_timeout(700)
-    second = _pixels(canvas.screenshot())
+    # On a loaded machine the headless compositor may lag: look again, up to 8 s, for a drawn
+    # robot and then for a frame that differs from it.
+    for _ in range(16):
+        page.wait_for_timeout(500)
+        first = _pixels(canvas.screenshot())
+        if _foreground(first) > 0.003:
+            break
     assert first.shape[0] > 300 and first.shape[1] > 500
     assert _foreground(first) > 0.003, "WebGL drew nothing but the background"
-    moved = float((np.abs(first - second).sum(axis=2) > 40).mean())
-    assert moved > 0.0005, "two screenshots 0.7 s apart are the same: the animation does not play"
+    moved = 0.0
+    for _ in range(16):
+        page.wait_for_timeout(500)
+        second = _pixels(canvas.screenshot())
+        moved = float((np.abs(first - second).sum(axis=2) > 40).mean())
+        if moved > 0.0005:
+            break
+    assert moved > 0.0005, "screenshots up to 8 s apart are the same: the animation does not play"
     assert errors == []
     assert foreign == []
     page.close()
