@@ -1,13 +1,27 @@
-"""Helpers shared by the tests (tests/ is on sys.path): cached robots, seeded random states."""
+"""Helpers shared by the tests (tests/ is on sys.path): robot names, cached robots, seeded random
+states, a relative-error check, report rows, and MLS §6.3's slot with its hybrid law."""
 
 from __future__ import annotations
 
 import functools
+import math
+from collections.abc import Callable
+from types import ModuleType
+from typing import TYPE_CHECKING
 
 import numpy as np
+import pytest
 
 import pinarm
+from pinarm import catalog
+from pinarm.constraints import Slot
+from pinarm.control.hybrid import HybridForcePosition
+from pinarm.control.references import Sinusoid
 
+if TYPE_CHECKING:
+    from pinarm.examples.report import Report, Row
+
+#: The eight bundled robots of DESIGN.md, in its order.
 BUNDLED = (
     "planar_2r_point_mass",
     "planar_2r",
@@ -18,6 +32,8 @@ BUNDLED = (
     "two_mass_elastic",
     "spherical_pendulum",
 )
+#: Every robot of robots/robots.toml: BUNDLED and the later ones (planar_2r_unit, exam Ex. 2).
+ALL_BUNDLED = tuple(catalog.bundled())
 
 
 @functools.cache
@@ -39,3 +55,56 @@ def random_states(
         )
         for _ in range(n)
     ]
+
+
+def close(actual, expected, rtol: float = 1e-12) -> None:
+    """|actual − expected| <= rtol · max(1, |expected|) entrywise-max (relative 1e-12)."""
+    actual, expected = np.asarray(actual, float), np.asarray(expected, float)
+    assert actual.shape == expected.shape
+    scale = max(1.0, float(np.abs(expected).max(initial=0.0)))
+    err = float(np.abs(actual - expected).max(initial=0.0))
+    assert err <= rtol * scale, f"error {err:.3g} > {rtol:g} × {scale:.3g}"
+
+
+def report_fixture(example: ModuleType) -> Callable[[], Report]:
+    """A module-scoped ``report`` fixture: ``report = report_fixture(example)`` in a test module
+    runs the tour entry ``example`` once for that module's tests."""
+
+    @pytest.fixture(scope="module", name="report")
+    def fixture() -> Report:
+        return example.run()
+
+    return fixture
+
+
+def rows(report: Report) -> dict[str, Row]:
+    """A tour report's rows by quantity."""
+    return {row.quantity: row for row in report.rows}
+
+
+# ------------------------------------------------------------ MLS §6.3: the 2R arm in a slot
+#: Position gains of the hybrid law [1/s², 1/s].
+SLOT_KP, SLOT_KV = 625.0, 50.0
+
+
+def slot_arm() -> pinarm.Robot:
+    """The arm of MLS §6.3: planar_2r (cached, do not mutate it)."""
+    return robot("planar_2r")
+
+
+@functools.cache
+def slot() -> Slot:
+    """The slot through (1.2, 0) at π/3 on slot_arm()."""
+    return Slot(slot_arm(), (1.2, 0.0), math.pi / 3)
+
+
+def slot_force(t: float) -> float:
+    """The desired normal force λ_d(t) = 10 + 2 sin 2t [N]."""
+    return 10.0 + 2.0 * math.sin(2.0 * t)
+
+
+def hybrid_law() -> HybridForcePosition:
+    """A fresh eq. (4.63) law on slot(): s_d = 0.3 sin t, λ_d = slot_force, SLOT_KP, SLOT_KV."""
+    return HybridForcePosition(
+        slot_arm(), slot(), Sinusoid([0.3], 1.0), slot_force, SLOT_KP, SLOT_KV
+    )

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from helpers import BUNDLED, robot
+from helpers import ALL_BUNDLED, BUNDLED, robot
 
 import pinarm
 from pinarm import catalog
@@ -13,6 +13,7 @@ from pinarm import catalog
 def test_names_bundled_first_then_example_robot_data() -> None:
     names = pinarm.robots()
     assert tuple(names[: len(BUNDLED)]) == BUNDLED
+    assert tuple(names[: len(ALL_BUNDLED)]) == ALL_BUNDLED  # later bundled ones next
     for name in ("ur5", "panda", "double_pendulum", "talos_arm", "kinova"):
         assert name in names
 
@@ -31,7 +32,7 @@ def test_example_robot_data_share_is_found() -> None:
     assert share is not None and (share / "example-robot-data" / "robots").is_dir()
 
 
-@pytest.mark.parametrize("name", BUNDLED)
+@pytest.mark.parametrize("name", ALL_BUNDLED)
 def test_bundled_metadata_is_consistent(name: str) -> None:
     info = catalog.info(name)
     r = robot(name)

@@ -12,13 +12,11 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 import pytest
+from helpers import ALL_BUNDLED
 from rich.console import Console
 
 import pinarm
-from pinarm import catalog
 from pinarm.certify import Certificate, certify
-
-BUNDLED = list(catalog.bundled())
 
 
 @dataclass
@@ -51,7 +49,7 @@ def _rk4(robot, q0, v0, t_final, dt, leak=0.0):
     return FakeTrajectory(np.linspace(0.0, n * dt, n + 1), np.array(qs), np.array(vs), energy)
 
 
-@pytest.mark.parametrize("name", BUNDLED)
+@pytest.mark.parametrize("name", ALL_BUNDLED)
 def test_bundled_robot_is_certified(name):
     certificate = certify(pinarm.load(name), n_states=6)
     assert certificate.ok, [(p.name, p.residual, p.detail) for p in certificate.failed]

@@ -10,13 +10,12 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from helpers import ALL_BUNDLED
 from rich.console import Console
 
 import pinarm
 from pinarm import catalog
 from pinarm.check import FK_TOLERANCE, UrdfReport, check_urdf
-
-BUNDLED = list(catalog.bundled())
 
 # A one-link arm: the limit and the inertial of its moving link are filled in per test.
 ARM = """<?xml version="1.0"?>
@@ -60,7 +59,7 @@ def only(report: UrdfReport, severity: str):
 
 
 # --------------------------------------------------------------------- bundled robots
-@pytest.mark.parametrize("name", BUNDLED)
+@pytest.mark.parametrize("name", ALL_BUNDLED)
 def test_bundled_urdf_passes_check(name):
     report = check_urdf(catalog.info(name).urdf)
     assert report.ok, report.errors
@@ -127,26 +126,21 @@ def test_never_raises_on_garbage(tmp_path, text, problem):
     assert problem in only(report, "error").message
 
 
-def test_negative_mass(tmp_path):
-    report = check_urdf(arm(tmp_path, "negative", inertia=inertial(mass=-1.0)))
+@pytest.mark.parametrize(
+    ("name", "inertia", "message"),
+    [
+        ("negative", inertial(mass=-1.0), "mass must be >= 0"),
+        ("triangle", inertial(izz=0.3), "triangle inequality"),
+        ("nonpsd", inertial(ixy=0.5), "positive semi-definite"),
+    ],
+    ids=["negative_mass", "triangle_inequality", "not_positive_semidefinite"],
+)
+def test_bad_inertial_is_an_error_of_its_link(tmp_path, name, inertia, message):
+    report = check_urdf(arm(tmp_path, name, inertia=inertia))
     error = only(report, "error")
     assert error.element == "link 'arm'"
-    assert "mass must be >= 0" in error.message
+    assert message in error.message
     assert report.fk_max_error <= FK_TOLERANCE  # the kinematics are still compared
-
-
-def test_inertia_violating_the_triangle_inequality(tmp_path):
-    report = check_urdf(arm(tmp_path, "triangle", inertia=inertial(izz=0.3)))
-    error = only(report, "error")
-    assert error.element == "link 'arm'"
-    assert "triangle inequality" in error.message
-
-
-def test_inertia_not_positive_semidefinite(tmp_path):
-    report = check_urdf(arm(tmp_path, "nonpsd", inertia=inertial(ixy=0.5)))
-    error = only(report, "error")
-    assert error.element == "link 'arm'"
-    assert "positive semi-definite" in error.message
 
 
 def test_lower_limit_above_upper(tmp_path):
@@ -263,6 +257,3 @@ def test_report_json_and_table(tmp_path):
     out = io.StringIO()
     Console(file=out, width=120).print(report.table())
     assert "lower limit 2 > upper limit 1" in out.getvalue()
-
-
-# --------------------------------------------------------------------- certificates

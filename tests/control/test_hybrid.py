@@ -3,38 +3,23 @@ perfect-model convergence in a constrained simulation."""
 
 from __future__ import annotations
 
-import functools
 import math
 
 import numpy as np
 import pytest
+from helpers import SLOT_KP as KP
+from helpers import SLOT_KV as KV
+from helpers import hybrid_law as law
+from helpers import slot
+from helpers import slot_arm as arm
+from helpers import slot_force as force
 
 import pinarm
-from pinarm.constraints import Slot, printed_gradient
+from pinarm.constraints import printed_gradient
 from pinarm.control.hybrid import HybridForcePosition, HybridQP
 from pinarm.control.references import Sinusoid
 from pinarm.errors import InputError, QPError
 from pinarm.sim.constrained import ConstrainedDynamics, simulate_constrained
-
-KP, KV = 625.0, 50.0
-
-
-@functools.cache
-def arm() -> pinarm.Robot:
-    return pinarm.load("planar_2r")
-
-
-@functools.cache
-def slot() -> Slot:
-    return Slot(arm(), (1.2, 0.0), math.pi / 3)
-
-
-def force(t: float) -> float:
-    return 10.0 + 2.0 * math.sin(2.0 * t)
-
-
-def law() -> HybridForcePosition:
-    return HybridForcePosition(arm(), slot(), Sinusoid([0.3], 1.0), force, KP, KV)
 
 
 def mls_matrices(q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -6,18 +6,12 @@ import math
 
 import numpy as np
 import pytest
+from helpers import report_fixture, rows
 
 from pinarm.examples import hanging_equilibrium as example
 from pinarm.examples.report import Report
 
-
-@pytest.fixture(scope="module")
-def report() -> Report:
-    return example.run()
-
-
-def rows(report: Report) -> dict[str, object]:
-    return {row.quantity: row for row in report.rows}
+report = report_fixture(example)
 
 
 def test_self_checks_pass(report: Report) -> None:

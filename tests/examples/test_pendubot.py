@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import rows
 
 import pinarm
 from pinarm.analysis import StateFeedback, linearize, lqr
@@ -15,10 +16,6 @@ from pinarm.sim import simulate
 @pytest.fixture(scope="module")
 def report(tmp_path_factory: pytest.TempPathFactory) -> Report:
     return example.run(out=tmp_path_factory.mktemp("pendubot"))
-
-
-def rows(report: Report) -> dict[str, object]:
-    return {row.quantity: row for row in report.rows}
 
 
 def test_self_checks_pass(report: Report) -> None:

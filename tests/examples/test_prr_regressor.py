@@ -4,19 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import report_fixture, rows
 
 import pinarm
 from pinarm.examples import prr_regressor as example
 from pinarm.examples.report import Report
 
-
-@pytest.fixture(scope="module")
-def report() -> Report:
-    return example.run()
-
-
-def rows(report: Report) -> dict[str, object]:
-    return {row.quantity: row for row in report.rows}
+report = report_fixture(example)
 
 
 def test_self_checks_pass(report: Report) -> None:

@@ -3,41 +3,19 @@ the reduced model of MLS eq. (4.62), energy, error paths."""
 
 from __future__ import annotations
 
-import functools
-import math
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
+from helpers import hybrid_law as law
+from helpers import slot
+from helpers import slot_arm as arm
 
 import pinarm
 from pinarm.constraints import Slot
-from pinarm.control.hybrid import HybridForcePosition
-from pinarm.control.references import Sinusoid
 from pinarm.errors import InputError, SimulationError, SingularityError, UnknownNameError
 from pinarm.sim.constrained import ConstrainedDynamics, simulate_constrained, simulate_reduced
-
-
-@functools.cache
-def arm() -> pinarm.Robot:
-    return pinarm.load("planar_2r")
-
-
-@functools.cache
-def slot() -> Slot:
-    return Slot(arm(), (1.2, 0.0), math.pi / 3)
-
-
-def law(robot: pinarm.Robot | None = None) -> HybridForcePosition:
-    return HybridForcePosition(
-        robot or arm(),
-        slot(),
-        Sinusoid([0.3], 1.0),
-        lambda t: 10.0 + 2.0 * math.sin(2.0 * t),
-        625.0,
-        50.0,
-    )
 
 
 @pytest.mark.parametrize("name", ["planar_2r", "planar_2r_point_mass"])

@@ -16,6 +16,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import sympy as sp
+from helpers import BUNDLED, close
 
 import pinarm
 from pinarm.symbolic import (
@@ -28,26 +29,6 @@ from pinarm.symbolic import (
     text,
     trig_polynomial,
 )
-
-BUNDLED = (
-    "planar_2r_point_mass",
-    "planar_2r",
-    "pendubot",
-    "elbow_3r",
-    "scara",
-    "prr",
-    "two_mass_elastic",
-    "spherical_pendulum",
-)
-
-
-def close(actual, expected, rtol=1e-12):
-    """|actual − expected| <= rtol · max(1, |expected|) entrywise-max (relative 1e-12)."""
-    actual, expected = np.asarray(actual, float), np.asarray(expected, float)
-    assert actual.shape == expected.shape
-    scale = max(1.0, float(np.abs(expected).max(initial=0.0)))
-    err = float(np.abs(actual - expected).max(initial=0.0))
-    assert err <= rtol * scale, f"error {err:.3g} > {rtol:g} × {scale:.3g}"
 
 
 def assert_same(derived, printed, q):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from helpers import BUNDLED, close
 from scipy.linalg import expm
 
 import pinarm
@@ -18,26 +19,7 @@ from pinarm.symbolic.poe import (
     twist_exp,
 )
 
-ROBOTS = (
-    "planar_2r_point_mass",
-    "planar_2r",
-    "pendubot",
-    "elbow_3r",
-    "scara",
-    "prr",
-    "two_mass_elastic",
-    "spherical_pendulum",
-    "ur5",
-    "panda",
-)
-
-
-def close(actual, expected, rtol=1e-12):
-    actual, expected = np.asarray(actual, float), np.asarray(expected, float)
-    assert actual.shape == expected.shape
-    scale = max(1.0, float(np.abs(expected).max(initial=0.0)))
-    err = float(np.abs(actual - expected).max(initial=0.0))
-    assert err <= rtol * scale, f"error {err:.3g} > {rtol:g} × {scale:.3g}"
+ROBOTS = (*BUNDLED, "ur5", "panda")
 
 
 def twist_hat(xi):
