@@ -39,7 +39,7 @@ import pinocchio as pin
 
 from pinarm.errors import InputError, SingularityError, UnreachableError
 from pinarm.robot import Robot
-from pinarm.validation import describe, scalar, vector
+from pinarm.validation import describe, frozen, scalar, vector
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -116,15 +116,12 @@ class Slot:
             raise InputError("elbow", "'down' or 'up'", repr(elbow))
         self.robot = robot
         self.l1, self.l2 = float(lengths[0]), float(lengths[1])
-        self.point = vector(point, 2, "point").copy()
-        self.point.flags.writeable = False
+        self.point = frozen(vector(point, 2, "point"))
         self.angle = scalar(angle, "angle")
         self.elbow = elbow
         ca, sa = math.cos(self.angle), math.sin(self.angle)
-        self.normal = np.array([sa, -ca])
-        self.direction = np.array([ca, sa])
-        self.normal.flags.writeable = False
-        self.direction.flags.writeable = False
+        self.normal = frozen([sa, -ca])
+        self.direction = frozen([ca, sa])
         self._model, self._data = robot.model, robot.data
         self._fid = robot.frame_id(None)
         self._zero = np.zeros(2)

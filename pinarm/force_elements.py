@@ -12,8 +12,9 @@ D the dampers and viscous friction (dissipated power vᵀ D v) and F_c the Coulo
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -87,6 +88,14 @@ class ForceElements:
         return self.damping @ v + self.coulomb * np.sign(v)
 
 
+def force_function(
+    elements: ForceElements,
+) -> Callable[[np.ndarray, np.ndarray], np.ndarray] | None:
+    """f_e(q, v) = K x(q) + D v + F_c sign(v) (``elements.force``, unchecked, for the hot
+    paths of the simulators and controllers), or None when there is no element."""
+    return None if elements.empty else elements.force
+
+
 @dataclass(frozen=True)
 class JointSlot:
     """Where a joint's coordinates are: its name, first q and v indices, and nq = nv = 1 or not."""
@@ -95,6 +104,19 @@ class JointSlot:
     idx_q: int
     idx_v: int
     scalar: bool
+
+
+def joint_slots(model: Any) -> list[JointSlot]:
+    """The :class:`JointSlot` of every joint of a ``pin.Model`` (the universe excluded)."""
+    return [
+        JointSlot(
+            model.names[j],
+            model.idx_qs[j],
+            model.idx_vs[j],
+            model.nqs[j] == 1 and model.nvs[j] == 1,
+        )
+        for j in range(1, model.njoints)
+    ]
 
 
 def assemble(

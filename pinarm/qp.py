@@ -44,7 +44,7 @@ import numpy as np
 from proxsuite import proxqp
 
 from pinarm.errors import InputError, QPError
-from pinarm.validation import describe
+from pinarm.validation import FLOAT64, describe, floats, frozen
 
 # proxsuite's status names without their PROXQP_ prefix, lower case.
 STATUSES: dict[Any, str] = {
@@ -56,7 +56,6 @@ STATUSES: dict[Any, str] = {
     proxqp.QPSolverOutput.PROXQP_NOT_RUN: "not_run",
 }
 _SOLVED = proxqp.QPSolverOutput.PROXQP_SOLVED
-_FLOAT64 = np.dtype(np.float64)
 # Tolerance of proxsuite's infeasibility certificates (module docstring).
 _INFEASIBLE = 1e-6
 _NAMES = {"H": "H", "g": "g_vec", "A": "A", "b": "b", "C": "C", "l": "l", "u": "u"}
@@ -338,12 +337,9 @@ class DenseQP:
 def _term(value: Any, shape: tuple[int, ...], name: str) -> np.ndarray | None:
     if value is None:
         return None
-    if type(value) is np.ndarray and value.shape == shape and value.dtype is _FLOAT64:
+    if type(value) is np.ndarray and value.shape == shape and value.dtype is FLOAT64:
         return value
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(name, f"an array of shape {shape}", describe(value)) from None
+    arr = floats(value, name, f"an array of shape {shape}")
     if arr.shape != shape:
         raise InputError(name, f"an array of shape {shape}", describe(value))
     return arr
@@ -353,7 +349,7 @@ def parse_bounds(value: Any, n: int, name: str) -> tuple[np.ndarray, np.ndarray]
     """(lower, upper) from None, a tuple (lower, upper), or a symmetric limit |x| <= value.
 
     A tuple is always a pair (each entry a number or shape (n,), ±inf allowed); a number, a
-    list or an array is a symmetric limit (>= 0).
+    list or an array is a symmetric limit (>= 0). Both are returned as read-only float64 copies.
     """
     if value is None:
         return None
@@ -372,19 +368,14 @@ def parse_bounds(value: Any, n: int, name: str) -> tuple[np.ndarray, np.ndarray]
         raise InputError(
             name, "lower <= upper", f"lower[{i}] = {lower[i]} > upper[{i}] = {upper[i]}"
         )
-    lower.flags.writeable = False
-    upper.flags.writeable = False
-    return lower, upper
+    return frozen(lower), frozen(upper)
 
 
 def _limit(value: Any, n: int, name: str) -> np.ndarray:
     if isinstance(value, int | float) and not isinstance(value, bool):
         arr = np.full(n, float(value))
     else:
-        try:
-            arr = np.asarray(value, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise InputError(name, f"a number or a vector of length {n}", describe(value)) from None
+        arr = floats(value, name, f"a number or a vector of length {n}")
         if arr.shape != (n,):
             raise InputError(name, f"a number or a vector of length {n}", describe(value))
     if np.isnan(arr).any():

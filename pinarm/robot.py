@@ -34,7 +34,7 @@ from pinarm.errors import (
     UnknownNameError,
     URDFError,
 )
-from pinarm.force_elements import ForceElements, JointSlot, assemble
+from pinarm.force_elements import ForceElements, assemble, joint_slots
 from pinarm.validation import describe, fast_path, vector
 
 _REFERENCES = {
@@ -122,6 +122,11 @@ class Robot:
     def S(self) -> np.ndarray:
         """Actuation matrix, shape (nv, nu): generalized force = S tau (read-only)."""
         return self._S
+
+    @property
+    def fully_actuated(self) -> bool:
+        """True when S is the identity: every velocity coordinate actuated, in order (nu = nv)."""
+        return self._fully_actuated
 
     @property
     def gravity(self) -> np.ndarray:
@@ -498,15 +503,7 @@ def load(name: str | Path, gravity: Sequence[float] | np.ndarray | None = None) 
     model.gravity.linear = np.array(
         info.gravity if gravity is None else vector(gravity, 3, "gravity")
     )
-    slots = [
-        JointSlot(
-            model.names[j],
-            model.idx_qs[j],
-            model.idx_vs[j],
-            model.nqs[j] == 1 and model.nvs[j] == 1,
-        )
-        for j in range(1, model.njoints)
-    ]
+    slots = joint_slots(model)
     elements = assemble(info.force_elements, slots, model.nv, urdf.joint_dynamics(parsed))
     return Robot(model, info, elements)
 

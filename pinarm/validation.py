@@ -19,7 +19,8 @@ import numpy as np
 
 from pinarm.errors import InputError
 
-_FLOAT64 = np.dtype(np.float64)
+FLOAT64 = np.dtype(np.float64)
+"""The float64 dtype, for the fast paths' ``x.dtype is FLOAT64`` tests."""
 MAGNITUDE = 1e100
 _hypot = math.hypot
 
@@ -34,18 +35,51 @@ def describe(x: Any) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
+def floats(x: Any, name: str, expected: str = "an array of numbers") -> np.ndarray:
+    """``x`` as a float64 array (any shape, any values; no copy when it is one already).
+
+    Raises InputError naming ``name`` (with ``expected``) for strings, None and anything numpy
+    cannot convert to numbers.
+    """
+    if isinstance(x, str | bytes) or x is None:
+        raise InputError(name, expected, describe(x))
+    try:
+        arr = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(name, expected, describe(x)) from None
+    return arr
+
+
+def array(x: Any, ndim: int, name: str, *, read_only: bool = False) -> np.ndarray:
+    """A new float64 array of ``x`` with ``ndim`` dimensions (any shape, any values).
+
+    With ``read_only`` the copy is frozen (``flags.writeable = False``). Raises InputError
+    naming ``name`` for values that are not numbers or have another number of dimensions.
+    """
+    try:
+        arr = np.array(x, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(name, f"a {ndim}-D array of numbers", describe(x)) from None
+    if arr.ndim != ndim:
+        raise InputError(name, f"a {ndim}-D array", describe(x))
+    if read_only:
+        arr.flags.writeable = False
+    return arr
+
+
+def frozen(x: Any) -> np.ndarray:
+    """A read-only float64 copy of ``x`` (trusted values: no checks)."""
+    arr = np.array(x, dtype=np.float64)
+    arr.flags.writeable = False
+    return arr
+
+
 def _convert(x: Any, name: str) -> np.ndarray:
     if isinstance(x, np.ndarray):
         if x.dtype.kind not in "biuf":
             raise InputError(name, "a real numeric array", describe(x))
         return x.astype(np.float64)
-    if isinstance(x, str | bytes) or x is None:
-        raise InputError(name, "an array of numbers", describe(x))
-    try:
-        arr = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(name, "an array of numbers", describe(x)) from None
-    return arr
+    return floats(x, name)
 
 
 def _in_range(arr: np.ndarray) -> bool:
@@ -64,7 +98,7 @@ def _out_of_range(arr: np.ndarray, name: str) -> InputError:
 
 def vector(x: Any, n: int, name: str) -> np.ndarray:
     """``x`` as a finite float64 vector of shape (n,); raise InputError otherwise."""
-    if type(x) is np.ndarray and x.dtype is _FLOAT64 and x.shape == (n,):
+    if type(x) is np.ndarray and x.dtype is FLOAT64 and x.shape == (n,):
         if _hypot(*x.tolist()) <= MAGNITUDE:
             return x
         raise _out_of_range(x, name)
@@ -86,7 +120,7 @@ def fast_path(*sizes: int) -> Callable[..., bool]:
     names the one at fault (or passes them all: the joint norm may exceed the bound alone).
     """
     shapes = [(n,) for n in sizes]
-    nd, f64, hypot, bound = np.ndarray, _FLOAT64, _hypot, MAGNITUDE
+    nd, f64, hypot, bound = np.ndarray, FLOAT64, _hypot, MAGNITUDE
     if len(shapes) == 1:
         (s1,) = shapes
 

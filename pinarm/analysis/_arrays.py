@@ -1,4 +1,4 @@
-"""Array conversion for the analysis functions: anything array-like to float64, or InputError."""
+"""Input checks shared by the analysis functions: finite arrays, square matrices, nq = nv robots."""
 
 from __future__ import annotations
 
@@ -7,18 +7,8 @@ from typing import Any
 import numpy as np
 
 from pinarm.errors import InputError
-from pinarm.validation import describe
-
-
-def floats(x: Any, name: str, expected: str = "an array of numbers") -> np.ndarray:
-    """``x`` as a float64 array (any shape); InputError naming ``name`` if it is not numeric."""
-    if isinstance(x, str | bytes) or x is None:
-        raise InputError(name, expected, describe(x))
-    try:
-        arr = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(name, expected, describe(x)) from None
-    return arr
+from pinarm.robot import Robot
+from pinarm.validation import describe, floats
 
 
 def finite(arr: np.ndarray, name: str) -> np.ndarray:
@@ -34,3 +24,20 @@ def square(x: Any, name: str) -> np.ndarray:
     if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
         raise InputError(name, "a square matrix of shape (n, n)", describe(x))
     return finite(arr, name)
+
+
+def vector_space_robot(robot: Any, hint: str = "") -> Robot:
+    """``robot`` if it is a Robot with nq = nv (revolute and prismatic joints only).
+
+    Raises InputError naming ``robot`` otherwise (``hint`` is appended to the message).
+    """
+    if not isinstance(robot, Robot):
+        raise InputError("robot", "a pinarm.Robot", type(robot).__name__)
+    if robot.nq != robot.nv:
+        raise InputError(
+            "robot",
+            "a robot with nq = nv (revolute and prismatic joints only)",
+            f"{robot.name} with nq = {robot.nq}, nv = {robot.nv}",
+            hint,
+        )
+    return robot

@@ -27,10 +27,10 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
-from pinarm.analysis._arrays import finite, floats, square
+from pinarm.analysis._arrays import finite, square
 from pinarm.analysis.linearize import Linearization
 from pinarm.errors import InputError, UncontrollableError
-from pinarm.validation import describe, matrix, vector
+from pinarm.validation import describe, floats, matrix, vector
 
 
 def _pair(A: Any, B: Any) -> tuple[np.ndarray, np.ndarray]:

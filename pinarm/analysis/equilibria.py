@@ -30,10 +30,10 @@ from typing import Any
 import numpy as np
 from scipy import optimize
 
-from pinarm.analysis._arrays import floats
+from pinarm.analysis._arrays import vector_space_robot
 from pinarm.errors import InputError, NotAnEquilibriumError
 from pinarm.robot import Robot
-from pinarm.validation import describe, vector
+from pinarm.validation import describe, floats, vector
 
 #: Residual tolerance on the unactuated rows of g + K x [N or N m].
 RESIDUAL_TOL = 1e-9
@@ -64,17 +64,6 @@ class Equilibria:
         return self.q.shape[0]
 
 
-def _check(robot: Robot) -> None:
-    if not isinstance(robot, Robot):
-        raise InputError("robot", "a pinarm.Robot", type(robot).__name__)
-    if robot.nq != robot.nv:
-        raise InputError(
-            "robot",
-            "a robot with nq = nv (revolute and prismatic joints only)",
-            f"{robot.name} with nq = {robot.nq}, nv = {robot.nv}",
-        )
-
-
 def static_force(robot: Robot, q: Any) -> np.ndarray:
     """g(q) + K x(q): the joint force an equilibrium at q must balance [N or N m], shape (nv,)."""
     q = vector(q, robot.nq, "q")
@@ -102,7 +91,7 @@ def forced_equilibrium(robot: Robot, q: Any, tol: float = RESIDUAL_TOL) -> np.nd
         NotAnEquilibriumError: an underactuated robot whose unactuated rows of g + K x do not
             vanish at q (no constant tau̅ holds it).
     """
-    _check(robot)
+    vector_space_robot(robot)
     force = static_force(robot, q)
     tau = np.linalg.lstsq(robot.S, force, rcond=None)[0]
     residual = float(np.max(np.abs(robot.S @ tau - force)))
@@ -242,7 +231,7 @@ def forced_equilibria(
         :class:`Equilibria`, every point found (several per free value: the Pendubot has two,
         link 2 up and down), sorted by free value then by the unactuated coordinates.
     """
-    _check(robot)
+    vector_space_robot(robot)
     actuated, unactuated = _split(robot)
     values = floats(free_values, "free_values", f"values of shape (k, {actuated.size})")
     if values.ndim == 1 and actuated.size == 1:
@@ -307,7 +296,7 @@ def unforced_equilibria(
     Returns:
         :class:`Equilibria` with tau̅ = 0 (points deduplicated modulo 2π on revolute joints).
     """
-    _check(robot)
+    vector_space_robot(robot)
     rng = np.random.default_rng(0) if rng is None else rng
     n = robot.nq
     ranges = _ranges(robot, range(n), None)

@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from pinarm.analysis._arrays import vector_space_robot
 from pinarm.errors import InputError, NotAnEquilibriumError, NotAnEquilibriumWarning
 from pinarm.robot import Robot
 from pinarm.validation import vector
@@ -99,16 +100,11 @@ class Linearization:
 
 
 def _check_robot(robot: Robot) -> None:
-    if not isinstance(robot, Robot):
-        raise InputError("robot", "a pinarm.Robot", type(robot).__name__)
-    if robot.nq != robot.nv:
-        raise InputError(
-            "robot",
-            "a robot with nq = nv (revolute and prismatic joints only)",
-            f"{robot.name} with nq = {robot.nq}, nv = {robot.nv}",
-            "the state x = (q, v) of the notes is not a vector space for quaternion or "
-            "unit-complex joints; linearize in the tangent space instead",
-        )
+    vector_space_robot(
+        robot,
+        "the state x = (q, v) of the notes is not a vector space for quaternion or "
+        "unit-complex joints; linearize in the tangent space instead",
+    )
     if robot.force_elements.has_coulomb:
         raise InputError(
             "robot",

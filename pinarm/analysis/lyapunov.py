@@ -24,10 +24,10 @@ from typing import Any
 import numpy as np
 import scipy.linalg
 
-from pinarm.analysis._arrays import floats, square
+from pinarm.analysis._arrays import square
 from pinarm.errors import InputError
 from pinarm.robot import Robot
-from pinarm.validation import describe, scalar, vector
+from pinarm.validation import describe, floats, scalar, vector
 
 
 @dataclass(frozen=True)

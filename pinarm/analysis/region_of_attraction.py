@@ -32,12 +32,11 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from pinarm.analysis._arrays import floats
 from pinarm.catalog import RobotInfo
 from pinarm.errors import InputError, PinarmError
 from pinarm.force_elements import ForceElements
 from pinarm.robot import Robot
-from pinarm.validation import describe, scalar, vector
+from pinarm.validation import describe, floats, scalar, vector
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,8 @@
 """Copies of a robot with other force elements (a damped arm, the exam's D = 0 two-mass system).
 
 ``Robot`` itself has no method for this yet; :func:`with_force_elements` builds the copy from
-public pieces (:func:`pinarm.force_elements.assemble` and ``Robot``'s constructor).
+public pieces, as :func:`pinarm.load` does (:func:`pinarm.force_elements.assemble` over
+:func:`pinarm.force_elements.joint_slots`, and ``Robot``'s constructor).
 """
 
 from __future__ import annotations
@@ -10,24 +11,11 @@ from collections.abc import Iterable
 
 from pinarm.catalog import ForceElementSpec
 from pinarm.errors import InputError
-from pinarm.force_elements import JointSlot, assemble
+from pinarm.force_elements import assemble, joint_slots
 from pinarm.robot import Robot
 from pinarm.validation import describe
 
 _KINDS = ("spring", "damper", "viscous", "coulomb")
-
-
-def _slots(robot: Robot) -> list[JointSlot]:
-    model = robot.model
-    return [
-        JointSlot(
-            model.names[j],
-            model.idx_qs[j],
-            model.idx_vs[j],
-            model.nqs[j] == 1 and model.nvs[j] == 1,
-        )
-        for j in range(1, model.njoints)
-    ]
 
 
 def with_force_elements(
@@ -64,7 +52,7 @@ def with_force_elements(
             raise InputError(f"elements[{i}].coefficient", "a number >= 0", spec.coefficient)
     if not replace:
         specs = list(robot.force_elements.specs) + specs
-    fe = assemble(specs, _slots(robot), robot.nv, None)
+    fe = assemble(specs, joint_slots(robot.model), robot.nv, None)
     return Robot(robot.model.copy(), robot.info, fe)
 
 
@@ -78,6 +66,6 @@ def viscous_damping(robot: Robot, coefficient: float | dict[str, float]) -> Robo
     if isinstance(coefficient, dict):
         pairs = list(coefficient.items())
     else:
-        pairs = [(s.name, float(coefficient)) for s in _slots(robot) if s.scalar]
+        pairs = [(s.name, float(coefficient)) for s in joint_slots(robot.model) if s.scalar]
     extra = [ForceElementSpec("viscous", (name,), float(c)) for name, c in pairs]
     return with_force_elements(robot, extra, replace=False)

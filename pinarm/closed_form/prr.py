@@ -83,12 +83,16 @@ def coefficients(p: Mapping[str, float]) -> tuple[float, float, float, float, fl
     return a1, a2, a3, a4, a5
 
 
+def _angles(q: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(q, s2, c2, s3, c3): q checked, shape (..., 3), and the sines and cosines of q2, q3."""
+    q = state(q, _N, "q")
+    return q, np.sin(q[..., 1]), np.cos(q[..., 1]), np.sin(q[..., 2]), np.cos(q[..., 2])
+
+
 def M(q: Any, p: Mapping[str, float]) -> np.ndarray:
     """Inertia matrix M(q) of exam Ex. 1 in the coefficients of eq. (1): -> (..., 3, 3)."""
     a1, a2, a3, a4, a5 = coefficients(p)
-    q = state(q, _N, "q")
-    s2, c2 = np.sin(q[..., 1]), np.cos(q[..., 1])
-    s3, c3 = np.sin(q[..., 2]), np.cos(q[..., 2])
+    _, s2, c2, s3, c3 = _angles(q)
     m12 = -a4 * c2 * c3
     m13 = a4 * s2 * s3
     zero = np.zeros_like(m12)
@@ -108,9 +112,7 @@ def christoffel(q: Any, p: Mapping[str, float]) -> np.ndarray:
     Γ223 = Γ232 = −a3 s3 c3, Γ322 = a3 s3 c3.
     """
     _, _, a3, a4, _ = coefficients(p)
-    q = state(q, _N, "q")
-    s2, c2 = np.sin(q[..., 1]), np.cos(q[..., 1])
-    s3, c3 = np.sin(q[..., 2]), np.cos(q[..., 2])
+    q, s2, c2, s3, c3 = _angles(q)
     gamma = np.zeros((*q.shape[:-1], 3, 3, 3))
     gamma[..., 0, 1, 1] = gamma[..., 0, 2, 2] = a4 * s2 * c3
     gamma[..., 0, 1, 2] = gamma[..., 0, 2, 1] = a4 * c2 * s3
@@ -122,10 +124,8 @@ def christoffel(q: Any, p: Mapping[str, float]) -> np.ndarray:
 def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
     """Christoffel Coriolis matrix (MLS eq. (4.23)) with C q̇ = the exam's c(q, q̇): (..., 3, 3)."""
     _, _, a3, a4, _ = coefficients(p)
-    q = state(q, _N, "q")
+    _, s2, c2, s3, c3 = _angles(q)
     v = state(v, _N, "v")
-    s2, c2 = np.sin(q[..., 1]), np.cos(q[..., 1])
-    s3, c3 = np.sin(q[..., 2]), np.cos(q[..., 2])
     v2, v3 = v[..., 1], v[..., 2]
     k = a3 * s3 * c3
     z = np.zeros_like(k * v2)
@@ -141,10 +141,8 @@ def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
 def c(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
     """The exam's Coriolis and centrifugal vector c(q, q̇) [N, N m]: -> (..., 3)."""
     _, _, a3, a4, _ = coefficients(p)
-    q = state(q, _N, "q")
+    _, s2, c2, s3, c3 = _angles(q)
     v = state(v, _N, "v")
-    s2, c2 = np.sin(q[..., 1]), np.cos(q[..., 1])
-    s3, c3 = np.sin(q[..., 2]), np.cos(q[..., 2])
     v2, v3 = v[..., 1], v[..., 2]
     return vector(
         [
@@ -162,9 +160,7 @@ def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
     """
     a1, _, _, a4, _ = coefficients(p)
     g0 = g0_along(gravity, axis=2, ignored=(), robot=NAME)
-    q = state(q, _N, "q")
-    s2, c2 = np.sin(q[..., 1]), np.cos(q[..., 1])
-    s3, c3 = np.sin(q[..., 2]), np.cos(q[..., 2])
+    _, s2, c2, s3, c3 = _angles(q)
     return vector([np.zeros_like(s2) + a1 * g0, -a4 * g0 * c2 * c3, a4 * g0 * s2 * s3])
 
 
@@ -174,11 +170,9 @@ def regressor(q: Any, v: Any, a: Any, gravity: Any) -> np.ndarray:
     a = (a1, ..., a5) of eq. (1) (:func:`coefficients`); g0 = −gravity[2] [m/s²].
     """
     g0 = g0_along(gravity, axis=2, ignored=(), robot=NAME)
-    q = state(q, _N, "q")
+    _, s2, c2, s3, c3 = _angles(q)
     v = state(v, _N, "v")
     a = state(a, _N, "a")
-    s2, c2 = np.sin(q[..., 1]), np.cos(q[..., 1])
-    s3, c3 = np.sin(q[..., 2]), np.cos(q[..., 2])
     v2, v3 = v[..., 1], v[..., 2]
     a1, a2, a3 = a[..., 0], a[..., 1], a[..., 2]
     z = np.zeros_like(s2 * v2 * a1)

@@ -15,12 +15,10 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from pinarm.control.base import JointSpaceController, apply_gain, gain_matrix
-from pinarm.control.references import as_reference
-from pinarm.robot import Robot
+from pinarm.control.base import TrackingController
 
 
-class AugmentedPD(JointSpaceController):
+class AugmentedPD(TrackingController):
     """Augmented PD, MLS eq. (4.53).
 
     Args:
@@ -30,14 +28,6 @@ class AugmentedPD(JointSpaceController):
             positive definite.
         Kv: derivative gain [N m s/rad, N s/m]: same forms.
     """
-
-    def __init__(self, robot: Robot, reference: Any, Kp: Any, Kv: Any) -> None:
-        super().__init__(robot)
-        self.reference = as_reference(reference, robot.nq, robot.nv)
-        self.Kp = gain_matrix(Kp, robot.nv, "Kp")
-        self.Kv = gain_matrix(Kv, robot.nv, "Kv")
-        self._kp = apply_gain(self.Kp)
-        self._kv = apply_gain(self.Kv)
 
     def __call__(self, t: float, q: Any, v: Any) -> np.ndarray:
         """τ of eq. (4.53) [N m, N], shape (nu,)."""

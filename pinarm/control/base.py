@@ -20,11 +20,11 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 import pinocchio as pin
 
+from pinarm.control.references import as_reference
 from pinarm.errors import InputError
+from pinarm.force_elements import force_function
 from pinarm.robot import Robot
-from pinarm.validation import describe, vector
-
-_FLOAT64 = np.dtype(np.float64)
+from pinarm.validation import FLOAT64, describe, vector
 
 
 @runtime_checkable
@@ -111,9 +111,21 @@ def force_element_function(
     robot: Robot,
 ) -> Callable[[np.ndarray, np.ndarray], np.ndarray] | None:
     """f_e(q, v) of the robot's force elements (``robot.force_elements.force``, unchecked, for
-    the hot path), or None when it has none."""
-    fe = robot.force_elements
-    return None if fe.empty else fe.force
+    the hot path), or None when it has none (:func:`pinarm.force_elements.force_function`)."""
+    return force_function(robot.force_elements)
+
+
+def checked_state(model: pin.Model, q: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
+    """q, shape (nq,), and v, shape (nv,), checked for ``model`` (q normalized where nq ≠ nv).
+
+    The controllers' slow path: their calls test the fast path (float64 vectors of the right
+    shapes) inline and come here otherwise. Raises InputError naming ``q`` or ``v``.
+    """
+    q = vector(q, model.nq, "q")
+    v = vector(v, model.nv, "v")
+    if model.nq != model.nv and not pin.isNormalized(model, q, 1e-9):
+        raise InputError("q", "a normalized configuration", describe(q))
+    return q, v
 
 
 class JointSpaceController:
@@ -128,30 +140,24 @@ class JointSpaceController:
         self.robot = robot
         self._model = robot.model
         self._data = robot.data
-        self._nq = robot.nq
         self._nv = robot.nv
         self._q_shape = (robot.nq,)
         self._v_shape = (robot.nv,)
         self._euclidean = robot.nq == robot.nv
-        S = robot.S
-        self._fully_actuated = S.shape[1] == S.shape[0] and bool((np.eye(S.shape[0]) == S).all())
-        self._St = np.array(S.T)
+        self._fully_actuated = robot.fully_actuated
+        self._St = np.array(robot.S.T)
         self._fe = force_element_function(robot)
 
     def _state(self, q: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
         """q and v checked (the slow path; __call__ tests the fast path inline)."""
-        q = vector(q, self._nq, "q")
-        v = vector(v, self._nv, "v")
-        if not self._euclidean and not pin.isNormalized(self._model, q, 1e-9):
-            raise InputError("q", "a normalized configuration", describe(q))
-        return q, v
+        return checked_state(self._model, q, v)
 
     def _checked(self, q: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
         if (
             type(q) is np.ndarray
             and type(v) is np.ndarray
-            and q.dtype is _FLOAT64
-            and v.dtype is _FLOAT64
+            and q.dtype is FLOAT64
+            and v.dtype is FLOAT64
             and q.shape == self._q_shape
             and v.shape == self._v_shape
         ):
@@ -167,3 +173,30 @@ class JointSpaceController:
     def _actuated(self, force: np.ndarray) -> np.ndarray:
         """Sᵀ force: the efforts of the actuated joints, shape (nu,)."""
         return force if self._fully_actuated else self._St @ force
+
+
+class TrackingController(JointSpaceController):
+    """A joint-space law with a reference and the gains K_p, K_v on e = q ⊖ q_d, ė = v − v_d.
+
+    The shared constructor of :class:`~pinarm.control.pd.PD`,
+    :class:`~pinarm.control.augmented_pd.AugmentedPD` and
+    :class:`~pinarm.control.computed_torque.ComputedTorque` (their docstrings give the units).
+
+    Args:
+        robot: the model the controller uses.
+        reference: set-point, shape (nq,), a Reference or a callable t -> (q_d, v_d, a_d)
+            (:func:`~pinarm.control.references.as_reference`).
+        Kp, Kv: scalar, shape (nv,) or (nv, nv), symmetric positive definite.
+
+    Attributes:
+        reference: the checked reference.
+        Kp, Kv: the gains as read-only (nv, nv) matrices.
+    """
+
+    def __init__(self, robot: Robot, reference: Any, Kp: Any, Kv: Any) -> None:
+        super().__init__(robot)
+        self.reference = as_reference(reference, robot.nq, robot.nv)
+        self.Kp = gain_matrix(Kp, robot.nv, "Kp")
+        self.Kv = gain_matrix(Kv, robot.nv, "Kv")
+        self._kp = apply_gain(self.Kp)
+        self._kv = apply_gain(self.Kv)

@@ -19,14 +19,13 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from pinarm.control.base import JointSpaceController, apply_gain, gain_matrix
-from pinarm.control.references import Constant, as_reference
+from pinarm.control.base import TrackingController
+from pinarm.control.references import Constant
 from pinarm.robot import Robot
+from pinarm.validation import FLOAT64
 
-_FLOAT64 = np.dtype(np.float64)
 
-
-class ComputedTorque(JointSpaceController):
+class ComputedTorque(TrackingController):
     """Joint-space computed torque, MLS eq. (4.49).
 
     Args:
@@ -43,12 +42,7 @@ class ComputedTorque(JointSpaceController):
     """
 
     def __init__(self, robot: Robot, reference: Any, Kp: Any, Kv: Any) -> None:
-        super().__init__(robot)
-        self.reference = as_reference(reference, robot.nq, robot.nv)
-        self.Kp = gain_matrix(Kp, robot.nv, "Kp")
-        self.Kv = gain_matrix(Kv, robot.nv, "Kv")
-        self._kp = apply_gain(self.Kp)
-        self._kv = apply_gain(self.Kv)
+        super().__init__(robot, reference, Kp, Kv)
         # a set-point (v_d = a_d = 0): u = −K_v v − K_p e, three array operations fewer
         self._set_point = (
             self.reference.position
@@ -82,8 +76,8 @@ class ComputedTorque(JointSpaceController):
         if not (
             type(q) is np.ndarray
             and type(v) is np.ndarray
-            and q.dtype is _FLOAT64
-            and v.dtype is _FLOAT64
+            and q.dtype is FLOAT64
+            and v.dtype is FLOAT64
             and q.shape == q_shape
             and v.shape == v_shape
         ):

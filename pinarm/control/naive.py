@@ -22,7 +22,7 @@ from pinarm.control.base import JointSpaceController, gain_matrix
 from pinarm.control.references import as_reference
 from pinarm.errors import InputError
 from pinarm.robot import Robot
-from pinarm.validation import matrix
+from pinarm.validation import frozen, matrix
 
 
 class NaiveStateFeedback(JointSpaceController):
@@ -38,8 +38,7 @@ class NaiveStateFeedback(JointSpaceController):
         super().__init__(robot)
         self.reference = as_reference(reference, robot.nq, robot.nv)
         n = robot.nv
-        self.K = matrix(K, (n, 2 * n), "K").copy()
-        self.K.flags.writeable = False
+        self.K = frozen(matrix(K, (n, 2 * n), "K"))
         self._Kq = np.array(self.K[:, :n])
         self._Kv = np.array(self.K[:, n:])
 

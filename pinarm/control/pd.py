@@ -17,12 +17,10 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from pinarm.control.base import JointSpaceController, apply_gain, gain_matrix
-from pinarm.control.references import as_reference
-from pinarm.robot import Robot
+from pinarm.control.base import TrackingController
 
 
-class PD(JointSpaceController):
+class PD(TrackingController):
     """PD control, MLS eq. (4.51): τ = −K_v ė − K_p e.
 
     Args:
@@ -32,14 +30,6 @@ class PD(JointSpaceController):
             positive definite.
         Kv: derivative gain [N m s/rad, N s/m]: same forms.
     """
-
-    def __init__(self, robot: Robot, reference: Any, Kp: Any, Kv: Any) -> None:
-        super().__init__(robot)
-        self.reference = as_reference(reference, robot.nq, robot.nv)
-        self.Kp = gain_matrix(Kp, robot.nv, "Kp")
-        self.Kv = gain_matrix(Kv, robot.nv, "Kv")
-        self._kp = apply_gain(self.Kp)
-        self._kv = apply_gain(self.Kv)
 
     def _pd(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         q_d, v_d, _ = self.reference(t)

@@ -37,14 +37,18 @@ from typing import Any, NamedTuple, Protocol
 import numpy as np
 import pinocchio as pin
 
-from pinarm.control.base import JointSpaceController, force_element_function, gain_matrix
+from pinarm.control.base import (
+    JointSpaceController,
+    checked_state,
+    force_element_function,
+    gain_matrix,
+)
 from pinarm.control.references import as_reference
 from pinarm.errors import InputError, QPError, SingularityError
 from pinarm.qp import DenseQP, QPResult, parse_bounds
 from pinarm.robot import Robot
-from pinarm.validation import describe, vector
+from pinarm.validation import FLOAT64, describe, vector
 
-_FLOAT64 = np.dtype(np.float64)
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 # J_r W⁻¹ J_rᵀ is treated as singular when its smallest Cholesky pivot (squared) is below this
 # fraction of max(1, its largest diagonal entry): σ_min(J_r) below about 1e-10 m.
@@ -281,7 +285,7 @@ class TaskAccelerationQP:
         self.on_infeasible = on_infeasible
         self.slack_weight = float(slack_weight)
         self._model, self._data = robot.model, robot.data
-        self._nq, self._nv = robot.nq, nv
+        self._nv = nv
         self._euclidean = robot.nq == nv
         self._fe = force_element_function(robot)
         self._lower = np.tril(np.ones((nv, nv), dtype=bool), -1)
@@ -314,11 +318,7 @@ class TaskAccelerationQP:
 
     # ------------------------------------------------------------------------------ helpers
     def _state(self, q: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
-        q = vector(q, self._nq, "q")
-        v = vector(v, self._nv, "v")
-        if not self._euclidean and not pin.isNormalized(self._model, q, 1e-9):
-            raise InputError("q", "a normalized configuration", describe(q))
-        return q, v
+        return checked_state(self._model, q, v)
 
     def _dynamics(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         model, data = self._model, self._data
@@ -365,10 +365,10 @@ class TaskAccelerationQP:
             and type(v) is np.ndarray
             and type(rdd) is np.ndarray
             and type(qdd0) is np.ndarray
-            and q.dtype is _FLOAT64
-            and v.dtype is _FLOAT64
-            and rdd.dtype is _FLOAT64
-            and qdd0.dtype is _FLOAT64
+            and q.dtype is FLOAT64
+            and v.dtype is FLOAT64
+            and rdd.dtype is FLOAT64
+            and qdd0.dtype is FLOAT64
             and q.shape == self._q_shape
             and v.shape == self._v_shape
             and rdd.shape == self._r_shape

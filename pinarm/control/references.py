@@ -18,15 +18,9 @@ from typing import Any
 import numpy as np
 
 from pinarm.errors import InputError
-from pinarm.validation import describe, scalar, vector
+from pinarm.validation import describe, frozen, scalar, vector
 
 Triple = tuple[np.ndarray, np.ndarray, np.ndarray]
-
-
-def _frozen(x: np.ndarray) -> np.ndarray:
-    x = np.array(x, dtype=np.float64)
-    x.flags.writeable = False
-    return x
 
 
 def _points(value: Any, name: str, n: int | None = None) -> np.ndarray:
@@ -62,7 +56,7 @@ class Constant(Reference):
         q = _points(position, "position")
         self.nq = q.shape[0]
         self.nv = self.nq if nv is None else int(nv)
-        self._triple = (_frozen(q), _frozen(np.zeros(self.nv)), _frozen(np.zeros(self.nv)))
+        self._triple = (frozen(q), frozen(np.zeros(self.nv)), frozen(np.zeros(self.nv)))
 
     @property
     def position(self) -> np.ndarray:
@@ -96,9 +90,9 @@ class Step(Reference):
         self.at = scalar(at, "at")
         self.nq = q0.shape[0]
         self.nv = self.nq if nv is None else int(nv)
-        zero = _frozen(np.zeros(self.nv))
-        self._before = (_frozen(q0), zero, zero)
-        self._after = (_frozen(q1), zero, zero)
+        zero = frozen(np.zeros(self.nv))
+        self._before = (frozen(q0), zero, zero)
+        self._after = (frozen(q1), zero, zero)
 
     def __call__(self, t: float) -> Triple:
         return self._before if t < self.at else self._after
@@ -125,13 +119,13 @@ class Quintic(Reference):
         duration: float,
         t0: float = 0.0,
     ) -> None:
-        self._start = _frozen(_points(start, "start"))
-        self._goal = _frozen(_points(goal, "goal", self._start.shape[0]))
+        self._start = frozen(_points(start, "start"))
+        self._goal = frozen(_points(goal, "goal", self._start.shape[0]))
         self.duration = scalar(duration, "duration", positive=True)
         self.t0 = scalar(t0, "t0")
         self.nq = self.nv = self._start.shape[0]
         self._delta = self._goal - self._start
-        zero = _frozen(np.zeros(self.nv))
+        zero = frozen(np.zeros(self.nv))
         self._before = (self._start, zero, zero)
         self._after = (self._goal, zero, zero)
 
@@ -167,13 +161,13 @@ class Sinusoid(Reference):
         phase: float | Sequence[float] | np.ndarray = 0.0,
         offset: float | Sequence[float] | np.ndarray = 0.0,
     ) -> None:
-        A = _frozen(_points(amplitude, "amplitude"))
+        A = frozen(_points(amplitude, "amplitude"))
         n = A.shape[0]
-        w = _frozen(self._broadcast(frequency, n, "frequency"))
+        w = frozen(self._broadcast(frequency, n, "frequency"))
         self._A = A
         self._w = w
-        self._phase = _frozen(self._broadcast(phase, n, "phase"))
-        self._offset = _frozen(self._broadcast(offset, n, "offset"))
+        self._phase = frozen(self._broadcast(phase, n, "phase"))
+        self._offset = frozen(self._broadcast(offset, n, "offset"))
         self._Aw = A * w
         self._Aw2 = -A * w * w
         # one frequency for all: ω t is a Python float, one numpy operation fewer per call

@@ -36,7 +36,7 @@ from pinarm.control import (
     PDGravityCompensation,
     notes_reference,
 )
-from pinarm.examples.report import Report, computed
+from pinarm.examples.report import Report, computed, save_trajectories
 from pinarm.sim import Trajectory, decay_rate, simulate
 
 KEY = "joint_space_control"
@@ -203,9 +203,7 @@ def run(out: Path | None = None) -> Report:
         < 0.02 * naive_amplitude,
         "naive law: lag as predicted (2 %)": abs(naive_lag_measured - naive_lag) < 0.02 * naive_lag,
     }
-    if out is not None:
-        for name, trajectory in runs.items():
-            trajectory.save(Path(out) / f"{name}.npz")
+    save_trajectories(out, **runs)
     return Report(
         key=KEY,
         title="Computed torque, PD (set-point, gravity compensation) and augmented PD",

@@ -24,7 +24,7 @@ from scipy.integrate import solve_ivp
 
 import pinarm
 from pinarm.control import ComputedTorque, notes_reference
-from pinarm.examples.report import Report, computed
+from pinarm.examples.report import Report, computed, save_trajectories
 from pinarm.sim import simulate
 
 KEY = "model_error"
@@ -92,9 +92,7 @@ def run(out: Path | None = None) -> Report:
         )
         < 0.1 * worst_predicted,
     }
-    if out is not None:
-        perfect.save(Path(out) / "perfect_model.npz")
-        mismatch.save(Path(out) / "heavier_plant.npz")
+    save_trajectories(out, perfect_model=perfect, heavier_plant=mismatch)
     return Report(
         key=KEY,
         title="Computed torque with the plant's masses 10 % off: bounded, non-zero error",

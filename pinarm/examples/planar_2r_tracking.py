@@ -15,7 +15,7 @@ import numpy as np
 
 import pinarm
 from pinarm.control import ComputedTorque, notes_reference
-from pinarm.examples.report import Report, computed
+from pinarm.examples.report import Report, computed, save_trajectories
 from pinarm.sim import simulate
 
 KEY = "planar_2r_tracking"
@@ -78,8 +78,7 @@ def run(out: Path | None = None) -> Report:
         "final error below 1e-9 rad": final_error < 1e-9,
         "θ(1 s) within 1e-3 rad of θ_d(1 s)": bool(np.abs(theta_1 - q_d[index[1.0]]).max() < 1e-3),
     }
-    if out is not None:
-        trajectory.save(Path(out) / "planar_2r_tracking.npz")
+    save_trajectories(out, planar_2r_tracking=trajectory)
     return Report(
         key=KEY,
         title="Computed-torque tracking of θ_d = (sin t, 0.5 cos t) from rest",

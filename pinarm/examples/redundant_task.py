@@ -22,7 +22,7 @@ import numpy as np
 import pinarm
 from pinarm.control.redundancy import RedundancyController, TaskAccelerationQP, TipTask
 from pinarm.control.references import Sinusoid
-from pinarm.examples.report import Report, compare, computed
+from pinarm.examples.report import Report, compare, computed, save_trajectories
 from pinarm.qp import QPData, kkt_residuals
 from pinarm.sim import simulate
 
@@ -101,9 +101,7 @@ def run(out: Path | None = None) -> Report:
     error = traj.tip[:, 0] - r_d
     after = traj.t >= 2.0
     route_gap = float(np.max(np.abs(runs["qp"].q - runs["closed_form"].q)))
-    if out is not None:
-        traj.save(Path(out) / "tracking_qp.npz")
-        runs["closed_form"].save(Path(out) / "tracking_closed_form.npz")
+    save_trajectories(out, tracking_qp=traj, tracking_closed_form=runs["closed_form"])
 
     rows = (
         computed("J_r(q) [m]", kin.J[0], "first row of Pinocchio's tip Jacobian"),

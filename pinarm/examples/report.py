@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -127,6 +128,16 @@ class Report:
             "figures": [str(f) for f in self.figures],
             "motions": [m.to_json() for m in self.motions],
         }
+
+
+def save_trajectories(out: str | os.PathLike[str] | None, **trajectories: Any) -> None:
+    """Write each trajectory to ``out/NAME.npz`` with its ``save`` method (nothing when ``out`` is
+    None): the files a :class:`Motion` may name, e.g. ``save_trajectories(out, tracking=t)``."""
+    if out is None:
+        return
+    folder = Path(out)
+    for name, trajectory in trajectories.items():
+        trajectory.save(folder / f"{name}.npz")
 
 
 def _plain(value: Any) -> Any:

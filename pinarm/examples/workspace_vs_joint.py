@@ -26,7 +26,7 @@ import numpy as np
 
 import pinarm
 from pinarm.control import ComputedTorque, Step, WorkspaceComputedTorque
-from pinarm.examples.report import Report, computed
+from pinarm.examples.report import Report, computed, save_trajectories
 from pinarm.sim import simulate
 
 KEY = "workspace_vs_joint"
@@ -105,9 +105,7 @@ def run(out: Path | None = None) -> Report:
         "both overshoot by e^(−πζ/√(1−ζ²)) (1e-3)": abs(joint_theta_progress - 1 - overshoot) < 1e-3
         and abs(work_tip_progress - 1 - overshoot) < 1e-3,
     }
-    if out is not None:
-        tj.save(Path(out) / "joint_space.npz")
-        tw.save(Path(out) / "workspace.npz")
+    save_trajectories(out, joint_space=tj, workspace=tw)
     return Report(
         key=KEY,
         title="Step response of joint-space and workspace computed torque",

@@ -27,7 +27,6 @@ which keeps |h| at rounding level (< 1e-12 m for the slot).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -37,14 +36,15 @@ import numpy as np
 import pinocchio as pin
 
 from pinarm.constraints import HolonomicConstraint, Slot, reduced_dynamics
-from pinarm.errors import InputError, SimulationError, SingularityError, UnknownNameError
+from pinarm.errors import InputError, SimulationError, SingularityError
+from pinarm.force_elements import force_function
 from pinarm.qp import DenseQP, raise_for_status
 from pinarm.robot import Robot
-from pinarm.sim.integrators import ALIASES, INTEGRATORS
-from pinarm.sim.trajectory import Trajectory
-from pinarm.validation import describe, scalar, vector
+from pinarm.sim.integrators import integrator_named, time_grid
+from pinarm.sim.simulate import control_of, plant_of, record_trajectory
+from pinarm.sim.trajectory import Trajectory, save_npz
+from pinarm.validation import FLOAT64, describe, scalar, vector
 
-_FLOAT64 = np.dtype(np.float64)
 # A consistent initial state: |h(q0)| and |G v0| below this; projected to rounding level then.
 _CONSISTENT = 1e-6
 
@@ -84,8 +84,8 @@ class ConstrainedDynamics:
         self._model, self._data = robot.model, robot.data
         self._nv = robot.nv
         self._S = np.array(robot.S)
-        self._fully_actuated = robot.nu == robot.nv and np.array_equal(self._S, np.eye(robot.nv))
-        self._fe = None if robot.force_elements.empty else robot.force_elements
+        self._fully_actuated = robot.fully_actuated
+        self._fe = force_function(robot.force_elements)
         self._lower = np.tril(np.ones((robot.nv, robot.nv), dtype=bool), -1)
         self._qp = DenseQP(
             robot.nv, self.k, 0, eps_abs=eps_abs, problem=f"constrained dynamics ({robot.name})"
@@ -104,7 +104,7 @@ class ConstrainedDynamics:
         np.copyto(M, M.T, where=self._lower)  # crba fills the upper triangle only
         n = pin.nonLinearEffects(model, data, q, v)
         if self._fe is not None:
-            n = n + self._fe.force(q, v)
+            n = n + self._fe(q, v)
         force = tau if self._fully_actuated else self._S @ tau
         h, G, Gdot_v = self.constraint.evaluate(q, v)
         rhs = -Gdot_v - self._two_omega * (G @ v) - self._omega2 * h
@@ -177,46 +177,12 @@ class ConstrainedTrajectory:
 
     def save(self, path: str | Path) -> Path:
         """Write every array to a ``.npz`` file (the suffix is added if missing)."""
-        path = Path(path)
-        if path.suffix != ".npz":
-            path = path.with_name(path.name + ".npz")
         arrays = {f.name: getattr(self.trajectory, f.name) for f in fields(self.trajectory)}
         arrays = {k: v for k, v in arrays.items() if v is not None}
         arrays.update(
             force=self.force, residual=self.residual, velocity_residual=self.velocity_residual
         )
-        try:
-            np.savez(path, **arrays)
-        except OSError as exc:
-            raise InputError("path", "a writable file path", str(path), str(exc)) from None
-        return path
-
-
-def _time_grid(t_final: float, dt: float) -> list[float]:
-    n_steps = math.ceil(t_final / dt - 1e-9) if t_final > 0 else 0
-    times = [k * dt for k in range(n_steps)]
-    times.append(t_final)
-    return times
-
-
-def _step_factory(integrator: Any) -> Callable[..., Any]:
-    if not isinstance(integrator, str):
-        raise InputError("integrator", "a name", describe(integrator))
-    name = ALIASES.get(integrator, integrator)
-    if name not in INTEGRATORS:
-        names = [*INTEGRATORS, *ALIASES]
-        import difflib
-
-        raise UnknownNameError(
-            "integrator", integrator, names, difflib.get_close_matches(integrator, names)
-        )
-    return INTEGRATORS[name]
-
-
-def _plant_records(robot: Robot, Q: np.ndarray, V: np.ndarray) -> tuple[np.ndarray | None, Any]:
-    tip = None if robot.tip is None else np.array([robot.tip_position(q) for q in Q])
-    energy = np.array([robot.energy(q, v) for q, v in zip(Q, V, strict=True)])
-    return tip, energy
+        return save_npz(path, arrays)
 
 
 def simulate_constrained(
@@ -256,22 +222,14 @@ def simulate_constrained(
         SimulationError: the motion diverged or the controller hit a singularity (carries the
             partial trajectory, without the constraint arrays).
     """
-    if not isinstance(robot, Robot):
-        raise InputError("robot", "a pinarm.Robot (see pinarm.load)", describe(robot))
-    plant = robot if plant is None else plant
-    if not isinstance(plant, Robot) or (plant.nq, plant.nv, plant.nu) != (
-        robot.nq,
-        robot.nv,
-        robot.nu,
-    ):
-        raise InputError("plant", f"a robot of the sizes of {robot.name}", describe(plant))
+    plant = plant_of(robot, plant)
     dynamics_qp = ConstrainedDynamics(plant, constraint, baumgarte, eps_abs)
     nq, nv, nu, k = plant.nq, plant.nv, plant.nu, dynamics_qp.k
     q = np.array(vector(q0, nq, "q0"))
     v = np.array(vector(v0, nv, "v0"))
     t_final = scalar(t_final, "t_final", nonnegative=True)
     dt = scalar(dt, "dt", positive=True)
-    make_step = _step_factory(integrator)
+    make_step = integrator_named(integrator)
     h0, G0, _ = constraint.evaluate(q, v)
     if not float(np.max(np.abs(h0))) <= _CONSISTENT:
         raise InputError(
@@ -286,18 +244,7 @@ def simulate_constrained(
             f"G v0 = {(G0 @ v).tolist()}",
         )
     q, v = dynamics_qp.project(q, v)
-    if controller is None:
-        zero = np.zeros(nu)
-
-        def control(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-            return zero
-
-    elif callable(controller):
-        control = controller
-    else:
-        raise InputError(
-            "controller", "a callable controller(t, q, v) -> tau", describe(controller)
-        )
+    control = control_of(controller, nu)
 
     first: list[np.ndarray] = []
 
@@ -306,7 +253,7 @@ def simulate_constrained(
             tau = control(t, q, v)
         except SingularityError as exc:
             raise _StopError(t, q, v, f"the controller failed: {exc}") from exc
-        if type(tau) is not np.ndarray or tau.dtype is not _FLOAT64 or tau.shape != (nu,):
+        if type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != (nu,):
             tau = vector(tau, nu, "controller")
         a, lam, _ = dynamics_qp(q, v, tau)
         if not a.dot(a) <= 1e200:
@@ -315,7 +262,7 @@ def simulate_constrained(
             first.append(lam)
         return tau, a
 
-    times = _time_grid(t_final, dt)
+    times = time_grid(t_final, dt)
     n = len(times)
     Q, V = np.empty((n, nq)), np.empty((n, nv))
     A, TAU = np.full((n, nv), np.nan), np.full((n, nu), np.nan)
@@ -344,13 +291,9 @@ def simulate_constrained(
         TAU[i], A[i] = dynamics(times[i], q, v)
         LAM[i] = first[0]
     except _StopError as exc:
-        tip, energy = _plant_records(plant, Q[: i + 1], V[: i + 1])
-        partial = Trajectory(
-            np.array(times[: i + 1]), Q[: i + 1], V[: i + 1], A[: i + 1], TAU[: i + 1], tip, energy
-        )
+        partial = record_trajectory(plant, times[: i + 1], Q, V, A, TAU)
         raise SimulationError(exc.reason, exc.t, exc.q, exc.v, partial) from exc.__cause__
-    tip, energy = _plant_records(plant, Q, V)
-    trajectory = Trajectory(np.array(times), Q, V, A, TAU, tip, energy)
+    trajectory = record_trajectory(plant, times, Q, V, A, TAU)
     for arr in (LAM, RES, VRES):
         arr.flags.writeable = False
     return ConstrainedTrajectory(trajectory, LAM, RES, VRES)
@@ -403,7 +346,7 @@ def simulate_reduced(
     sdot0 = scalar(sdot0, "sdot0")
     t_final = scalar(t_final, "t_final", nonnegative=True)
     dt = scalar(dt, "dt", positive=True)
-    make_step = _step_factory(integrator)
+    make_step = integrator_named(integrator)
     line = pin.Model()
     line.addJoint(0, pin.JointModelPX(), pin.SE3.Identity(), "s")
 
@@ -412,7 +355,7 @@ def simulate_reduced(
         tau = np.asarray(controller(t, reduced.q, reduced.v), dtype=float)
         return tau, np.array([reduced.acceleration(float(sdot[0]), tau)])
 
-    times = _time_grid(t_final, dt)
+    times = time_grid(t_final, dt)
     n = len(times)
     S, SD = np.empty(n), np.empty(n)
     TAU = np.full((n, plant.nu), np.nan)

@@ -20,10 +20,16 @@ joints, quaternions) stay on their manifold.
 
 from __future__ import annotations
 
+import difflib
+import math
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
+
+from pinarm.errors import InputError, UnknownNameError
+from pinarm.validation import describe
 
 Dynamics = Callable[[float, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 StepResult = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
@@ -75,3 +81,32 @@ INTEGRATORS: dict[str, Callable[[pin.Model, float], Step]] = {
 """The integrators by name (``simulate(..., integrator=name)``)."""
 
 ALIASES = {"symplectic_euler": "semi_implicit_euler"}
+
+
+def integrator_named(integrator: Any) -> Callable[[pin.Model, float], Step]:
+    """The integrator factory of a name of :data:`INTEGRATORS` or :data:`ALIASES`.
+
+    Raises InputError for a non-string and UnknownNameError (with close matches) for an unknown
+    name, both naming ``integrator``.
+    """
+    if not isinstance(integrator, str):
+        raise InputError("integrator", "a name", describe(integrator))
+    name = ALIASES.get(integrator, integrator)
+    if name not in INTEGRATORS:
+        names = [*INTEGRATORS, *ALIASES]
+        raise UnknownNameError(
+            "integrator", integrator, names, difflib.get_close_matches(integrator, names)
+        )
+    return INTEGRATORS[name]
+
+
+def time_grid(t_final: float, dt: float) -> list[float]:
+    """Sample times 0, dt, 2 dt, ..., t_final [s] (the last step shortened to land on t_final).
+
+    Every step of the simulators but the last has length dt; the last, ``times[-1] - times[-2]``,
+    ends exactly at t_final. t_final = 0 gives [0.0] (the initial sample only).
+    """
+    n_steps = math.ceil(t_final / dt - 1e-9) if t_final > 0 else 0
+    times = [k * dt for k in range(n_steps)]
+    times.append(t_final)
+    return times

@@ -13,24 +13,22 @@ dot product of the acceleration per evaluation.
 
 from __future__ import annotations
 
-import difflib
-import math
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
 
-from pinarm.errors import InputError, SimulationError, SingularityError, UnknownNameError
+from pinarm.errors import InputError, SimulationError, SingularityError
+from pinarm.force_elements import force_function
 from pinarm.robot import Robot
-from pinarm.sim.integrators import ALIASES, INTEGRATORS
+from pinarm.sim.integrators import integrator_named, time_grid
 from pinarm.sim.trajectory import Trajectory
-from pinarm.validation import describe, scalar, vector
+from pinarm.validation import FLOAT64, describe, scalar, vector
 
 if TYPE_CHECKING:
     from pinarm.control.base import Controller
 
-_FLOAT64 = np.dtype(np.float64)
 # ‖a‖² beyond this (or NaN) counts as divergence: |a| > 1e100 is no physical acceleration.
 _DIVERGED = 1e200
 
@@ -106,12 +104,6 @@ def _limits(torque_limits: Any, nu: int) -> np.ndarray | None:
     return limits
 
 
-def _force_elements(robot: Robot) -> Callable[[np.ndarray, np.ndarray], np.ndarray] | None:
-    """f_e(q, v) = K x(q) + D v + F_c sign(v) (unchecked), or None without force elements."""
-    fe = robot.force_elements
-    return None if fe.empty else fe.force
-
-
 def _records(robot: Robot, Q: np.ndarray, V: np.ndarray) -> tuple[np.ndarray | None, np.ndarray]:
     """Tip positions (N, 3) or None and energies T + V (N,) of the sampled states."""
     model, data = robot.model, robot.data
@@ -133,14 +125,6 @@ def _records(robot: Robot, Q: np.ndarray, V: np.ndarray) -> tuple[np.ndarray | N
         X = Q if fe.q_index.shape[0] == Q.shape[1] else Q[:, fe.q_index]
         energy += 0.5 * np.einsum("ij,jk,ik->i", X, fe.stiffness, X)
     return tip, energy
-
-
-def _time_grid(t_final: float, dt: float) -> list[float]:
-    """Sample times 0, dt, 2 dt, ..., t_final (the last step shortened to land on t_final)."""
-    n_steps = math.ceil(t_final / dt - 1e-9) if t_final > 0 else 0
-    times = [k * dt for k in range(n_steps)]
-    times.append(t_final)
-    return times
 
 
 def simulate(
@@ -189,18 +173,7 @@ def simulate(
             (chained); it says when (t) and where (q, v) — an RK4 stage state if it happened
             inside a step — and carries the partial trajectory up to the last sample reached.
     """
-    if not isinstance(robot, Robot):
-        raise InputError("robot", "a pinarm.Robot (see pinarm.load)", describe(robot))
-    if plant is None:
-        plant = robot
-    elif not isinstance(plant, Robot):
-        raise InputError("plant", "a pinarm.Robot or None", describe(plant))
-    elif (plant.nq, plant.nv, plant.nu) != (robot.nq, robot.nv, robot.nu):
-        raise InputError(
-            "plant",
-            f"a robot with nq, nv, nu = {robot.nq}, {robot.nv}, {robot.nu} like {robot.name}",
-            f"{plant.name} with nq, nv, nu = {plant.nq}, {plant.nv}, {plant.nu}",
-        )
+    plant = plant_of(robot, plant)
     nq, nv, nu = plant.nq, plant.nv, plant.nu
     model, data = plant.model, plant.data
     q = np.array(vector(q0, nq, "q0"))
@@ -214,29 +187,9 @@ def simulate(
         )
     t_final = scalar(t_final, "t_final", nonnegative=True)
     dt = scalar(dt, "dt", positive=True)
-    if not isinstance(integrator, str):
-        raise InputError("integrator", "a name", describe(integrator))
-    name = ALIASES.get(integrator, integrator)
-    if name not in INTEGRATORS:
-        names = [*INTEGRATORS, *ALIASES]
-        raise UnknownNameError(
-            "integrator", integrator, names, difflib.get_close_matches(integrator, names)
-        )
-    make_step = INTEGRATORS[name]
+    make_step = integrator_named(integrator)
     limits = _limits(torque_limits, nu)
-    if controller is None:
-        zero = np.zeros(nu)
-        zero.flags.writeable = False
-
-        def control(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-            return zero
-
-    elif callable(controller):
-        control = controller
-    else:
-        raise InputError(
-            "controller", "a callable controller(t, q, v) -> tau, or None", describe(controller)
-        )
+    control = control_of(controller, nu)
     if disturbance is not None and not callable(disturbance):
         raise InputError(
             "disturbance",
@@ -248,8 +201,8 @@ def simulate(
 
     aba = pin.aba
     S = np.array(plant.S)
-    fully_actuated = nu == nv and bool((np.eye(nv) == S).all())
-    fe = _force_elements(plant)
+    fully_actuated = plant.fully_actuated
+    fe = force_function(plant.force_elements)
     shape_u = (nu,)
     shape_v = (nv,)
     joints = plant.actuated_joints
@@ -261,7 +214,7 @@ def simulate(
             tau = control(t, q, v)
         except SingularityError as exc:
             raise _DivergedError(t, q, v, None, f"the controller failed: {exc}") from exc
-        if type(tau) is not np.ndarray or tau.dtype is not _FLOAT64 or tau.shape != shape_u:
+        if type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u:
             tau = _effort(tau, nu, t, joints)
         if limits is not None:
             tau = np.minimum(np.maximum(tau, lower), limits)
@@ -270,7 +223,7 @@ def simulate(
             force = force - fe(q, v)
         if disturbance is not None:
             d = disturbance(t, q, v)
-            if type(d) is not np.ndarray or d.dtype is not _FLOAT64 or d.shape != shape_v:
+            if type(d) is not np.ndarray or d.dtype is not FLOAT64 or d.shape != shape_v:
                 d = vector(d, nv, "disturbance")
             force = force + d
         a = aba(model, data, q, v, force)
@@ -284,7 +237,7 @@ def simulate(
             tau = control(t, q, v)
         except SingularityError as exc:
             raise _DivergedError(t, q, v, None, f"the controller failed: {exc}") from exc
-        if type(tau) is not np.ndarray or tau.dtype is not _FLOAT64 or tau.shape != shape_u:
+        if type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u:
             tau = _effort(tau, nu, t, joints)
         force = tau if fe is None else tau - fe(q, v)
         a = aba(model, data, q, v, force)
@@ -295,7 +248,7 @@ def simulate(
     lean_case = limits is None and disturbance is None and fully_actuated
     dynamics = lean if lean_case else general
 
-    times = _time_grid(t_final, dt)
+    times = time_grid(t_final, dt)
     n = len(times)
     Q = np.empty((n, nq))
     V = np.empty((n, nv))
@@ -328,17 +281,55 @@ def simulate(
     except _DivergedError as exc:
         if exc.tau is not None and exc.t == times[k]:
             TAU[k] = exc.tau
-        partial = _trajectory(plant, times[: k + 1], Q[: k + 1], V[: k + 1], A, TAU)
+        partial = record_trajectory(plant, times[: k + 1], Q, V, A, TAU)
         raise SimulationError(exc.reason, exc.t, exc.q, exc.v, partial) from exc.__cause__
     finally:
         if bar is not None:
             bar.stop()
-    return _trajectory(plant, times, Q, V, A, TAU)
+    return record_trajectory(plant, times, Q, V, A, TAU)
 
 
-def _trajectory(
+def plant_of(robot: Any, plant: Any) -> Robot:
+    """The simulated robot: ``plant``, checked to be a Robot of ``robot``'s nq, nv and nu, or
+    ``robot`` when it is None; InputError naming ``robot`` or ``plant`` otherwise."""
+    if not isinstance(robot, Robot):
+        raise InputError("robot", "a pinarm.Robot (see pinarm.load)", describe(robot))
+    if plant is None:
+        return robot
+    if not isinstance(plant, Robot):
+        raise InputError("plant", "a pinarm.Robot or None", describe(plant))
+    if (plant.nq, plant.nv, plant.nu) != (robot.nq, robot.nv, robot.nu):
+        raise InputError(
+            "plant",
+            f"a robot with nq, nv, nu = {robot.nq}, {robot.nv}, {robot.nu} like {robot.name}",
+            f"{plant.name} with nq, nv, nu = {plant.nq}, {plant.nv}, {plant.nu}",
+        )
+    return plant
+
+
+def control_of(controller: Any, nu: int) -> Callable[[float, np.ndarray, np.ndarray], Any]:
+    """``controller`` if it is callable; for None, a law returning read-only zero efforts of
+    shape (nu,); InputError naming ``controller`` otherwise."""
+    if controller is None:
+        zero = np.zeros(nu)
+        zero.flags.writeable = False
+
+        def control(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+            return zero
+
+        return control
+    if callable(controller):
+        return controller
+    raise InputError(
+        "controller", "a callable controller(t, q, v) -> tau, or None", describe(controller)
+    )
+
+
+def record_trajectory(
     robot: Robot, times: list[float], Q: np.ndarray, V: np.ndarray, A: np.ndarray, TAU: np.ndarray
 ) -> Trajectory:
+    """The :class:`Trajectory` of the first len(times) rows of the sample arrays, with the tip
+    positions and energies T + V of ``robot`` (the plant) at those states."""
     n = len(times)
     tip, energy = _records(robot, Q[:n], V[:n])
     return Trajectory(np.array(times), Q[:n], V[:n], A[:n], TAU[:n], tip, energy)

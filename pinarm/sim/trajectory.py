@@ -12,20 +12,24 @@ from typing import Any
 import numpy as np
 
 from pinarm.errors import InputError
-from pinarm.validation import describe
+from pinarm.validation import array, describe
 
 FORMAT_VERSION = 1
 
 
-def _frozen(x: Any, name: str, ndim: int) -> np.ndarray:
+def save_npz(path: str | os.PathLike[str], arrays: dict[str, np.ndarray]) -> Path:
+    """Write ``arrays`` to a ``.npz`` file (the suffix is added if missing); the path written.
+
+    Raises InputError naming ``path`` when the file cannot be written.
+    """
+    path = Path(path)
+    if path.suffix != ".npz":
+        path = path.with_name(path.name + ".npz")
     try:
-        arr = np.array(x, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(name, f"a {ndim}-D array of numbers", describe(x)) from None
-    if arr.ndim != ndim:
-        raise InputError(name, f"a {ndim}-D array", describe(x))
-    arr.flags.writeable = False
-    return arr
+        np.savez(path, **arrays)
+    except OSError as exc:
+        raise InputError("path", "a writable file path", str(path), str(exc)) from None
+    return path
 
 
 @dataclass(frozen=True)
@@ -66,9 +70,9 @@ class Trajectory:
             ("tau", 2),
             ("energy", 1),
         ):
-            set_(self, name, _frozen(getattr(self, name), name, ndim))
+            set_(self, name, array(getattr(self, name), ndim, name, read_only=True))
         if self.tip is not None:
-            set_(self, "tip", _frozen(self.tip, "tip", 2))
+            set_(self, "tip", array(self.tip, 2, "tip", read_only=True))
         n = self.t.shape[0]
         for name in ("q", "v", "a", "tau", "tip", "energy"):
             arr = getattr(self, name)
@@ -107,17 +111,10 @@ class Trajectory:
         Returns:
             The path written.
         """
-        path = Path(path)
-        if path.suffix != ".npz":
-            path = path.with_name(path.name + ".npz")
         arrays = {f.name: getattr(self, f.name) for f in fields(self)}
         if arrays["tip"] is None:
             del arrays["tip"]
-        try:
-            np.savez(path, format_version=np.array(FORMAT_VERSION), **arrays)
-        except OSError as exc:
-            raise InputError("path", "a writable file path", str(path), str(exc)) from None
-        return path
+        return save_npz(path, {"format_version": np.array(FORMAT_VERSION), **arrays})
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> Trajectory:

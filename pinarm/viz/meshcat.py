@@ -96,8 +96,8 @@ def _overlays(overlays: Any) -> Overlays:
 
 
 def _checked(
-    robot: Any, trajectory: Any, speed: Any, fps: Any, max_frames: Any, overlays: Any
-) -> tuple[float, float, int, Overlays]:
+    robot: Any, trajectory: Any, speed: Any, fps: Any, max_frames: Any, overlays: Any, hold: Any
+) -> tuple[float, float, int, Overlays, float]:
     if not isinstance(robot, Robot):
         raise InputError("robot", "a pinarm.Robot (pinarm.load(name))", describe(robot))
     if not isinstance(trajectory, Trajectory):
@@ -121,7 +121,8 @@ def _checked(
         raise InputError("max_frames", "an integer >= 2", int(max_frames))
     checked = _overlays(overlays)
     checked.check(len(trajectory))
-    return speed, fps, int(max_frames), checked
+    hold = scalar(hold, "hold", nonnegative=True)
+    return speed, fps, int(max_frames), checked, hold
 
 
 def _message(
@@ -150,6 +151,46 @@ def _message(
 
 def _joined(text: str, budget: str) -> str:
     return f"{text} ({budget})" if budget else text
+
+
+def _animate(viewer: Any, scene: _scene.Scene, hold: float, loop: bool) -> None:
+    """Send the scene's frames to ``viewer`` as a meshcat animation (when there are two or more),
+    the final pose held ``hold`` seconds, repeated forever or played once."""
+    if len(scene.frames.indices) > 1:
+        viewer.set_animation(scene.animation(hold), play=True, repetitions=math.inf if loop else 1)
+
+
+def _playback(
+    robot: Robot,
+    trajectory: Trajectory,
+    scene: _scene.Scene,
+    speed: float,
+    message: str,
+    where: str,
+    *,
+    path: Path | None = None,
+    url: str | None = None,
+    size: int = 0,
+    viewer: Any = None,
+) -> Playback:
+    """The :class:`Playback` of a shown scene, logged as ``where: message`` (a warning when the
+    frames were subsampled); ``size``: the HTML file's size [bytes]."""
+    frames = scene.frames
+    (log.warning if frames.over_budget else log.info)("%s: %s", where, message)
+    return Playback(
+        robot=robot.name,
+        samples=len(trajectory),
+        frames=len(frames.indices),
+        fps=frames.fps,
+        duration=trajectory.duration,
+        speed=speed,
+        over_budget=frames.over_budget,
+        bytes=size,
+        message=message,
+        path=path,
+        url=url,
+        viewer=viewer,
+    )
 
 
 def _scene_for(
@@ -207,15 +248,15 @@ def export_html(
         InputError: a trajectory whose nq differs from the robot's, bad overlays, or a path
             that cannot be written.
     """
-    speed, fps, max_frames, checked = _checked(robot, trajectory, speed, fps, max_frames, overlays)
-    hold = scalar(hold, "hold", nonnegative=True)
+    speed, fps, max_frames, checked, hold = _checked(
+        robot, trajectory, speed, fps, max_frames, overlays, hold
+    )
     path = Path(path)
     meshcat = _scene.require_meshcat()
     recorder = _scene.SceneRecorder()
     viewer = meshcat.Visualizer(window=recorder)
     scene = _scene_for(viewer, robot, trajectory, speed, fps, max_frames, checked)
-    if len(scene.frames.indices) > 1:
-        viewer.set_animation(scene.animation(hold), play=True, repetitions=math.inf if loop else 1)
+    _animate(viewer, scene, hold, loop)
     summary, budget = _message(robot, trajectory, scene.frames, speed, fps, max_frames)
     message = _joined(summary, budget)
     title = title or robot.name
@@ -244,23 +285,7 @@ def export_html(
     except OSError as exc:
         raise InputError("path", "a writable file path", str(path), str(exc)) from None
     size = path.stat().st_size
-    if scene.frames.over_budget:
-        log.warning("%s: %s", path.name, message)
-    else:
-        log.info("%s: %s", path.name, message)
-    return Playback(
-        path=path,
-        url=None,
-        robot=robot.name,
-        samples=len(trajectory),
-        frames=len(scene.frames.indices),
-        fps=scene.frames.fps,
-        duration=trajectory.duration,
-        speed=speed,
-        over_budget=scene.frames.over_budget,
-        bytes=size,
-        message=message,
-    )
+    return _playback(robot, trajectory, scene, speed, message, path.name, path=path, size=size)
 
 
 def start_viewer() -> Any:
@@ -306,8 +331,9 @@ def play(
         A :class:`Playback` whose ``url`` is the viewer's address and ``viewer`` the
         visualizer (keep it: the server stops when the Python process exits).
     """
-    speed, fps, max_frames, checked = _checked(robot, trajectory, speed, fps, max_frames, overlays)
-    hold = scalar(hold, "hold", nonnegative=True)
+    speed, fps, max_frames, checked, hold = _checked(
+        robot, trajectory, speed, fps, max_frames, overlays, hold
+    )
     if mode not in ("animation", "stream"):
         raise InputError("mode", "'animation' or 'stream'", describe(mode))
     if viewer is None:
@@ -315,9 +341,9 @@ def play(
     elif not hasattr(viewer, "window") or not callable(getattr(viewer, "set_object", None)):
         raise InputError("viewer", "a meshcat.Visualizer or None", describe(viewer))
     scene = _scene_for(viewer, robot, trajectory, speed, fps, max_frames, checked)
-    if mode == "animation" and len(scene.frames.indices) > 1:
-        viewer.set_animation(scene.animation(hold), play=True, repetitions=math.inf if loop else 1)
-    elif mode == "stream":
+    if mode == "animation":
+        _animate(viewer, scene, hold, loop)
+    else:
         scene.hide_trace()
         start = time.perf_counter()
         for k, when in enumerate(scene.frames.times):
@@ -326,22 +352,8 @@ def play(
                 time.sleep(delay)
             scene.pose(k)
     message = _joined(*_message(robot, trajectory, scene.frames, speed, fps, max_frames))
-    (log.warning if scene.frames.over_budget else log.info)("meshcat: %s", message)
     url = getattr(viewer.window, "web_url", None)
-    return Playback(
-        path=None,
-        url=url,
-        robot=robot.name,
-        samples=len(trajectory),
-        frames=len(scene.frames.indices),
-        fps=scene.frames.fps,
-        duration=trajectory.duration,
-        speed=speed,
-        over_budget=scene.frames.over_budget,
-        bytes=0,
-        message=message,
-        viewer=viewer,
-    )
+    return _playback(robot, trajectory, scene, speed, message, "meshcat", url=url, viewer=viewer)
 
 
 # ------------------------------------------------------------------------------- checks

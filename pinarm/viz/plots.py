@@ -21,7 +21,7 @@ import numpy as np
 from pinarm.errors import DependencyError, InputError
 from pinarm.robot import Robot
 from pinarm.sim.trajectory import Trajectory
-from pinarm.validation import describe
+from pinarm.validation import array, describe
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -80,12 +80,7 @@ def _save(figure: Figure, path: str | Path) -> SavedFigure:
 
 
 def _array(x: Any, name: str, ndim: int) -> np.ndarray:
-    try:
-        arr = np.array(x, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(name, f"a {ndim}-D array of numbers", describe(x)) from None
-    if arr.ndim != ndim:
-        raise InputError(name, f"a {ndim}-D array", describe(x))
+    arr = array(x, ndim, name)
     if arr.size == 0:
         raise InputError(name, "a non-empty array", describe(x))
     if not np.isfinite(arr).all():
