@@ -15,7 +15,7 @@ import numpy as np
 
 import pinarm
 from pinarm.control import ComputedTorque, notes_reference
-from pinarm.examples.report import Report, computed, save_trajectories
+from pinarm.examples.report import Motion, Report, computed, save_trajectories
 from pinarm.sim import simulate
 
 KEY = "planar_2r_tracking"
@@ -79,10 +79,20 @@ def run(out: Path | None = None) -> Report:
         "θ(1 s) within 1e-3 rad of θ_d(1 s)": bool(np.abs(theta_1 - q_d[index[1.0]]).max() < 1e-3),
     }
     save_trajectories(out, planar_2r_tracking=trajectory)
+    desired_tip = np.array([robot.tip_position(q) for q in q_d])
+    motion = Motion(
+        "planar_2r_tracking",
+        robot.name,
+        trajectory,
+        "computed torque from rest: θ_d = (sin t, 0.5 cos t)",
+        desired_q=q_d,
+        desired_tip=desired_tip,
+    )
     return Report(
         key=KEY,
         title="Computed-torque tracking of θ_d = (sin t, 0.5 cos t) from rest",
         source="planar-2dof-arm-notes.txt §14–§17, §20",
         rows=tuple(rows),
         checks=checks,
+        motions=(motion,),
     )

@@ -27,7 +27,7 @@ import pinarm
 from pinarm.constraints import Slot, printed_gradient, printed_h, printed_jacobian
 from pinarm.control.hybrid import HybridForcePosition, HybridQP
 from pinarm.control.references import Sinusoid
-from pinarm.examples.report import Report, compare, computed
+from pinarm.examples.report import Motion, Report, compare, computed
 from pinarm.sim.constrained import (
     ConstrainedDynamics,
     ConstrainedTrajectory,
@@ -212,10 +212,29 @@ def run(out: Path | None = None) -> Report:
         ),
         "HybridQP without active limits equals eq. (4.63)": loose_gap < 1e-8,
     }
+    ends = np.array([[*slot.point, 0.0]] * 2) + np.outer([-0.45, 0.45], [*slot.direction, 0.0])
+    normal = np.array([*slot.normal, 0.0])
+
+    def motion(name: str, run: ConstrainedTrajectory, title: str) -> Motion:
+        # The force the tip presses on the slot's wall: λ along the slot normal.
+        return Motion(
+            name, ROBOT, run.trajectory, title, slot=ends, force=run.force[:, :1] * normal
+        )
+
+    motions = (
+        motion(
+            "perfect_model",
+            perfect,
+            "eq. (4.63), perfect model: s_d = 0.3 sin t, λ_d = 10 + 2 sin 2t",
+        ),
+        motion("mass_error", heavy, "eq. (4.63), plant 10 % heavier: the force is not corrected"),
+        motion("torque_limited_qp", limited, "HybridQP under |τ| ≤ 10 N m"),
+    )
     return Report(
         key=KEY,
         title="hybrid force/position control of a 2R arm in a slot",
         source="mls-ch4-robot-dynamics-and-control, §6.1–§6.3, eqs. (4.57)–(4.63)",
         rows=rows,
         checks=checks,
+        motions=motions,
     )

@@ -26,7 +26,7 @@ import numpy as np
 
 import pinarm
 from pinarm.control import ComputedTorque, Step, WorkspaceComputedTorque
-from pinarm.examples.report import Report, computed, save_trajectories
+from pinarm.examples.report import Motion, Report, computed, save_trajectories
 from pinarm.sim import simulate
 
 KEY = "workspace_vs_joint"
@@ -106,10 +106,28 @@ def run(out: Path | None = None) -> Report:
         and abs(work_tip_progress - 1 - overshoot) < 1e-3,
     }
     save_trajectories(out, joint_space=tj, workspace=tw)
+    segment = np.array([[*x0, 0.0], [*x1, 0.0]])  # the straight line the workspace law follows
+    motions = (
+        Motion(
+            "joint_space",
+            robot.name,
+            tj,
+            "joint-space CT: curved tip path (Fig. 4.10)",
+            desired_tip=segment,
+        ),
+        Motion(
+            "workspace",
+            robot.name,
+            tw,
+            "workspace CT: straight tip path (Fig. 4.11)",
+            desired_tip=segment,
+        ),
+    )
     return Report(
         key=KEY,
         title="Step response of joint-space and workspace computed torque",
         source="mls-ch4-robot-dynamics-and-control.txt §5.4, Example 4.8, Figs. 4.10–4.11",
         rows=tuple(rows),
         checks=checks,
+        motions=motions,
     )
