@@ -12,6 +12,7 @@ The classes here return read-only float64 arrays and are trusted by the controll
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -33,14 +34,15 @@ def _points(value: Any, name: str, n: int | None = None) -> np.ndarray:
     return vector(value, n, name)
 
 
-class Reference:
+class Reference(ABC):
     """Base class of the references: sizes ``nq`` (positions) and ``nv`` (rates)."""
 
     nq: int
     nv: int
 
-    def __call__(self, t: float) -> Triple:  # pragma: no cover - abstract
-        raise NotImplementedError
+    @abstractmethod
+    def __call__(self, t: float) -> Triple:
+        """(q_d, v_d, a_d) at time t [s]: shapes (nq,), (nv,), (nv,)."""
 
 
 class Constant(Reference):
