@@ -24,7 +24,7 @@ from pinarm.control.references import as_reference
 from pinarm.errors import InputError
 from pinarm.force_elements import force_function
 from pinarm.robot import Robot
-from pinarm.validation import FLOAT64, describe, vector
+from pinarm.validation import describe, fast_path, vector
 
 
 @runtime_checkable
@@ -141,9 +141,8 @@ class JointSpaceController:
         self._model = robot.model
         self._data = robot.data
         self._nv = robot.nv
-        self._q_shape = (robot.nq,)
-        self._v_shape = (robot.nv,)
         self._euclidean = robot.nq == robot.nv
+        self._fast = fast_path(robot.nq, robot.nv)
         self._fully_actuated = robot.fully_actuated
         self._St = np.array(robot.S.T)
         self._fe = force_element_function(robot)
@@ -153,14 +152,8 @@ class JointSpaceController:
         return checked_state(self._model, q, v)
 
     def _checked(self, q: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
-        if (
-            type(q) is np.ndarray
-            and type(v) is np.ndarray
-            and q.dtype is FLOAT64
-            and v.dtype is FLOAT64
-            and q.shape == self._q_shape
-            and v.shape == self._v_shape
-        ):
+        """q and v: float64 vectors of the right sizes, finite and in range (else InputError)."""
+        if self._euclidean and self._fast(q, v):
             return q, v
         return self._state(q, v)
 

@@ -22,7 +22,6 @@ import pinocchio as pin
 from pinarm.control.base import TrackingController
 from pinarm.control.references import Constant
 from pinarm.robot import Robot
-from pinarm.validation import FLOAT64
 
 
 class ComputedTorque(TrackingController):
@@ -51,8 +50,7 @@ class ComputedTorque(TrackingController):
         )
         # what __call__ needs, in one attribute (one load instead of ten per call)
         self._hot = (
-            (robot.nq,),
-            (robot.nv,),
+            self._fast,
             self._set_point,
             self.reference,
             self._kp,
@@ -72,15 +70,8 @@ class ComputedTorque(TrackingController):
 
     def __call__(self, t: float, q: Any, v: Any) -> np.ndarray:
         """τ of eq. (4.49) [N m, N], shape (nu,)."""
-        q_shape, v_shape, set_point, reference, kp, kv, euclidean, model, data, fe, St = self._hot
-        if not (
-            type(q) is np.ndarray
-            and type(v) is np.ndarray
-            and q.dtype is FLOAT64
-            and v.dtype is FLOAT64
-            and q.shape == q_shape
-            and v.shape == v_shape
-        ):
+        fast, set_point, reference, kp, kv, euclidean, model, data, fe, St = self._hot
+        if not (euclidean and fast(q, v)):
             q, v = self._state(q, v)
         if set_point is not None:
             u = -kv(v) - kp(q - set_point)

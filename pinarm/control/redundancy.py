@@ -47,7 +47,7 @@ from pinarm.control.references import as_reference
 from pinarm.errors import InputError, QPError, SingularityError
 from pinarm.qp import DenseQP, QPResult, parse_bounds
 from pinarm.robot import Robot
-from pinarm.validation import FLOAT64, describe, vector
+from pinarm.validation import FLOAT64, MAGNITUDE, describe, vector
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 # J_r W⁻¹ J_rᵀ is treated as singular when its smallest Cholesky pivot (squared) is below this
@@ -374,8 +374,8 @@ class TaskAccelerationQP:
             and rdd.shape == self._r_shape
             and qdd0.shape == self._v_shape
             and self._euclidean
-            # NaN fails the comparison, inf and |x| > 1e100 exceed it (pinarm.validation)
-            and q.dot(q) + v.dot(v) + rdd.dot(rdd) + qdd0.dot(qdd0) <= 1e200
+            # NaN fails the comparison, inf and norms beyond 1e100 exceed it (pinarm.validation)
+            and math.hypot(*q.tolist(), *v.tolist(), *rdd.tolist(), *qdd0.tolist()) <= MAGNITUDE
         ):
             q, v = self._state(q, v)
             rdd = vector(rdd, self.dim, "task_acceleration")

@@ -85,3 +85,23 @@ def test_controllers_satisfy_the_protocol_and_check_states() -> None:
     with pytest.raises(InputError) as info:
         controller(0.0, [0.0, 0.0], [float("inf"), 0.0])
     assert info.value.argument == "v"
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, 1e101])
+def test_controllers_refuse_non_finite_states(bad: float) -> None:
+    """A NaN, inf or out-of-range state is an InputError, never a NaN torque."""
+    from pinarm.control import AugmentedPD, NaiveStateFeedback, PDGravityCompensation
+
+    r = robot("planar_2r_point_mass")
+    laws = [
+        ComputedTorque(r, [0.0, 0.0], 100.0, 20.0),
+        PD(r, [0.0, 0.0], 100.0, 20.0),
+        PDGravityCompensation(r, [0.0, 0.0], 100.0, 20.0),
+        AugmentedPD(r, [0.0, 0.0], 100.0, 20.0),
+        NaiveStateFeedback(r, [0.0, 0.0], np.hstack([100 * np.eye(2), 20 * np.eye(2)])),
+    ]
+    for law in laws:
+        with pytest.raises(InputError, match=r"^q: "):
+            law(0.0, np.array([bad, 0.0]), np.zeros(2))
+        with pytest.raises(InputError, match=r"^v: "):
+            law(0.0, np.zeros(2), np.array([0.0, bad]))
