@@ -248,3 +248,46 @@ def test_derive_prints_the_lagrangian(capsys):
 def test_derive_refuses_continuous_joints(capsys):
     assert main(["derive", "kinova"]) == 2
     assert "continuous" in capsys.readouterr().err
+
+
+def test_play_writes_a_playback_file(tmp_path, capsys):
+    target = tmp_path / "workspace.html"
+    assert main(["play", "workspace_vs_joint", "--motion", "workspace", "--html", str(target)]) == 0
+    assert target.stat().st_size > 100_000
+    assert "wrote" in capsys.readouterr().out
+    assert main(["play", "planar_2r_computed_torque", "--html", str(target)]) == 2
+    assert "has none" in capsys.readouterr().err
+
+
+def test_play_serves_the_motion_on_localhost():
+    """`pinarm play` starts meshcat on 127.0.0.1, prints its URL and serves the viewer there."""
+    import os
+    import re
+    import signal
+    import time
+    import urllib.request
+
+    script = Path(sys.executable).with_name("pinarm")
+    process = subprocess.Popen(
+        [str(script), "play", "workspace_vs_joint"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,  # meshcat's server is a child: stop the whole group
+    )
+    try:
+        url, lines, deadline = None, [], time.monotonic() + 60
+        while url is None and time.monotonic() < deadline:
+            line = process.stdout.readline()
+            if not line:
+                break
+            lines.append(line)
+            match = re.search(r"meshcat viewer: (http://127\.0\.0\.1:\d+/static/)", line)
+            url = match.group(1) if match else None
+        assert url, "".join(lines)
+        with urllib.request.urlopen(url, timeout=10) as response:
+            assert response.status == 200
+            assert b"meshcat" in response.read().lower()
+    finally:
+        os.killpg(process.pid, signal.SIGTERM)
+        process.wait(timeout=10)
