@@ -20,7 +20,6 @@ All variants are verified against the loop on every one of the N states before t
 from __future__ import annotations
 
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -96,13 +95,9 @@ def robot_loop(robot: pinarm.Robot):
     return loop
 
 
-def run(
-    quick: bool = False,
-    results_dir: Path | str = harness.RESULTS_DIR,
-    robots: Sequence[str] = BUNDLED,
-    n: int = N,
-) -> Path:
-    bench = Benchmark(NAME, quick=quick)
+@harness.runner(NAME)
+def run(bench: Benchmark, robots: Sequence[str] = BUNDLED, n: int = N) -> None:
+    quick = bench.quick
     settings = Settings(repeats=3 if quick else 11, batch_ns=1, warmup_ns=1)
     numba, why = harness.optional("numba")
     if why:
@@ -166,7 +161,6 @@ def run(
     for v in cost["variants"]:
         v["per_value_ns"] = v["median_ns"] / n
     bench.extra["n_states"] = n
-    return bench.write(results_dir)
 
 
 # ------------------------------------------------------------------------------ report
@@ -198,13 +192,11 @@ def report(data: dict[str, Any]) -> str:
                 row.append(f"{fmt(v['per_state_ns'])} ({v['speedup']:.1f}×)")
         rows.append(row)
     out.append(harness.markdown_table(["robot", *names], rows, "l" + "r" * len(names)))
-    out.append("\n### Targets\n")
-    out.append(harness.targets_table(data["targets"]))
-    out.append("\n" + _statements(data) + "\n")
+    out.append(harness.targets_section(data, _statements(data)))
     return "\n".join(out)
 
 
-def _statements(data: dict[str, Any]) -> str:
+def _statements(data: dict[str, Any]) -> list[str]:
     batches = [c for c in data["cases"] if c["group"] == "batch rnea"]
     speed = {
         c["subject"]: harness.find_variant(c, "closed form (numpy, vectorized)")["speedup"]
@@ -217,19 +209,17 @@ def _statements(data: dict[str, Any]) -> str:
         )
         for c in batches
     }
-    batches = [c for c in data["cases"] if c["group"] == "batch rnea"]
     loop = [c["variants"][0]["per_state_ns"] for c in batches]
     loop_2r = [c["variants"][0]["per_state_ns"] for c in batches if c["subject"] in TARGET_ROBOTS]
-    met = [t for t in data["targets"] if t["met"]]
+    met = [t["what"].rsplit(", ", 1)[1] for t in data["targets"] if t["met"]]
     lines = [
-        "What the numbers say:",
-        "",
         f"- The Python loop costs {harness.fmt_ns(min(loop))} to {harness.fmt_ns(max(loop))} "
         "per state: several times one `pin.rnea` call alone, because every iteration also "
         "makes three row views and one row assignment, each a numpy call of a few hundred ns.",
         f"- The vectorized `pinarm.closed_form` is {min(speed.values()):.1f}× to "
-        f"{max(speed.values()):.1f}× faster per state; the target ≥ {TARGET:g}× is met in "
-        f"{len(met)} of {len(data['targets'])} robots.",
+        f"{max(speed.values()):.1f}× faster per state than the loop"
+        + (f" (≥ {TARGET:g}× on {', '.join(met)})" if met else "")
+        + ".",
         f"- The same formulas written with the fewest numpy calls (scalar formulas on columns) "
         f"are {min(columns.values()):.0f}× to {max(columns.values()):.0f}× faster than the loop: "
         "the vectorized closed form's cost is in how it assembles M and C (stacking entries into "
@@ -246,11 +236,10 @@ def _statements(data: dict[str, Any]) -> str:
             f"{min(loop_2r or loop) / (4 * cos):.0f}× their loop at best. The compiled loop "
             "(numba) pays the same libm trigonometry and is the only variant at or near 20×."
         )
-    return "\n".join(lines)
+    return lines
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    return harness.script_main(run, argv, __doc__.splitlines()[0])
+main = harness.entry(run, __doc__)
 
 
 if __name__ == "__main__":

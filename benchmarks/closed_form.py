@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -139,20 +138,14 @@ def matrix_variants(robot: pinarm.Robot, op: str, nb: Any) -> list[Variant]:
     return variants
 
 
-def run(
-    quick: bool = False,
-    results_dir: Path | str = harness.RESULTS_DIR,
-    robots: Sequence[str] = BUNDLED,
-) -> Path:
-    bench = Benchmark(NAME, quick=quick)
+@harness.runner(NAME)
+def run(bench: Benchmark, robots: Sequence[str] = BUNDLED) -> None:
     numba, why = harness.optional("numba")
     if why:
         bench.notes.append(f"numba variants skipped: {why}")
-    n_states = 5 if quick else 25
     compile_s = {}
-    for name in robots:
-        robot = pinarm.load(name)
-        states = harness.robot_states(robot, n_states, seed=2)
+    for robot, states in bench.robots(robots, (5, 25), seed=2):
+        name = robot.name
         nb = None
         if numba is not None:
             t0 = time.perf_counter()
@@ -202,7 +195,6 @@ def run(
                     family="same, among closed forms returning a new array (as pin.rnea does)",
                 )
     bench.extra["numba_compile_s"] = compile_s
-    return bench.write(results_dir)
 
 
 # ------------------------------------------------------------------------------ report
@@ -267,9 +259,7 @@ def report(data: dict[str, Any]) -> str:
                 "lrr" + "r" * len(names),
             )
         )
-    out.append("\n### Targets\n")
-    out.append(harness.targets_table(data["targets"]))
-    out.append("\n" + _statements(data) + "\n")
+    out.append(harness.targets_section(data, _statements(data), heading=HEADING))
     compile_s = data.get("extra", {}).get("numba_compile_s")
     if compile_s:
         out.append(
@@ -289,12 +279,14 @@ def _short(name: str) -> str:
     }.get(name, f"`{name}`")
 
 
-def _statements(data: dict[str, Any]) -> str:
-    lines = [
-        "What the numbers say (per call, against pin.rnea; all robots, two_mass_elastic "
-        "without its force elements):",
-        "",
-    ]
+HEADING = (
+    "What the numbers say (per call, against pin.rnea; all robots, two_mass_elastic without "
+    "its force elements):"
+)
+
+
+def _statements(data: dict[str, Any]) -> list[str]:
+    lines = []
     # like for like with pin.rnea: the rnea cases whose reference is pin.rnea, and the rigid case
     rnea = [
         c
@@ -334,17 +326,10 @@ def _statements(data: dict[str, Any]) -> str:
         "nothing; it wins by about 2× when it writes into a preallocated array or returns "
         "bare floats."
     )
-    families: dict[str, list[dict[str, Any]]] = {}
-    for t in data["targets"]:
-        families.setdefault(t.get("family") or t["what"], []).append(t)
-    for family, targets in families.items():
-        met = sum(t["met"] for t in targets)
-        lines.append(f"- Target «{family}»: met on {met} of {len(targets)} robots.")
-    return "\n".join(lines)
+    return lines
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    return harness.script_main(run, argv, __doc__.splitlines()[0])
+main = harness.entry(run, __doc__)
 
 
 if __name__ == "__main__":

@@ -29,6 +29,13 @@ import numpy as np
 
 from pinarm.closed_form import g0_along
 
+try:  # a helper shared by several kernels must also be callable from numba-compiled code
+    from numba.extending import register_jitable as _shared
+except ImportError:  # no numba: the kernels run in Python (and on numpy columns) only
+
+    def _shared(fn: Callable[..., Any]) -> Callable[..., Any]:
+        return fn
+
 
 class Kernels(NamedTuple):
     """The scalar kernels of one robot (see the module docstring)."""
@@ -51,41 +58,14 @@ def _spatial_g0(gravity: Any, name: str, ignored: tuple[int, ...] = ()) -> float
 
 # ------------------------------------------------------------------------ planar 2R arms
 def planar_2r_point_mass(p: Mapping[str, float], gravity: Any, lib: Any = math) -> Kernels:
-    """Notes §7.3: point masses m1 at the elbow, m2 at the tip, gravity along −y."""
-    cos, sin = lib.cos, lib.sin
+    """Notes §7.3: point masses m1 at the elbow, m2 at the tip, gravity along −y.
+
+    The two-bar formulas with each mass at its link's end (r1 = L1, r2 = L2) and no rotational
+    inertia: α = (m1 + m2) L1² + m2 L2², β = m2 L1 L2, δ = m2 L2².
+    """
     L1, L2, m1, m2 = (float(p[k]) for k in ("L1", "L2", "m1", "m2"))
     g0 = _planar_g0(gravity, "planar_2r_point_mass")
-    m22 = m2 * L2 * L2
-    k = m2 * L1 * L2
-    m11_0 = (m1 + m2) * L1 * L1 + m22
-    g1_0 = (m1 + m2) * g0 * L1
-    g2_0 = m2 * g0 * L2
-
-    def rnea(q, v, a):
-        q1 = q[0]
-        q2 = q[1]
-        v1 = v[0]
-        v2 = v[1]
-        c2 = cos(q2)
-        h = k * sin(q2)
-        m12 = m22 + k * c2
-        g2 = g2_0 * cos(q1 + q2)
-        t1 = (m11_0 + 2.0 * k * c2) * a[0] + m12 * a[1] - h * (2.0 * v1 + v2) * v2
-        t2 = m12 * a[0] + m22 * a[1] + h * v1 * v1 + g2
-        return (t1 + g1_0 * cos(q1) + g2, t2)
-
-    def M(q):
-        c2 = cos(q[1])
-        m12 = m22 + k * c2
-        return (m11_0 + 2.0 * k * c2, m12, m12, m22)
-
-    def C(q, v):
-        h = k * sin(q[1])
-        v1 = v[0]
-        v2 = v[1]
-        return (-h * v2, -h * (v1 + v2), h * v1, 0.0)
-
-    return Kernels("planar_2r_point_mass", 2, rnea, M, C)
+    return _planar_bars("planar_2r_point_mass", m1, m2, L1, L1, L2, 0.0, 0.0, g0, lib)
 
 
 def _planar_bars(
@@ -160,6 +140,9 @@ def elbow_3r(p: Mapping[str, float], gravity: Any, lib: Any = math) -> Kernels:
     With u = l1 c2 + r2 c23 (the reach of link 3's CoM), A = ½ ∂M11/∂θ2, B = ½ ∂M11/∂θ3 and
     h = m3 l1 r2 s3: C11 = A θ̇2 + B θ̇3, C12 = A θ̇1, C13 = B θ̇1, C21 = −A θ̇1, C31 = −B θ̇1,
     C22 = −h θ̇3, C23 = −h (θ̇2 + θ̇3), C32 = h θ̇2; g = (0, −g0 (m2 r1 c2 + m3 u), −g0 m3 r2 c23).
+
+    The three kernels share two helpers (the trigonometry with u, and M11), which numba
+    compiles along with the kernel that calls them.
     """
     cos, sin = lib.cos, lib.sin
     keys = ("l1", "r1", "r2", "m2", "m3", "Iz1", "Ix2", "Iy2", "Iz2", "Ix3", "Iy3", "Iz3")
@@ -171,20 +154,17 @@ def elbow_3r(p: Mapping[str, float], gravity: Any, lib: Any = math) -> Kernels:
     m33 = Ix3 + m3 * r2 * r2
     k = m3 * l1 * r2
 
-    def rnea(q, v, a):
+    @_shared
+    def reach(q):
         q2 = q[1]
-        q3 = q[2]
-        v1 = v[0]
-        v2 = v[1]
-        v3 = v[2]
-        s2 = sin(q2)
+        q23 = q2 + q[2]
         c2 = cos(q2)
-        s23 = sin(q2 + q3)
-        c23 = cos(q2 + q3)
-        c3 = cos(q3)
-        h = k * sin(q3)
-        u = l1 * c2 + r2 * c23
-        m11 = (
+        c23 = cos(q23)
+        return sin(q2), c2, sin(q23), c23, l1 * c2 + r2 * c23
+
+    @_shared
+    def m11(s2, c2, s23, c23, u):
+        return (
             Iz1
             + Iy2 * s2 * s2
             + Iz2 * c2 * c2
@@ -193,50 +173,36 @@ def elbow_3r(p: Mapping[str, float], gravity: Any, lib: Any = math) -> Kernels:
             + m2 * r1 * r1 * c2 * c2
             + m3 * u * u
         )
+
+    def rnea(q, v, a):
+        v1 = v[0]
+        v2 = v[1]
+        v3 = v[2]
+        s2, c2, s23, c23, u = reach(q)
+        c3 = cos(q[2])
+        h = k * sin(q[2])
         B = d3 * s23 * c23 - m3 * r2 * u * s23
         A = d2 * s2 * c2 + B - m3 * l1 * u * s2
         m23 = m33 + k * c3
         g3 = -g0 * m3 * r2 * c23
-        t1 = m11 * a[0] + 2.0 * v1 * (A * v2 + B * v3)
+        t1 = m11(s2, c2, s23, c23, u) * a[0] + 2.0 * v1 * (A * v2 + B * v3)
         t2 = (m22_0 + 2.0 * k * c3) * a[1] + m23 * a[2] - A * v1 * v1 - h * v3 * (2.0 * v2 + v3)
         t3 = m23 * a[1] + m33 * a[2] - B * v1 * v1 + h * v2 * v2 + g3
         return (t1, t2 - g0 * (m2 * r1 * c2 + m3 * l1 * c2) + g3, t3)
 
     def M(q):
-        q2 = q[1]
-        q3 = q[2]
-        s2 = sin(q2)
-        c2 = cos(q2)
-        s23 = sin(q2 + q3)
-        c23 = cos(q2 + q3)
-        u = l1 * c2 + r2 * c23
-        m11 = (
-            Iz1
-            + Iy2 * s2 * s2
-            + Iz2 * c2 * c2
-            + Iy3 * s23 * s23
-            + Iz3 * c23 * c23
-            + m2 * r1 * r1 * c2 * c2
-            + m3 * u * u
-        )
-        c3 = cos(q3)
+        c3 = cos(q[2])
         m23 = m33 + k * c3
-        return (m11, 0.0, 0.0, 0.0, m22_0 + 2.0 * k * c3, m23, 0.0, m23, m33)
+        return (m11(*reach(q)), 0.0, 0.0, 0.0, m22_0 + 2.0 * k * c3, m23, 0.0, m23, m33)
 
     def C(q, v):
-        q2 = q[1]
-        q3 = q[2]
+        s2, c2, s23, c23, u = reach(q)
+        B = d3 * s23 * c23 - m3 * r2 * u * s23
+        A = d2 * s2 * c2 + B - m3 * l1 * u * s2
+        h = k * sin(q[2])
         v1 = v[0]
         v2 = v[1]
         v3 = v[2]
-        s2 = sin(q2)
-        c2 = cos(q2)
-        s23 = sin(q2 + q3)
-        c23 = cos(q2 + q3)
-        h = k * sin(q3)
-        u = l1 * c2 + r2 * c23
-        B = d3 * s23 * c23 - m3 * r2 * u * s23
-        A = d2 * s2 * c2 + B - m3 * l1 * u * s2
         return (
             A * v2 + B * v3, A * v1, B * v1,
             -A * v1, -h * v3, -h * (v2 + v3),
@@ -479,13 +445,15 @@ class ArrayFunctions(NamedTuple):
 
 def python_variants(k: Kernels) -> ArrayFunctions:
     """Pure-Python wrappers: the arrays' entries as Python floats in, a new array out."""
-    n = k.n
-    shape = (n, n)
-    rnea_k, M_k, C_k = k.rnea, k.M, k.C
+    shape = (k.n, k.n)
+    M_k, C_k = k.M, k.C
     array = np.array
 
-    def rnea(q, v, a):
-        return array(rnea_k(q.tolist(), v.tolist(), a.tolist()))
+    def vector(kernel: Callable[..., tuple]) -> Callable[..., np.ndarray]:
+        def wrapper(q, v, a):
+            return array(kernel(q.tolist(), v.tolist(), a.tolist()))
+
+        return wrapper
 
     def M(q):
         return array(M_k(q.tolist())).reshape(shape)
@@ -493,14 +461,8 @@ def python_variants(k: Kernels) -> ArrayFunctions:
     def C(q, v):
         return array(C_k(q.tolist(), v.tolist())).reshape(shape)
 
-    rigid = None
-    if k.rigid_rnea is not None:
-        rigid_k = k.rigid_rnea
-
-        def rigid(q, v, a):
-            return array(rigid_k(q.tolist(), v.tolist(), a.tolist()))
-
-    return ArrayFunctions(rnea, M, C, rigid)
+    rigid = None if k.rigid_rnea is None else vector(k.rigid_rnea)
+    return ArrayFunctions(vector(k.rnea), M, C, rigid)
 
 
 class NumbaFunctions(NamedTuple):
@@ -525,68 +487,47 @@ class NumbaFunctions(NamedTuple):
     rigid_rnea_into: Callable[..., None] | None = None
 
 
+# The compiled wrappers of a kernel of 1 to 3 array arguments: ``new`` returns a new array,
+# ``into`` fills a preallocated last argument; written out for each arity and output rank (numba
+# compiles star-argument functions into a slower dispatch), with n and shape as constants.
+_WRAPPERS = """
+def new({args}):
+    t = kernel({args})
+    out = np.empty(shape)
+{store}
+    return out
+
+
+def into({args}, out):
+    t = kernel({args})
+{store}
+"""
+_STORE = {
+    1: "    for i in range(n):\n        out[i] = t[i]",
+    2: "    for i in range(n):\n        for j in range(n):\n            out[i, j] = t[i * n + j]",
+}
+
+
+def compiled_wrappers(
+    kernel: Callable[..., tuple], arity: int, ndim: int, n: int, numba: Any
+) -> tuple[Callable[..., np.ndarray], Callable[..., None]]:
+    """numba-compiled (new, into) around a compiled kernel returning n (ndim 1) or n² floats."""
+    source = _WRAPPERS.format(args=", ".join(("q", "v", "a")[:arity]), store=_STORE[ndim])
+    namespace: dict[str, Any] = {"kernel": kernel, "np": np, "n": n, "shape": (n,) * ndim}
+    exec(compile(source, f"<compiled wrappers/{arity}/{ndim}>", "exec"), namespace)
+    return numba.njit(namespace["new"]), numba.njit(namespace["into"])
+
+
 def numba_variants(k: Kernels, numba: Any) -> NumbaFunctions:
     """Compile the kernels with ``numba.njit`` (closure parameters become constants)."""
-    njit = numba.njit
-    n = k.n
+    njit, n = numba.njit, k.n
     rnea_k = njit(k.rnea)
-    M_k = njit(k.M)
-    C_k = njit(k.C)
-
-    def vector_wrappers(kernel):
-        @njit
-        def new(q, v, a):
-            t = kernel(q, v, a)
-            out = np.empty(n)
-            for i in range(n):
-                out[i] = t[i]
-            return out
-
-        @njit
-        def into(q, v, a, out):
-            t = kernel(q, v, a)
-            for i in range(n):
-                out[i] = t[i]
-
-        return new, into
-
-    rnea, rnea_into = vector_wrappers(rnea_k)
-
-    @njit
-    def M(q):
-        t = M_k(q)
-        out = np.empty((n, n))
-        for i in range(n):
-            for j in range(n):
-                out[i, j] = t[i * n + j]
-        return out
-
-    @njit
-    def M_into(q, out):
-        t = M_k(q)
-        for i in range(n):
-            for j in range(n):
-                out[i, j] = t[i * n + j]
-
-    @njit
-    def C(q, v):
-        t = C_k(q, v)
-        out = np.empty((n, n))
-        for i in range(n):
-            for j in range(n):
-                out[i, j] = t[i * n + j]
-        return out
-
-    @njit
-    def C_into(q, v, out):
-        t = C_k(q, v)
-        for i in range(n):
-            for j in range(n):
-                out[i, j] = t[i * n + j]
-
+    rnea, rnea_into = compiled_wrappers(rnea_k, 3, 1, n, numba)
+    M, M_into = compiled_wrappers(njit(k.M), 1, 2, n, numba)
+    C, C_into = compiled_wrappers(njit(k.C), 2, 2, n, numba)
     rigid = rigid_into = None
     if k.rigid_rnea is not None:
-        rigid, rigid_into = vector_wrappers(njit(k.rigid_rnea))
+        rigid, rigid_into = compiled_wrappers(njit(k.rigid_rnea), 3, 1, n, numba)
     return NumbaFunctions(rnea_k, rnea, M, C, rnea_into, M_into, C_into, rigid, rigid_into)
 
 

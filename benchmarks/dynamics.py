@@ -1,7 +1,7 @@
 """Robot's validated dynamics against the raw Pinocchio calls on the same model and data.
 
-For every bundled robot and for ur5 and panda: ``robot.rnea``, ``robot.M``, ``robot.C`` and
-``robot.g`` against what they wrap, timed side by side:
+For every bundled robot with a closed form and for ur5 and panda: ``robot.rnea``, ``robot.M``,
+``robot.C`` and ``robot.g`` against what they wrap, timed side by side:
 
 * rnea: ``pin.rnea(model, data, q, v, a)`` (plus ``robot.force_elements.force(q, v)`` for a robot
   with force elements, which ``robot.rnea`` adds: like with like);
@@ -11,8 +11,10 @@ For every bundled robot and for ur5 and panda: ``robot.rnea``, ``robot.M``, ``ro
 
 Robots with force elements (two_mass_elastic; panda, whose URDF declares joint damping) get a
 second rnea case, ``rnea (rigid)``, with a copy of the robot that has none, so that the pure
-cost of the wrapper shows. The costs of the wrapper's parts (each input check, the method call,
-the symmetrization, the force elements) are timed on their own.
+cost of the wrapper shows. The rnea and M cases also time the method's body without its input
+check (``Unchecked``), which splits the wrapper's cost into the check and the method frame; the
+parts (the fast-path predicates of :func:`pinarm.validation.fast_path`, the joint range test,
+the method call, the symmetrization, the force elements) are also timed on their own.
 
 Targets: wrapper ≤ 1.3× raw for rnea, ≤ 1.5× raw for M.
 """
@@ -21,7 +23,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -34,16 +35,7 @@ from pinarm import validation
 from pinarm.force_elements import assemble
 
 NAME = "dynamics"
-BUNDLED = (
-    "planar_2r_point_mass",
-    "planar_2r",
-    "pendubot",
-    "elbow_3r",
-    "scara",
-    "prr",
-    "two_mass_elastic",
-    "spherical_pendulum",
-)
+BUNDLED = harness.closed_form_robots()  # the bundled robots that have a closed form
 ROBOTS = (*BUNDLED, "ur5", "panda")
 RNEA_TARGET = 1.3
 M_TARGET = 1.5
@@ -135,113 +127,117 @@ class _Probe:
         return q
 
 
+class Unchecked:
+    """robot.rnea and robot.M with their input checks left out (benchmark use only).
+
+    The same attribute lookups, Pinocchio call, force elements and symmetrization as the
+    Robot methods: robot.X − unchecked.X is what the checks cost, unchecked.X − raw what the
+    method frame and its lookups cost.
+    """
+
+    def __init__(self, robot: pinarm.Robot) -> None:
+        self.model, self.data, self._fe = robot.model, robot.data, robot._fe
+        self._symmetrize = robot._symmetrize
+
+    def rnea(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+        out = pin.rnea(self.model, self.data, q, v, a)
+        if self._fe is not None:
+            out += self._fe.force(q, v)
+        return out
+
+    def M(self, q: np.ndarray) -> np.ndarray:
+        return self._symmetrize(pin.crba(self.model, self.data, q))
+
+
+def unchecked_functions(robot: pinarm.Robot) -> dict[str, Variant]:
+    unchecked = Unchecked(robot)
+    note = "the Robot method's body without its input check"
+    return {
+        "rnea": Variant("robot.rnea, unchecked", unchecked.rnea, note=note),
+        "M": Variant("robot.M, unchecked", unchecked.M, lambda s: (s[0],), note=note),
+    }
+
+
 def check_costs(bench: Benchmark, robot: pinarm.Robot, state: tuple) -> None:
     """Time the parts of the wrapper on their own (not verified: they compute parts)."""
-    q, v, _ = state
+    q, v, a = state
     n = robot.nv
     M = robot.M(q)
-    probe = _Probe()
-    variants = [
-        Variant(
+    model, data, check = robot.model, robot.data, robot._fast_qva
+
+    def checked_rnea(q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+        check(q, v, a)
+        return pin.rnea(model, data, q, v, a)
+
+    parts = [
+        ("pin.rnea", pin.rnea, (model, data, q, v, a), "the raw call alone"),
+        (
+            "_fast_qva, then pin.rnea",
+            checked_rnea,
+            (q, v, a),
+            "the predicate and the raw call in one function: their cost together",
+        ),
+        (
+            "robot._fast_qva(q, v, a)",
+            robot._fast_qva,
+            (q, v, a),
+            "rnea's whole check: 3 type, dtype and shape tests, one joint range test",
+        ),
+        ("robot._fast_qv(q, v)", robot._fast_qv, (q, v), "C's check"),
+        ("robot._fast_q(q)", robot._fast_q, (q,), "M's and g's check"),
+        (
+            "math.hypot(*q, *v, *a) <= 1e100",
+            _joint_range,
+            (q, v, a),
+            "the joint range test: three tolist() and one hypot (NaN and inf fail)",
+        ),
+        (
+            "np.isfinite(x).all() × 3",
+            _finite_numpy,
+            (q, v, a),
+            "the numpy way, for comparison (two numpy calls per vector)",
+        ),
+        (
             "validation.vector(q)",
             validation.vector,
-            lambda s: (q, n, "q"),
-            note="the whole fast path for a float64 vector of the right shape",
+            (q, n, "q"),
+            "one argument's check, the slow path's first step when the fast path says no",
         ),
-        Variant(
-            "robot._q(q)",
-            robot._q,
-            lambda s: (q,),
-            note="vector() plus the normalization test for nq != nv",
-        ),
-        Variant(
-            "type/dtype/shape tests",
-            _type_tests,
-            lambda s: (q, n),
-            note="type(x) is ndarray, dtype is float64, shape == (n,)",
-        ),
-        Variant(
-            "math.isfinite(sum(x.tolist()))",
-            _finite_sum,
-            lambda s: (q,),
-            note="a finiteness test through a Python list",
-        ),
-        Variant(
-            "x.dot(x) <= 1e200",
-            _finite_dot,
-            lambda s: (q,),
-            note="a finiteness and magnitude test through one BLAS call",
-        ),
-        Variant(
-            "math.hypot(*x.tolist()) <= 1e100",
-            _finite_hypot,
-            lambda s: (q,),
-            note="finiteness and magnitude through a Python list (NaN and inf fail)",
-        ),
-        Variant(
-            "np.isfinite(x).all()",
-            _finite_numpy,
-            lambda s: (q,),
-            note="the numpy way (two numpy calls)",
-        ),
-        Variant(
-            "method call (3 args, no work)",
-            probe.rnea,
-            lambda s: (q, v, q),
-            note="the Python frame of a wrapper method",
-        ),
-        Variant(
-            "robot._symmetrize(M)",
-            robot._symmetrize,
-            lambda s: (M,),
-            note="mirror crba's upper triangle",
-        ),
+        ("method call (3 args, no work)", _Probe().rnea, (q, v, q), "a Python method frame"),
+        ("robot._symmetrize(M)", robot._symmetrize, (M,), "mirror crba's upper triangle"),
     ]
     if not robot.force_elements.empty:
-        variants.append(
-            Variant(
+        parts.append(
+            (
                 "force_elements.force(q, v)",
                 robot.force_elements.force,
-                lambda s: (q, v),
-                note="K x + D v (+ F_c sign v), numpy",
+                (q, v),
+                "the terms that exist: D v elementwise (+ K x, F_c sign v), numpy",
             )
         )
+    variants = [
+        Variant(name, fn, lambda _, args=args: args, note=note) for name, fn, args, note in parts
+    ]
     bench.measure("check costs", robot.name, variants, state, nv=n)
 
 
-def _type_tests(x: Any, n: int) -> bool:
-    return type(x) is np.ndarray and x.dtype is validation._FLOAT64 and x.shape == (n,)
+def _joint_range(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> bool:
+    return math.hypot(*x.tolist(), *y.tolist(), *z.tolist()) <= 1e100
 
 
-def _finite_sum(x: np.ndarray) -> bool:
-    return math.isfinite(sum(x.tolist()))
+def _finite_numpy(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> bool:
+    return bool(np.isfinite(x).all() and np.isfinite(y).all() and np.isfinite(z).all())
 
 
-def _finite_hypot(x: np.ndarray) -> bool:
-    return math.hypot(*x.tolist()) <= 1e100
-
-
-def _finite_dot(x: np.ndarray) -> bool:
-    return bool(x.dot(x) <= 1e200)
-
-
-def _finite_numpy(x: np.ndarray) -> bool:
-    return bool(np.isfinite(x).all())
-
-
-def run(
-    quick: bool = False,
-    results_dir: Path | str = harness.RESULTS_DIR,
-    robots: Sequence[str] = ROBOTS,
-) -> Path:
-    bench = Benchmark(NAME, quick=quick)
-    n_states = 5 if quick else 20
-    for name in robots:
-        robot = pinarm.load(name)
-        states = harness.robot_states(robot, n_states, seed=1)
+@harness.runner(NAME)
+def run(bench: Benchmark, robots: Sequence[str] = ROBOTS) -> None:
+    for robot, states in bench.robots(robots, (5, 20), seed=1):
+        name = robot.name
         raw, wrapped = raw_functions(robot), wrapper_functions(robot)
+        unchecked = unchecked_functions(robot)
         for op in ("rnea", "M", "C", "g"):
-            bench.case(op, name, [raw[op], wrapped[op]], states, nv=robot.nv)
+            extra = [unchecked[op]] if op in unchecked else []
+            bench.case(op, name, [raw[op], wrapped[op], *extra], states, nv=robot.nv)
         if not robot.force_elements.empty:
             rigid = rigid_copy(robot)
             bench.case(
@@ -252,31 +248,25 @@ def run(
                 nv=robot.nv,
                 note="a copy of the robot without its force elements",
             )
-        ratio_rnea = bench.get("rnea", name)["variants"][1]["ratio"]
-        ratio_m = bench.get("M", name)["variants"][1]["ratio"]
-        bench.target(
-            f"`robot.rnea` ÷ raw, {name}",
-            ratio_rnea,
-            "<=",
-            RNEA_TARGET,
-            family="`robot.rnea` ≤ 1.3× the raw pin.rnea",
-        )
-        bench.target(
-            f"`robot.M` ÷ raw, {name}",
-            ratio_m,
-            "<=",
-            M_TARGET,
-            family="`robot.M` ≤ 1.5× the raw pin.crba + symmetrization",
-        )
-    for name in ("planar_2r", "two_mass_elastic", "panda"):
-        if name in robots:
-            robot = pinarm.load(name)
-            check_costs(bench, robot, harness.robot_states(robot, 1, seed=1)[0])
+        for op, limit, family in (
+            ("rnea", RNEA_TARGET, "`robot.rnea` ≤ 1.3× the raw pin.rnea"),
+            ("M", M_TARGET, "`robot.M` ≤ 1.5× the raw pin.crba + symmetrization"),
+        ):
+            bench.target(
+                f"`robot.{op}` ÷ raw, {name}",
+                bench.get(op, name)["variants"][1]["ratio"],
+                "<=",
+                limit,
+                family=family,
+            )
+    for robot, states in bench.robots(
+        [r for r in ("planar_2r", "two_mass_elastic", "panda") if r in robots], (1, 1), seed=1
+    ):
+        check_costs(bench, robot, states[0])
     bench.notes.append(
         "Raw variants run on the robot's own model and data; for robots with force elements "
         "the raw rnea adds them with the same numpy code robot.rnea uses."
     )
-    return bench.write(results_dir)
 
 
 # ------------------------------------------------------------------------------ report
@@ -340,6 +330,30 @@ def report(data: dict[str, Any]) -> str:
                 "lrrrrrr",
             )
         )
+    out.append("\n### Where the wrapper's time goes\n")
+    out.append(
+        "Each case also timed the Robot method's body with its input check left out "
+        "(`unchecked`: the same lookups, Pinocchio call, force elements and symmetrization), "
+        "in the same interleaved rounds: *checks* = robot − unchecked, *frame* = unchecked − "
+        "raw (the Python method frame and its attribute lookups).\n"
+    )
+    rows = []
+    for s in subjects:
+        row = [f"`{s}`"]
+        for op in ("rnea", "M"):
+            raw, robot, unchecked = _split(cases[(op, s)], op)
+            row += [
+                fmt(raw),
+                fmt(unchecked),
+                fmt(robot),
+                fmt(robot - unchecked),
+                fmt(unchecked - raw),
+            ]
+        rows.append(row)
+    headers = ["robot"]
+    for op in ("rnea", "M"):
+        headers += [f"raw {op}", "unchecked", f"robot.{op}", "checks", "frame"]
+    out.append(harness.markdown_table(headers, rows, "l" + "r" * 10))
     costs = [c for c in data["cases"] if c["group"] == "check costs"]
     if costs:
         out.append("\n### What the wrapper's parts cost\n")
@@ -348,9 +362,7 @@ def report(data: dict[str, Any]) -> str:
             f"{data['settings']['loop_overhead_ns']:.0f} ns per call of a no-op function, "
             "is included in every number):\n"
         )
-        names = [v["name"] for v in costs[0]["variants"]]
-        extra = [v["name"] for c in costs for v in c["variants"] if v["name"] not in names]
-        names += list(dict.fromkeys(extra))
+        names = list(dict.fromkeys(v["name"] for c in costs for v in c["variants"]))
         rows = []
         for name in names:
             row = [f"`{name}`"]
@@ -365,10 +377,8 @@ def report(data: dict[str, Any]) -> str:
                 "l" + "r" * len(costs),
             )
         )
-        out.append("\n" + _decomposition(cases, costs) + "\n")
-    out.append("\n### Targets\n")
-    out.append(harness.targets_table(data["targets"]))
-    out.append("\n" + _statements(data, cases, subjects) + "\n")
+    reasons, paragraph = _statements(data, cases, subjects)
+    out.append(harness.targets_section(data, reasons, after=paragraph))
     return "\n".join(out)
 
 
@@ -376,92 +386,121 @@ def _median(case: dict[str, Any], name: str) -> float:
     return harness.find_variant(case, name)["median_ns"]
 
 
-def _decomposition(cases: dict, costs: list[dict[str, Any]]) -> str:
+def _split(case: dict[str, Any], op: str) -> tuple[float, float, float]:
+    """(raw, robot, unchecked) medians of an rnea or M case."""
+    raw = case["variants"][0]["median_ns"]
+    return raw, _median(case, f"robot.{op}"), _median(case, f"robot.{op}, unchecked")
+
+
+def _statements(data: dict[str, Any], cases: dict, subjects: list[str]) -> tuple[list[str], str]:
+    """The reasons (bullet lines) and the paragraph on what the input checks cost."""
+    fmt = harness.fmt_ns
+    split = {(op, s): _split(cases[(op, s)], op) for op in ("rnea", "M") for s in subjects}
+
+    def median(values: Any) -> float:
+        return float(np.median(list(values)))
+
+    def over(op: str, i: int, j: int) -> float:
+        """Median over the robots of (time i − time j) in the op's split (raw, robot, unchecked)."""
+        return median(split[(op, s)][i] - split[(op, s)][j] for s in subjects)
+
+    checks = {op: over(op, 1, 2) for op in ("rnea", "M")}
+    frame = {op: over(op, 2, 0) for op in ("rnea", "M")}
     lines = []
-    for c in costs:
-        s = c["subject"]
-        group = "rnea (rigid)" if ("rnea (rigid)", s) in cases else "rnea"
-        rnea = cases[(group, s)]["variants"]
-        overhead = rnea[1]["median_ns"] - rnea[0]["median_ns"]
-        q = _median(c, "robot._q(q)")
-        vec = _median(c, "validation.vector(q)")
-        call = _median(c, "method call (3 args, no work)")
-        predicted = q + 2 * vec + call
-        lines.append(
-            f"- `{s}`: `robot.rnea` costs {harness.fmt_ns(overhead)} more than the raw call "
-            f"({'both without force elements' if group != 'rnea' else 'same work'}). Its "
-            f"parts, timed separately: `_q(q)` {harness.fmt_ns(q)} + 2 × `vector()` "
-            f"{harness.fmt_ns(vec)} + the method call {harness.fmt_ns(call)} = "
-            f"{harness.fmt_ns(predicted)}; the rest is attribute lookups and the force-element "
-            "branch inside the method."
-        )
-    return "\n".join(lines)
-
-
-def _statements(data: dict[str, Any], cases: dict, subjects: list[str]) -> str:
-    rnea = {s: cases[("rnea", s)]["variants"][1]["ratio"] for s in subjects}
-    m = {s: cases[("M", s)]["variants"][1]["ratio"] for s in subjects}
-    raw_rnea = {s: cases[("rnea", s)]["variants"][0]["median_ns"] for s in subjects}
-    extra = {s: cases[("rnea", s)]["variants"][1]["median_ns"] - raw_rnea[s] for s in subjects}
-    met_r = [s for s in subjects if rnea[s] <= RNEA_TARGET]
-    met_m = [s for s in subjects if m[s] <= M_TARGET]
-    lines = [
-        "What the numbers say:",
-        "",
-        f"- `robot.rnea` costs {min(rnea.values()):.2f}× to {max(rnea.values()):.2f}× the raw "
-        f"call; the target ≤ {RNEA_TARGET}× is met on {len(met_r)} of {len(subjects)} robots"
-        + (f" ({', '.join(met_r)})" if met_r else "")
-        + ". The wrapper adds a roughly constant "
-        f"{harness.fmt_ns(float(np.median(list(extra.values()))))} (median over robots) — three "
-        "input checks and a Python method frame — to a raw call of "
-        f"{harness.fmt_ns(min(raw_rnea.values()))} to {harness.fmt_ns(max(raw_rnea.values()))}: "
-        "a constant cost cannot stay within 30 % of a call this short.",
-        f"- `robot.M` costs {min(m.values()):.2f}× to {max(m.values()):.2f}× the raw crba + "
-        f"symmetrization; the target ≤ {M_TARGET}× is met on {len(met_m)} of {len(subjects)} "
-        "robots" + (f" ({', '.join(met_m)})" if met_m else "") + ".",
-    ]
-    costs = [c for c in data["cases"] if c["group"] == "check costs"]
-    if costs:
-        c = costs[0]
-        fmt = harness.fmt_ns
-        vec = _median(c, "validation.vector(q)")
-        tests = _median(c, "type/dtype/shape tests")
-        dot = _median(c, "x.dot(x) <= 1e200")
-        hypot = _median(c, "math.hypot(*x.tolist()) <= 1e100")
-        isfinite = _median(c, "np.isfinite(x).all()")
-        lines.append(
-            f"- Each checked vector costs {fmt(vec)} (`validation.vector`, nv = {c.get('nv')}): "
-            f"the type, dtype and shape tests {fmt(tests)}, the range test `x.dot(x) <= 1e200` "
-            f"{fmt(dot)} (a numpy call on a tiny array). `math.hypot(*x.tolist()) <= 1e100` "
-            f"refuses the same NaN, inf and huge vectors for {fmt(hypot)}; "
-            f"`np.isfinite(x).all()` would cost {fmt(isfinite)}. rnea checks three vectors, "
-            "M and g one, C two: with the method frame that is the whole overhead measured "
-            "above."
-        )
-        fe = [
-            (x["subject"], _median(x, "force_elements.force(q, v)"))
-            for x in costs
-            if any(v["name"] == "force_elements.force(q, v)" for v in x["variants"])
+    for op in ("rnea", "M"):
+        met = [
+            t["what"].rsplit(", ", 1)[1]
+            for t in data["targets"]
+            if f"robot.{op}`" in t["what"] and t["met"]
         ]
-        if fe:
-            lines.append(
-                "- The force elements are the largest single cost where a robot has them: "
-                + "`force_elements.force(q, v)` takes "
-                + ", ".join(f"{fmt(t)} on {s}" for s, t in fe)
-                + " (numpy matrix products and sums on tiny arrays), several times pin.rnea "
-                "itself. panda has them because its URDF declares joint damping."
-            )
-    lines.append(
-        f"- A budget of 30 % of a {harness.fmt_ns(min(raw_rnea.values()))} call is about "
-        f"{harness.fmt_ns(0.3 * min(raw_rnea.values()))}: less than one Python function call "
-        "plus three type tests. No per-call check written in Python fits in it on the small "
-        "robots; only skipping the checks for trusted inputs (an unchecked fast path) would."
+        unchecked = median(split[(op, s)][2] / split[(op, s)][0] for s in subjects)
+        lines.append(
+            f"- `robot.{op}` adds a nearly constant {fmt(checks[op] + frame[op])} to the raw "
+            f"call whatever the robot: {fmt(checks[op])} of input check and {fmt(frame[op])} of "
+            f"method frame and attribute lookups (medians over the robots). It meets its target "
+            + (f"only where the raw call is long: {', '.join(met)}" if met else "on no robot")
+            + f". Without the check the wrapper would cost {unchecked:.2f}× the raw call "
+            "(median of the unchecked column)."
+        )
+    costs = [c for c in data["cases"] if c["group"] == "check costs"]
+    if not costs:
+        return lines, ""
+    c = costs[0]
+    s, nv = c["subject"], c.get("nv")
+    qva = _median(c, "robot._fast_qva(q, v, a)")
+    fq = _median(c, "robot._fast_q(q)")
+    hypot = _median(c, "math.hypot(*q, *v, *a) <= 1e100")
+    isfinite = _median(c, "np.isfinite(x).all() × 3")
+    sym = ", ".join(
+        f"{fmt(_median(x, 'robot._symmetrize(M)'))} at nv = {x.get('nv')}"
+        for x in {x.get("nv"): x for x in costs}.values()
     )
-    return "\n".join(lines)
+    raw_r, robot_r, unchecked_r = split[("rnea", s)]
+    raw_m, robot_m, unchecked_m = split[("M", s)]
+    budget_r, budget_m = (RNEA_TARGET - 1) * raw_r, (M_TARGET - 1) * raw_m
+    types = max(qva - hypot, 0.0)
+    in_place = robot_r - unchecked_r
+    paragraph = [
+        f"**What the input checks cost.** Every call of `robot.rnea` runs one fast-path "
+        "predicate built by `pinarm.validation.fast_path`: nine type, dtype and shape tests and "
+        "a single joint range test `math.hypot(*q.tolist(), *v.tolist(), *a.tolist()) <= 1e100` "
+        "(NaN fails the comparison; ±inf and overflowing magnitudes exceed the bound). Timed "
+        f"alone on {s} (nv = {nv}) it costs {fmt(qva)}, the range test {fmt(hypot)} of it "
+        f"(`np.isfinite(x).all()` on the three vectors would take {fmt(isfinite)}); `robot.M` "
+        f"and `robot.g` check q alone, {fmt(fq)}. M's symmetrization ({sym}) is part of the "
+        "raw reference too, so it costs the wrapper nothing but the call of a method."
+    ]
+    if in_place > 1.2 * qva:
+        alone = _median(c, "pin.rnea")
+        together = _median(c, "_fast_qva, then pin.rnea")
+        paragraph.append(
+            f"In place the check costs more than alone: robot − unchecked is {fmt(in_place)} "
+            f"for rnea on {s} and {fmt(robot_m - unchecked_m)} for M. Pinocchio's call runs "
+            "slower right after a few hundred ns of interpreted code: the predicate followed by "
+            f"`pin.rnea` takes {fmt(together)}, not {fmt(qva)} + {fmt(alone)} "
+            "(most likely the interpreter's and Pinocchio's code displacing each other in the "
+            "CPU's instruction caches and branch predictors). The method frame adds "
+            f"{fmt(unchecked_r - raw_r)}."
+        )
+    if robot_r > RNEA_TARGET * raw_r:
+        paragraph.append(
+            f"The 1.3× target leaves {fmt(budget_r)} on top of a {fmt(raw_r)} `pin.rnea`: the "
+            f"type, dtype and shape tests alone (about {fmt(types)}) exceed it before any range "
+            "test, so a wrapper that checks its inputs in Python cannot meet it around a call "
+            f"this short (measured {robot_r / raw_r:.2f}×); skipping the check for trusted "
+            f"inputs would ({unchecked_r / raw_r:.2f}×), and the target is met or nearly met "
+            "only where the raw call is long (the force elements of two_mass_elastic and panda)."
+        )
+    else:
+        paragraph.append(
+            f"The 1.3× target leaves {fmt(budget_r)} on top of a {fmt(raw_r)} `pin.rnea`, and the "
+            f"wrapper meets it here ({robot_r / raw_r:.2f}×)."
+        )
+    paragraph.append(
+        f"M's 1.5× leaves {fmt(budget_m)} on a {fmt(raw_m)} crba + symmetrization; its check "
+        f"and frame take {fmt(robot_m - raw_m)} in place, "
+        + (
+            "within the budget."
+            if robot_m <= M_TARGET * raw_m
+            else f"{(robot_m - raw_m) / budget_m:.2f}× the budget on the 2-joint robots, which "
+            "is why M misses narrowly there and meets it once crba is longer (nv ≥ 3)."
+        )
+    )
+    fe = [
+        (x["subject"], _median(x, "force_elements.force(q, v)"))
+        for x in costs
+        if any(v["name"] == "force_elements.force(q, v)" for v in x["variants"])
+    ]
+    if fe:
+        paragraph.append(
+            "The force elements (only the terms that exist, diagonal damping elementwise) cost "
+            + ", ".join(f"{fmt(t)} on {x}" for x, t in fe)
+            + "; they are in both the raw and the wrapped rnea."
+        )
+    return lines, " ".join(paragraph)
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    return harness.script_main(run, argv, __doc__.splitlines()[0])
+main = harness.entry(run, __doc__)
 
 
 if __name__ == "__main__":

@@ -1,17 +1,25 @@
 """Shared helpers of pinarm's benchmarks: verify, time, summarize, record, compare.
 
 Every benchmark script (``benchmarks/dynamics.py``, ``closed_form.py``, ``simulation.py``...)
-builds a :class:`Benchmark`, adds cases to it and writes ``benchmarks/results/<name>.json``::
+fills a :class:`Benchmark` with cases and targets; :func:`runner` makes its
+``run(quick, results_dir)``, which writes ``benchmarks/results/<name>.json``, and :func:`entry`
+its command line::
 
-    bench = Benchmark("dynamics", quick=quick)
-    bench.case(
-        "rnea", "planar_2r",
-        [Variant("pin.rnea", pin.rnea, lambda s: (model, data, *s)),
-         Variant("robot.rnea", robot.rnea, lambda s: s)],
-        states,                       # list of input tuples, e.g. (q, v, a)
-    )
-    bench.target("robot.rnea / pin.rnea on planar_2r", measured, "<=", 1.3)
-    bench.write()
+    @harness.runner("dynamics")
+    def run(bench: Benchmark, robots=ROBOTS) -> None:
+        for robot, states in bench.robots(robots, (5, 20), seed=1):  # states (q, v, a)
+            bench.case(
+                "rnea", robot.name,
+                [Variant("pin.rnea", pin.rnea, lambda s: (robot.model, robot.data, *s)),
+                 Variant("robot.rnea", robot.rnea)],
+                states,
+            )
+            bench.target(f"robot.rnea ÷ pin.rnea, {robot.name}", measured, "<=", 1.3)
+
+    main = harness.entry(run, __doc__)
+
+Its ``report(data)`` writes its RESULTS.md section from the JSON, ending with
+:func:`targets_section` (the targets table and one plain statement per target).
 
 A case is a list of :class:`Variant` computing the same quantity from the same inputs; the first
 one is the reference unless ``reference=`` names another. Before any timing, :func:`verify` runs
@@ -48,7 +56,7 @@ import re
 import statistics
 import sys
 import time
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from itertools import repeat
 from pathlib import Path
@@ -395,8 +403,25 @@ class Benchmark:
         self._rng = random.Random(self.seed)
         self._started = time.perf_counter()
         self.created = _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
+        self.load_at_start = machine()["load_average"]
         warm_up(_noop, (), 20 * self.settings.warmup_ns)  # let the CPU clock settle
         self.loop_overhead_ns = loop_overhead_ns(self.settings)
+
+    # ------------------------------------------------------------------ robots
+    def robots(
+        self, names: Iterable[str], states: tuple[int, int], seed: int, **load: Any
+    ) -> Iterator[tuple[Any, list[tuple]]]:
+        """Each robot ``pinarm.load(name, **load)`` with its random states (q, v, a).
+
+        ``states`` is (how many in a quick run, how many in a full one); see
+        :func:`robot_states` for the distribution and ``seed``.
+        """
+        import pinarm
+
+        count = states[0] if self.quick else states[1]
+        for name in names:
+            robot = pinarm.load(name, **load)
+            yield robot, robot_states(robot, count, seed=seed)
 
     # ------------------------------------------------------------------- cases
     def case(
@@ -581,7 +606,7 @@ class Benchmark:
                 "rtol": RTOL,
                 "timer": "time.perf_counter_ns",
             },
-            "machine": machine(),
+            "machine": {**machine(), "load_average_at_start": self.load_at_start},
             "versions": versions(),
             "notes": self.notes,
             "targets": self.targets,
@@ -644,6 +669,11 @@ def find_variant(case: dict[str, Any], name: str) -> dict[str, Any]:
         if variant["name"] == name:
             return variant
     raise KeyError(f"no variant {name!r} in {case['group']}/{case['subject']}")
+
+
+def median_of(data: dict[str, Any], group: str, subject: str, variant: str) -> float:
+    """The median time [ns] of one variant of one case of a results file."""
+    return find_variant(find_case(data, group, subject), variant)["median_ns"]
 
 
 def compare(a: Path | str | dict, b: Path | str | dict) -> list[dict[str, Any]]:
@@ -774,7 +804,118 @@ def targets_table(targets: Iterable[dict[str, Any]]) -> str:
     )
 
 
+def _shortfall(target: dict[str, Any]) -> float:
+    """measured ÷ threshold (``<=``) or threshold ÷ measured (``>=``): above 1, missed by it."""
+    measured, threshold = target["measured"], target["threshold"]
+    return measured / threshold if target["op"] == "<=" else threshold / measured
+
+
+def target_statements(targets: Iterable[dict[str, Any]], over: str = "robots") -> list[str]:
+    """One plain line per target family: met on how many, the measured range, the margin.
+
+    The margin is that of the worst target of the family (the largest :func:`_shortfall`):
+    by what factor it misses, or how much of its threshold it has to spare.
+    """
+    families: dict[str, list[dict[str, Any]]] = {}
+    for t in targets:
+        families.setdefault(t.get("family") or t["what"], []).append(t)
+    lines = []
+    for family, group in families.items():
+        unit = group[0].get("unit", "×")
+        worst = max(group, key=_shortfall)
+        op, threshold, measured = worst["op"], worst["threshold"], worst["measured"]
+        met = sum(t["met"] for t in group)
+        values = [t["measured"] for t in group]
+        low, high = fmt_value(min(values), unit), fmt_value(max(values), unit)
+        if len(group) == 1:
+            verdict = "**met**" if met else "**missed**"
+        elif met in (0, len(group)):
+            every = f"both {over}" if len(group) == 2 else f"all {len(group)} {over}"
+            verdict = f"**{'met' if met else 'missed'}** on {every}"
+        else:
+            verdict = f"**partly met**: on {met} of {len(group)} {over}"
+        wanted = f"{'≤' if op == '<=' else '≥'} {fmt_value(threshold, unit)}"
+        label = family if ("≤" in family or "≥" in family) else f"{family} {wanted}"
+        value = fmt_value(measured, unit)
+        if worst["met"]:
+            spare = abs(measured - threshold) / threshold
+            margin = f"{value}, has {100 * spare:.0f} % to spare"
+        elif _shortfall(worst) < 1.5:
+            margin = f"{value}, misses it by {100 * (_shortfall(worst) - 1):.1f} %"
+        else:
+            margin = f"{value}, misses it by a factor {_shortfall(worst):.2f}"
+        measured_text = low if low == high else f"{low} to {high}"
+        worst_text = f"; the worst, {margin}" if len(group) > 1 else f": {margin}"
+        lines.append(
+            f"- Target «{label}»: {verdict}; measured {measured_text}{worst_text}."
+            if len(group) > 1
+            else f"- Target «{label}»: {verdict}{worst_text}."
+        )
+    return lines
+
+
+def targets_section(
+    data: dict[str, Any],
+    reasons: Sequence[str] = (),
+    *,
+    over: str = "robots",
+    heading: str = "What the numbers say:",
+    after: str = "",
+) -> str:
+    """The end of a benchmark's RESULTS.md section.
+
+    Its targets table, then under ``heading`` one plain statement per target family
+    (:func:`target_statements`), the benchmark's own ``reasons`` (bullet lines) and an
+    ``after`` paragraph.
+    """
+    out = ["", "### Targets", "", targets_table(data["targets"])]
+    statements = [*target_statements(data["targets"], over), *reasons]
+    if statements:
+        out += [heading, "", *statements, ""]
+    if after:
+        out += [after, ""]
+    return "\n".join(out)
+
+
 # ------------------------------------------------------------------------- script entry
+def runner(
+    name: str, settings: Callable[[bool], Settings] | None = None
+) -> Callable[[Callable[..., Any]], Callable[..., Path]]:
+    """Make a script's ``run(quick=False, results_dir=RESULTS_DIR, **options) -> Path``.
+
+    Decorates ``body(bench, **options)``: ``run`` builds the :class:`Benchmark` ``name`` (with
+    ``settings(quick)`` if given, else the quick or full defaults) in ``results_dir``, lets
+    the body add its cases, targets and notes, and writes ``<results_dir>/<name>.json``.
+    """
+
+    def decorate(body: Callable[..., Any]) -> Callable[..., Path]:
+        def run(quick: bool = False, results_dir: Path | str = RESULTS_DIR, **options: Any) -> Path:
+            bench = Benchmark(
+                name,
+                quick=quick,
+                settings=None if settings is None else settings(quick),
+                results_dir=Path(results_dir),
+            )
+            body(bench, **options)
+            return bench.write()
+
+        run.__name__, run.__qualname__ = body.__name__, body.__qualname__
+        run.__module__, run.__doc__ = body.__module__, body.__doc__
+        return run
+
+    return decorate
+
+
+def entry(run: Callable[..., Any], doc: str | None) -> Callable[..., int]:
+    """The ``main(argv)`` of a benchmark script: :func:`script_main` with its docstring."""
+    description = (doc or "").strip().splitlines()[0] if doc else ""
+
+    def main(argv: Sequence[str] | None = None) -> int:
+        return script_main(run, argv, description)
+
+    return main
+
+
 def script_main(run: Callable[..., Any], argv: Sequence[str] | None, description: str) -> int:
     """``python -m benchmarks.<name> [--quick] [--out DIR]``: run one benchmark script."""
     parser = argparse.ArgumentParser(description=description)
@@ -791,6 +932,18 @@ def script_main(run: Callable[..., Any], argv: Sequence[str] | None, description
 
 
 # ------------------------------------------------------------------------------ robots
+def closed_form_robots() -> tuple[str, ...]:
+    """The bundled robots that have a closed form, in ``pinarm.catalog.bundled()``'s order.
+
+    The one list of robot names the benchmarks share (tests/ keeps its own: benchmarks must not
+    import tests).
+    """
+    from pinarm.catalog import bundled
+    from pinarm.closed_form import MODULES
+
+    return tuple(name for name in bundled() if name in MODULES)
+
+
 def robot_states(robot: Any, n: int, seed: int = 0, scale: float = 2.0) -> list[tuple]:
     """n states (q, v, a) of a pinarm Robot: q within the joint limits, v, a in [−scale, scale]."""
     rng = np.random.default_rng(seed)

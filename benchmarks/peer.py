@@ -19,7 +19,6 @@ Target: robot.rnea ≥ 10× faster than the peer's rne.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -105,23 +104,18 @@ def frne_core(dh: Any) -> Variant | None:
     )
 
 
-def run(
-    quick: bool = False,
-    results_dir: Path | str = harness.RESULTS_DIR,
-    robots: Sequence[str] = ROBOTS,
-) -> Path:
-    bench = Benchmark(NAME, quick=quick)
+@harness.runner(NAME)
+def run(bench: Benchmark, robots: Sequence[str] = ROBOTS) -> None:
+    quick = bench.quick
     rtb, why = harness.optional("roboticstoolbox")
     if rtb is None:
         bench.notes.append(f"peer benchmark skipped: {why}")
-        return bench.write(results_dir)
-    n_states = 5 if quick else 25
+        return
     batch_settings = Settings(repeats=3 if quick else 9, batch_ns=1, warmup_ns=1)
-    for name in robots:
-        robot = pinarm.load(name, gravity=GRAVITY)
+    for robot, states in bench.robots(robots, (5, 25), seed=6, gravity=GRAVITY):
+        name = robot.name
         dh = dh_robot(robot, rtb)
         model, data = robot.model, robot.data
-        states = harness.robot_states(robot, n_states, seed=6)
         core = frne_core(dh)
         bench.case(
             "rnea",
@@ -167,7 +161,6 @@ def run(
             n_states=len(batch[0][0]),
         )
     bench.extra["rtb_version"] = getattr(rtb, "__version__", None)
-    return bench.write(results_dir)
 
 
 # ------------------------------------------------------------------------------ report
@@ -217,9 +210,7 @@ def report(data: dict[str, Any]) -> str:
                 )
             rows.append(row)
         out.append(harness.markdown_table(["robot", *names], rows, "l" + "r" * len(names)))
-    out.append("\n### Targets\n")
-    out.append(harness.targets_table(data["targets"]))
-    lines = ["", "What the numbers say:", ""]
+    lines = []
     for c in single:
         by = {v["name"]: v["median_ns"] for v in c["variants"]}
         lines.append(
@@ -237,13 +228,20 @@ def report(data: dict[str, Any]) -> str:
                 if "rtb frne (C core alone)" in by
                 else ""
             )
+            + (
+                f" For {TARGET:g}×, `robot.rnea` would have to take {fmt(by['rtb rne'] / TARGET)}"
+                f" or less: that is {fmt(by['rtb rne'] / TARGET - by['pin.rnea'])} on top of "
+                f"`pin.rnea` for the checks and the method frame, which cost "
+                f"{fmt(by['robot.rnea'] - by['pin.rnea'])} (see the first section)."
+                if by["rtb rne"] / by["robot.rnea"] < TARGET
+                else ""
+            )
         )
-    out.append("\n".join(lines) + "\n")
+    out.append(harness.targets_section(data, lines))
     return "\n".join(out)
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    return harness.script_main(run, argv, __doc__.splitlines()[0])
+main = harness.entry(run, __doc__)
 
 
 if __name__ == "__main__":

@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -105,8 +104,18 @@ def cycling(fn: Callable[..., Any], items: Sequence[tuple]) -> Callable[[], Any]
     return call
 
 
-def _qdd(result: Any) -> np.ndarray:
-    return result.qdd
+def ticking(name: str, fn: Callable[..., Any], items: Sequence[tuple], note: str = "") -> Variant:
+    """A variant whose k-th call computes fn(*items[k mod len(items)]) (no arguments to bind)."""
+    return Variant(name, cycling(fn, items), lambda _: (), note=note)
+
+
+def qdd_of(method: Callable[..., Any]) -> Callable[..., np.ndarray]:
+    """``method(*tick).qdd``: the acceleration of a TaskAccelerationQP result."""
+
+    def qdd(*tick: Any) -> np.ndarray:
+        return method(*tick).qdd
+
+    return qdd
 
 
 def solver_data(problem: TaskAccelerationQP, ticks: Sequence[tuple]) -> list[dict[str, Any]]:
@@ -169,53 +178,8 @@ def _cases(bench: Benchmark, name: str, n_ticks: int) -> None:
     # --- timing: every call solves the next tick
     free_cf = TaskAccelerationQP(robot, task)
     free_qp = TaskAccelerationQP(robot, task)
-    bench.case(
-        "no bounds",
-        name,
-        [
-            Variant(
-                "eq. (4)",
-                cycling(lambda *t: free_cf.closed_form(*t).qdd, ticks),
-                lambda _: (),
-                note="TaskAccelerationQP.closed_form: kinematics + weighted pseudo-inverse",
-            ),
-            Variant(
-                "QP, warm-started",
-                cycling(lambda *t: free_qp.solve(*t).qdd, ticks),
-                lambda _: (),
-                note="TaskAccelerationQP.solve: kinematics + DenseQP update + solve",
-            ),
-        ],
-        [()],
-        rtol=1e-8,
-        nv=robot.nv,
-        task=task.dim,
-    )
     bounded_cold = TaskAccelerationQP(robot, task, warm_start=False, **bounds)
     bounded_warm = TaskAccelerationQP(robot, task, **bounds)
-    bench.case(
-        "bounds",
-        name,
-        [
-            Variant(
-                "QP, cold",
-                cycling(lambda *t: bounded_cold.solve(*t).qdd, ticks),
-                lambda _: (),
-                note="fresh initial guess at every tick",
-            ),
-            Variant(
-                "QP, warm-started",
-                cycling(lambda *t: bounded_warm.solve(*t).qdd, ticks),
-                lambda _: (),
-                note="kinematics, M and n, DenseQP update + solve (+ slack QP if needed)",
-            ),
-        ],
-        [()],
-        rtol=1e-7,
-        nv=robot.nv,
-        task=task.dim,
-        bounds=list(bounds),
-    )
     data = solver_data(bounded_warm, [ticks[k] for k in feasible])
     wrapped = DenseQP(robot.nv, task.dim, 2 * robot.nv)
     wrapped.solve(H=np.eye(robot.nv), **data[0])
@@ -230,22 +194,57 @@ def _cases(bench: Benchmark, name: str, n_ticks: int) -> None:
         return x_view.copy()
 
     items = [(d,) for d in data]
-    bench.case(
-        "solver only",
-        name,
-        [
-            Variant("proxsuite update + solve", cycling(raw_solve, items), lambda _: ()),
-            Variant(
-                "DenseQP.solve",
-                cycling(lambda d: wrapped.solve(**d).x, items),
-                lambda _: (),
-            ),
-        ],
-        [()],
-        rtol=1e-7,
-        nv=robot.nv,
-        note="bounded QP data precomputed per tick (the ticks where the task is feasible)",
+    cases = (
+        (
+            "no bounds",
+            [
+                ticking(
+                    "eq. (4)",
+                    qdd_of(free_cf.closed_form),
+                    ticks,
+                    "TaskAccelerationQP.closed_form: kinematics + weighted pseudo-inverse",
+                ),
+                ticking(
+                    "QP, warm-started",
+                    qdd_of(free_qp.solve),
+                    ticks,
+                    "TaskAccelerationQP.solve: kinematics + DenseQP update + solve",
+                ),
+            ],
+            1e-8,
+            {"task": task.dim},
+        ),
+        (
+            "bounds",
+            [
+                ticking(
+                    "QP, cold",
+                    qdd_of(bounded_cold.solve),
+                    ticks,
+                    "fresh initial guess at every tick",
+                ),
+                ticking(
+                    "QP, warm-started",
+                    qdd_of(bounded_warm.solve),
+                    ticks,
+                    "kinematics, M and n, DenseQP update + solve (+ slack QP if needed)",
+                ),
+            ],
+            1e-7,
+            {"task": task.dim, "bounds": list(bounds)},
+        ),
+        (
+            "solver only",
+            [
+                ticking("proxsuite update + solve", raw_solve, items),
+                ticking("DenseQP.solve", lambda d: wrapped.solve(**d).x, items),
+            ],
+            1e-7,
+            {"note": "bounded QP data precomputed per tick (the ticks where the task is feasible)"},
+        ),
     )
+    for group, variants, rtol, meta in cases:
+        bench.case(group, name, variants, [()], rtol=rtol, nv=robot.nv, **meta)
     measured = bench.median("bounds", name, "QP, warm-started")
     bench.target(
         f"warm-started bounded QP per tick, {name}",
@@ -253,24 +252,20 @@ def _cases(bench: Benchmark, name: str, n_ticks: int) -> None:
         "<=",
         TARGETS_NS[name],
         note="kinematics, dynamics, update and solve; median over interleaved rounds",
-        family="QP per tick",
+        family=f"warm-started bounded QP ≤ {harness.fmt_ns(TARGETS_NS[name])} per tick, {name}",
+        unit="ns",
     )
 
 
-def run(
-    quick: bool = False,
-    results_dir: Path | str = harness.RESULTS_DIR,
-    robots: Sequence[str] = ("planar_2r_unit", "panda"),
-) -> Path:
-    bench = Benchmark(NAME, quick=quick)
-    n_ticks = 1000 if quick else 2000
+@harness.runner(NAME)
+def run(bench: Benchmark, robots: Sequence[str] = ("planar_2r_unit", "panda")) -> None:
+    n_ticks = 1000 if bench.quick else 2000
     for name in robots:
         _cases(bench, name, n_ticks)
     bench.notes.append(
         "Every timed call solves the next recorded control tick (1 kHz), cycling through the "
         "sequence; the per-call time includes the closure that picks the tick (about 0.1 µs)."
     )
-    return bench.write(results_dir)
 
 
 def report(data: dict[str, Any]) -> str:
@@ -318,26 +313,42 @@ def report(data: dict[str, Any]) -> str:
             "llrrrrrrr",
         )
     )
-    out.append("\n### Targets\n")
-    out.append(
-        harness.markdown_table(
-            ["target", "measured", "wanted", "met"],
-            [
-                [t["what"], fmt(t["measured"]), f"{t['op']} {fmt(t['threshold'])}", _met(t)]
-                for t in data["targets"]
-            ],
-            "lrrc",
-        )
-    )
+    out.append(harness.targets_section(data, _statements(data)))
     return "\n".join(out)
 
 
-def _met(target: dict[str, Any]) -> str:
-    return "yes" if target["met"] else "**no**"
+def _statements(data: dict[str, Any]) -> list[str]:
+    fmt = harness.fmt_ns
+    lines = []
+    median = harness.median_of
+    for subject in dict.fromkeys(c["subject"] for c in data["cases"]):
+        warm = median(data, "bounds", subject, "QP, warm-started")
+        cold = median(data, "bounds", subject, "QP, cold")
+        dense = median(data, "solver only", subject, "DenseQP.solve")
+        raw = median(data, "solver only", subject, "proxsuite update + solve")
+        closed = median(data, "no bounds", subject, "eq. (4)")
+        extra = data["extra"].get(subject, {})
+        lines.append(
+            f"- `{subject}`: a warm-started bounded tick takes {fmt(warm)}, of which the solver "
+            f"call `DenseQP.solve` is {fmt(dense)} (proxsuite's own update + solve "
+            f"{fmt(raw)}, so pinarm's QP wrapper adds {fmt(dense - raw)}); the rest, "
+            f"{fmt(warm - dense)}, is the task kinematics, M and n for the torque bounds and "
+            f"the QP's terms. "
+            + (
+                f"Warm starting saves {fmt(cold - warm)} per tick against a cold start "
+                f"({cold / warm:.1f}×"
+                if cold > warm
+                else f"Warm starting does not pay here: a cold start takes {fmt(cold)} "
+                f"({cold / warm:.2f}×"
+            )
+            + f"; median iterations {extra.get('median iterations, warm', float('nan')):g} "
+            f"warm, {extra.get('median iterations, cold', float('nan')):g} cold). The closed "
+            f"form of eq. (4) without bounds takes {fmt(closed)}."
+        )
+    return lines
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    return harness.script_main(run, argv, __doc__.splitlines()[0])
+main = harness.entry(run, __doc__)
 
 
 if __name__ == "__main__":

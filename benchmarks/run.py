@@ -111,8 +111,7 @@ def generic_report(data: dict[str, Any]) -> str:
         out.append(f"\n### {case['group']}: {case['subject']}\n")
         out.append(harness.case_table(case))
     if data["targets"]:
-        out.append("\n### Targets\n")
-        out.append(harness.targets_table(data["targets"]))
+        out.append(harness.targets_section(data))
     return "\n".join(out)
 
 
@@ -160,14 +159,14 @@ def _machine(results: list[tuple[str, dict[str, Any]]]) -> str:
     others = {n: d["machine"]["cpu"] for n, d in results if d["machine"]["cpu"] != m["cpu"]}
     if others:
         lines.append(f"\n**Warning**: some results come from another CPU: {others}.\n")
-    loads = [
-        f"{n}: {d['machine']['load_average'][0]:.2f}"
-        for n, d in results
-        if d["machine"].get("load_average")
-    ]
+    loads = []
+    for n, d in results:
+        end, start = d["machine"].get("load_average"), d["machine"].get("load_average_at_start")
+        if end:
+            loads.append(f"{n}: {start[0]:.2f} → {end[0]:.2f}" if start else f"{n}: {end[0]:.2f}")
     lines.append(
-        "\nLoad average (1 min) when each benchmark finished — the machine is shared, so "
-        "ratios measured side by side are more reliable than absolute times: "
+        "\nLoad average (1 min) at the start → end of each benchmark (the machine is shared: "
+        "ratios measured side by side are more reliable than absolute times): "
         + ", ".join(loads)
         + ".\n"
     )

@@ -114,20 +114,13 @@ def cases(robot: pinarm.Robot) -> dict[str, list[Variant]]:
     }
 
 
-def run(
-    quick: bool = False,
-    results_dir: Path | str = harness.RESULTS_DIR,
-    robots: Sequence[str] = ROBOTS,
-) -> Path:
-    bench = Benchmark(NAME, quick=quick)
-    n_states = 3 if quick else 10
-    for name in robots:
-        robot = pinarm.load(name)
-        states = harness.robot_states(robot, n_states, seed=5)
+@harness.runner(NAME)
+def run(bench: Benchmark, robots: Sequence[str] = ROBOTS) -> None:
+    for robot, states in bench.robots(robots, (3, 10), seed=5):
         for algorithm, variants in cases(robot).items():
             bench.case(
                 algorithm,
-                name,
+                robot.name,
                 variants,
                 states,
                 nv=robot.nv,
@@ -135,9 +128,7 @@ def run(
                 njoints=robot.model.njoints - 1,
             )
     bench.extra["fits"] = fits(bench.cases)
-    path = bench.write(results_dir)
-    plot(harness.load(path), Path(results_dir) / "scaling.png")
-    return path
+    plot(bench.payload(), bench.results_dir / "scaling.png")
 
 
 def series(
@@ -298,8 +289,7 @@ def report(data: dict[str, Any]) -> str:
     return "\n".join(out)
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    return harness.script_main(run, argv, __doc__.splitlines()[0])
+main = harness.entry(run, __doc__)
 
 
 if __name__ == "__main__":

@@ -26,7 +26,6 @@ real time with semi-implicit Euler.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -175,19 +174,16 @@ def simulate_run(s: dict[str, Any], integrator: str, t_final: float) -> Callable
     return run
 
 
-def run(
-    quick: bool = False,
-    results_dir: Path | str = harness.RESULTS_DIR,
-    robots: Sequence[str] = ("panda", "planar_2r_point_mass"),
-) -> Path:
-    # One run is a whole simulation (tens of ms): one call per batch, many rounds.
-    settings = (
-        Settings(repeats=7, batch_ns=1, warmup_ns=50_000_000)
-        if quick
-        else Settings(repeats=31, batch_ns=1, warmup_ns=300_000_000)
-    )
-    bench = Benchmark(NAME, quick=quick, settings=settings)
-    t_final = 0.25 if quick else 1.0
+def settings(quick: bool) -> Settings:
+    """One run is a whole simulation (ms to tens of ms): one call per batch, many rounds."""
+    if quick:
+        return Settings(repeats=7, batch_ns=1, warmup_ns=50_000_000)
+    return Settings(repeats=31, batch_ns=1, warmup_ns=300_000_000)
+
+
+@harness.runner(NAME, settings)
+def run(bench: Benchmark, robots: Sequence[str] = ("panda", "planar_2r_point_mass")) -> None:
+    t_final = 0.25 if bench.quick else 1.0
     steps = round(t_final / DT)
     cases = [(name, "tracking", integrator) for name in robots for integrator in INTEGRATORS]
     if "panda" in robots:
@@ -241,7 +237,6 @@ def run(
         f"{t_final:g} s at dt = {DT * 1e3:g} ms ({steps} steps); median over the rounds. "
         "The hand loop stores what a Trajectory holds; 'state only' stores q and v."
     )
-    return bench.write(results_dir)
 
 
 def report(data: dict[str, Any]) -> str:
@@ -290,13 +285,81 @@ def report(data: dict[str, Any]) -> str:
             "llrrrrrrrr",
         )
     )
-    out.append("\n### Targets\n")
-    out.append(harness.targets_table(data["targets"]))
+    out.append(harness.targets_section(data, _statements(data), over="cases"))
     return "\n".join(out)
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    return harness.script_main(run, argv, __doc__.splitlines()[0])
+def _statements(data: dict[str, Any]) -> list[str]:
+    fmt = harness.fmt_ns
+    lines = []
+    ratios = {
+        f"{c['subject']}, {c['group']}": harness.find_variant(c, "simulate")["ratio"]
+        for c in data["cases"]
+    }
+    fastest, slowest = min(ratios, key=ratios.get), max(ratios, key=ratios.get)
+    worst = next(c for c in data["cases"] if f"{c['subject']}, {c['group']}" == slowest)
+    extra_per_step = (
+        harness.find_variant(worst, "simulate")["median_ns"]
+        - harness.find_variant(worst, "hand loop")["median_ns"]
+    ) / worst["steps"]
+    lines.append(
+        f"- `simulate` against the hand loop: {min(ratios.values()):.2f}× ({fastest}) to "
+        f"{max(ratios.values()):.2f}× ({slowest}: {fmt(extra_per_step)} more per step"
+        + (
+            ", on a robot whose Pinocchio calls are short, so the fixed Python cost weighs most"
+            if worst["nv"] <= 3
+            else ""
+        )
+        + "). Both make the same "
+        "Pinocchio calls per step; the difference is what each does around them (the "
+        "controller's and the reference's calls and checks, the simulator's per-step tests of "
+        "the controller's output and of divergence, the Trajectory's records)"
+        + (
+            "; below 1×, `simulate` does with fewer numpy calls what the hand loop does."
+            if min(ratios.values()) < 1
+            else "."
+        )
+    )
+    panda = next(
+        (
+            c
+            for c in data["cases"]
+            if c["subject"] == "panda" and c["group"] == "semi_implicit_euler"
+        ),
+        None,
+    )
+    if panda is not None:
+        sim = harness.find_variant(panda, "simulate")
+        hand = harness.find_variant(panda, "hand loop")
+        bare = harness.find_variant(panda, "hand loop, state only")
+        step = sim["median_ns"] / panda["steps"]
+        lines.append(
+            f"- Panda, semi-implicit Euler: {fmt(step)} per 1 ms step, a real-time factor of "
+            f"{sim['real_time_factor']:.1f}× (p95 of the runs: "
+            f"{sim['p95_real_time_factor']:.1f}×). The hand loop reaches "
+            f"{hand['real_time_factor']:.1f}×, and storing only q and v "
+            f"{bare['real_time_factor']:.1f}×: "
+            + f"{RTF_TARGET:g}× real time means {fmt(1e6 / RTF_TARGET)} per step"
+            + (
+                ", and even the bare loop of the same Pinocchio calls (rnea and aba with the "
+                "joint damping, integrate, the reference) from Python does not fit in it."
+                if bare["real_time_factor"] < RTF_TARGET
+                else f", which the bare loop of the same Pinocchio calls fits in "
+                f"({fmt(bare['median_ns'] / panda['steps'])} per step)"
+                + (
+                    f"; `simulate` adds {fmt(step - bare['median_ns'] / panda['steps'])} per "
+                    "step to it (the controller's and the reference's calls and checks, the "
+                    "per-step output and divergence tests, the Trajectory's records), which is "
+                    "what misses the target."
+                    if sim["real_time_factor"] < RTF_TARGET
+                    else "."
+                )
+            )
+        )
+    return lines
+
+
+main = harness.entry(run, __doc__)
 
 
 if __name__ == "__main__":

@@ -151,3 +151,64 @@ def test_formatting_helpers():
     assert harness.fmt_value(17_720.0, "ns") == "17.7 µs"
     table = harness.markdown_table(["a", "b"], [[1, 2]], "lr")
     assert table.splitlines() == ["| a | b |", "| --- | ---: |", "| 1 | 2 |"]
+
+
+def test_runner_writes_the_benchmark_and_robots_gives_seeded_states(tmp_path):
+    @harness.runner("tiny run", settings=lambda quick: TINY)
+    def run(bench: Benchmark, robots=("planar_2r_point_mass",)) -> None:
+        """A tiny benchmark."""
+        for robot, states in bench.robots(robots, (2, 3), seed=4):
+            assert len(states) == (2 if bench.quick else 3)
+            expected = harness.robot_states(robot, len(states), seed=4)
+            np.testing.assert_array_equal(np.concatenate(states), np.concatenate(expected))
+            bench.measure("parts", robot.name, [Variant("noop", lambda: None, lambda s: ())])
+
+    path = run(quick=True, results_dir=tmp_path)
+    assert path == tmp_path / "tiny run.json"
+    data = harness.load(path)
+    assert data["quick"] is True and data["settings"]["repeats"] == TINY.repeats
+    assert run.__doc__ == "A tiny benchmark."
+    assert harness.find_case(data, "parts", "planar_2r_point_mass")
+
+
+def test_the_robot_list_is_the_bundled_robots_with_a_closed_form():
+    from pinarm.catalog import bundled
+    from pinarm.closed_form import MODULES
+
+    names = harness.closed_form_robots()
+    assert set(names) == set(MODULES) and set(names) <= set(bundled())
+    assert list(names) == [n for n in bundled() if n in MODULES]
+
+
+def test_target_statements_say_met_or_missed_and_by_how_much():
+    bench_targets = []
+    for what, measured in (("a, r1", 1.2), ("a, r2", 2.6)):
+        bench_targets.append(
+            {
+                "what": what,
+                "measured": measured,
+                "op": "<=",
+                "threshold": 1.3,
+                "met": measured <= 1.3,
+                "family": "x ≤ 1.3×",
+                "unit": "×",
+            }
+        )
+    bench_targets.append(
+        {
+            "what": "qp",
+            "measured": 17_720.0,
+            "op": "<=",
+            "threshold": 20_000.0,
+            "met": True,
+            "family": "QP per tick",
+            "unit": "ns",
+        }
+    )
+    first, second = harness.target_statements(bench_targets)
+    assert "**partly met**: on 1 of 2 robots" in first
+    assert "misses it by a factor 2.00" in first
+    assert second == "- Target «QP per tick ≤ 20 µs»: **met**: 17.7 µs, has 11 % to spare."
+    section = harness.targets_section({"targets": bench_targets}, ["- why"])
+    assert "| qp | 17.7 µs | <= 20 µs | yes |" in section
+    assert section.rstrip().endswith("- why")
