@@ -14,9 +14,16 @@ c) finds the critical gain of the non-collocated law τ = −M g0 + K_P (q_d −
    (eq. (17)), and bisection on simulations; and shows instability above it;
 d) with D = 0, computes τ_d(t) from a smooth q_d(t) (a sinusoid: every derivative exists),
    replays it open loop, and compares the exam's final expression with the derived one.
+
+With an output folder it draws the root loci of both laws over K_P (eqs. (17)–(18)), V(t) and
+V̇(t) along the collocated regulations, q(t) of the non-collocated law below and above the
+critical gain and q(t) against q_d(t) for the open-loop replays; the collocated regulation
+(K_P = 100 N/m) and the unstable non-collocated run are played back.
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 from scipy import optimize
@@ -32,10 +39,11 @@ from pinarm.analysis import (
     lyapunov_trace,
     with_force_elements,
 )
-from pinarm.examples.report import Report, Row, compare, computed
-from pinarm.sim import simulate
+from pinarm.examples.report import Motion, Report, Row, compare, computed
+from pinarm.sim import Trajectory, simulate
 
 KEY = "elastic_two_mass"
+ROBOT = "two_mass_elastic"
 Q_D = 0.3  # desired height of mass M [m] (q positive downward)
 GAINS = (1.0, 10.0, 100.0, 1000.0)  # K_P of the collocated law [N/m]
 T_REG, DT_REG = 120.0, 1e-2  # [s]
@@ -46,6 +54,9 @@ T_UNSTABLE = 15.0  # [s]
 NC_PERTURBATION = 0.01  # initial q − q_d of the non-collocated simulations [m]
 QD_MEAN, QD_AMPLITUDE, QD_OMEGA = 0.3, 0.1, 2.0  # q_d(t) = mean + A sin(ω t) [m, m, rad/s]
 T_ID, DT_ID = 10.0, 1e-3  # [s]
+LOCUS_GAINS = np.logspace(-2.0, 5.0, 700)  # K_P of the root loci [N/m]
+PLAYED_GAIN = 100.0  # K_P of the collocated regulation played back [N/m]
+PLAYED_BOUND = 0.5  # the unstable run is played until |q − q_d| or |θ − θ_d| exceeds it [m]
 
 
 class Collocated:
@@ -158,6 +169,106 @@ def routh_critical_gain(p: dict[str, float]) -> float:
     return float(min(r.real for r in roots if abs(r.imag) < 1e-9 and r.real > 0))
 
 
+def loop_polynomials(p: dict[str, float]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """(numerator, denominator) of K_P P(s), highest power first: closed-loop poles solve
+    den(s) + K_P num(s) = 0. Non-collocated (eq. (17)): (D s + K) / s den3(s); collocated
+    (eq. (18)): (M s² + (D + F_q) s + K) / s den3(s)."""
+    B, M, K, D, Ft, Fq = p["B"], p["M"], p["K"], p["D"], p["F_theta"], p["F_q"]
+    den3 = [
+        B * M,
+        (D + Ft) * M + (D + Fq) * B,
+        (B + M) * K + (Ft + Fq) * D + Ft * Fq,
+        (Ft + Fq) * K,
+    ]
+    den = np.polymul([1.0, 0.0], den3)
+    return {
+        "non-collocated": (np.array([D, K]), den),
+        "collocated": (np.array([M, D + Fq, K]), den),
+    }
+
+
+def _figures(
+    out: Path,
+    robot: pinarm.Robot,
+    p: dict[str, float],
+    kp_critical: float,
+    traces: dict[str, object],
+    v_eq: float,
+    nc_runs: dict[str, Trajectory],
+    replays: dict[str, Trajectory],
+) -> tuple[str, ...]:
+    """Root loci, V(t) of the collocated regulations, q(t) of the non-collocated runs and of the
+    open-loop replays (PNG files)."""
+    from pinarm.viz import plots
+
+    folder = Path(out)
+    loops = loop_polynomials(p)
+    # (θ_d, q_d) at the replays' times.
+    samples = (desired(t) for t in next(iter(replays.values())).t)
+    reference = np.array([[theta_reference(p, d)[0], d[0]] for d in samples])
+    gains = np.concatenate([[0.0], LOCUS_GAINS])
+    made = [
+        plots.root_locus(
+            *loops["non-collocated"],
+            folder / "root_locus_non_collocated.png",
+            gains=gains,
+            gain="K_P",
+            unit="N/m",
+            marks={"critical": kp_critical, "1.2 × critical, played": 1.2 * kp_critical},
+            xlim=(-3.0, 3.0),
+            ylim=(-16.0, 26.0),
+            title=f"τ = −M g0 + K_P (q_d − q): unstable above K_P = {kp_critical:.4g} N/m\n"
+            f"(the zero at −K/D = −{p['K'] / p['D']:g} 1/s is off the window)",
+        ),
+        plots.root_locus(
+            *loops["collocated"],
+            folder / "root_locus_collocated.png",
+            gains=gains,
+            gain="K_P",
+            unit="N/m",
+            marks=list(GAINS),
+            xlim=(-0.8, 0.3),
+            ylim=(-40.0, 40.0),
+            title="τ = −M g0 + K_P (θ_d − θ): stable for every K_P > 0",
+        ),
+        plots.lyapunov(
+            {name: (trace.t, trace.V - v_eq, trace.Vdot) for name, trace in traces.items()},
+            folder / "lyapunov_collocated.png",
+            log=True,
+            ylabel="V − V(x_e) [J]",
+            title="Collocated regulation: V of eq. (15) decreases, V̇ ≤ 0",
+        ),
+        plots.joint_positions(
+            nc_runs,
+            folder / "non_collocated_q.png",
+            desired=[Q_D - p["M"] * p["g0"] / p["K"], Q_D],
+            robot=robot,
+            joints=[1],
+            ylim=(Q_D - 0.05, Q_D + 0.05),
+            title=f"Non-collocated law from q_d + {NC_PERTURBATION:g} m: decays below, grows "
+            "above the critical gain",
+        ),
+        plots.joint_positions(
+            replays,
+            folder / "inverse_dynamics_replay_q.png",
+            desired=reference,
+            robot=robot,
+            joints=[1],
+            title="D = 0: τ_d(t) replayed open loop, q(t) against q_d(t)",
+        ),
+    ]
+    return tuple(str(saved.path) for saved in made)
+
+
+def until_bound(traj: Trajectory, x_d: np.ndarray, bound: float) -> Trajectory:
+    """The samples of ``traj`` up to the first with max |q_i − x_d,i| > bound [m]."""
+    beyond = np.abs(traj.q - x_d).max(axis=1) > bound
+    k = int(np.argmax(beyond)) + 1 if beyond.any() else len(traj)
+    tip = None if traj.tip is None else traj.tip[:k]
+    fields = (traj.t, traj.q, traj.v, traj.a, traj.tau)
+    return Trajectory(*(x[:k] for x in fields), tip, traj.energy[:k])
+
+
 def growth_rate(traj: object, q_d: float) -> float:
     """Envelope growth rate of q − q_d [1/s]: ln(peak over the last quarter / peak over the
     third quarter) / (T/4); > 0 unstable."""
@@ -169,9 +280,11 @@ def growth_rate(traj: object, q_d: float) -> float:
     return float(np.log(last / third) / (0.25 * T))
 
 
-def run() -> Report:
-    """Equilibrium, collocated regulation, non-collocated critical gain, inverse dynamics."""
-    robot = pinarm.load("two_mass_elastic")
+def run(out: Path | None = None) -> Report:
+    """Equilibrium, collocated regulation, non-collocated critical gain, inverse dynamics.
+
+    With ``out``, the figures go there (see the module docstring)."""
+    robot = pinarm.load(ROBOT)
     p = robot.parameters
     B, M, K, Ft, Fq, g0 = (p[k] for k in ("B", "M", "K", "F_theta", "F_q", "g0"))
     zero = np.zeros(2)
@@ -186,7 +299,7 @@ def run() -> Report:
 
     # b) Collocated regulation for every K_P, from rest with the spring undeformed at 0.
     finals, vdot_max, vdot_fd_error, lasalle_ok, abscissae = [], [], [], [], []
-    trajectories = []
+    trajectories, traces = [], {}
     for kp in GAINS:
         ctrl = Collocated(kp, theta_d, tau_d)
         traj = simulate(robot, ctrl, zero, zero, T_REG, DT_REG)
@@ -197,6 +310,7 @@ def run() -> Report:
             V=lambda q, v, kp=kp: exam_V(p, kp, theta_d, q, v),
             Vdot=lambda q, v, u: exam_Vdot(p, v),
         )
+        traces[f"K_P = {kp:g} N/m"] = trace
         vdot_max.append(trace.vdot_max)
         # Energy balance: V(t) − V(0) = ∫ V̇ dt (trapezoid rule on the samples).
         balance = cumulative_trapezoid(trace.Vdot, trace.t, initial=0.0)
@@ -217,6 +331,9 @@ def run() -> Report:
         A_cl = lin_b.A - lin_b.B @ np.array([[kp, 0.0, 0.0, 0.0]])
         abscissae.append(classify(A_cl).spectral_abscissa)
     V_eq = exam_V(p, GAINS[0], theta_d, x_d[:2], zero)
+    num_c, den_c = loop_polynomials(p)["collocated"]
+    padded = np.concatenate([np.zeros(len(den_c) - len(num_c)), num_c])
+    locus_abscissa = max(float(np.roots(den_c + kp * padded).real.max()) for kp in LOCUS_GAINS)
 
     # c) Non-collocated law: critical gain by eigenvalues, Routh–Hurwitz, simulation.
     lin = linearize(robot, x_d[:2], zero, [tau_d])
@@ -229,9 +346,11 @@ def run() -> Report:
     kp_routh = routh_critical_gain(p)
     q0_nc = x_d[:2] + np.array([0.0, NC_PERTURBATION])
 
+    def non_collocated(kp: float) -> Trajectory:
+        return simulate(robot, NonCollocated(kp, Q_D, tau_d), q0_nc, zero, T_NC, DT_NC)
+
     def simulated_rate(kp: float) -> float:
-        traj = simulate(robot, NonCollocated(kp, Q_D, tau_d), q0_nc, zero, T_NC, DT_NC)
-        return growth_rate(traj, Q_D)
+        return growth_rate(non_collocated(kp), Q_D)
 
     lo, hi = KP_BRACKET
     for _ in range(BISECTIONS):
@@ -241,8 +360,9 @@ def run() -> Report:
         else:
             hi = mid
     kp_sim = 0.5 * (lo + hi)
-    rate_below = simulated_rate(0.8 * kp_eig)
-    rate_above = simulated_rate(1.2 * kp_eig)
+    nc_below, nc_above = non_collocated(0.8 * kp_eig), non_collocated(1.2 * kp_eig)
+    rate_below = growth_rate(nc_below, Q_D)
+    rate_above = growth_rate(nc_above, Q_D)
     unstable_traj = simulate(
         robot, NonCollocated(1.2 * kp_eig, Q_D, tau_d), q0_nc, zero, T_UNSTABLE, DT_NC
     )
@@ -293,6 +413,12 @@ def run() -> Report:
         computed(
             "collocated: max |V(t) − V(0) − ∫V̇ dt| / max |V(t) − V(0)|, per K_P",
             vdot_fd_error,
+        ),
+        computed(
+            "collocated root locus: max Re s over K_P = 0.01…1e5 N/m [1/s]",
+            locus_abscissa,
+            "eq. (18): s den3(s) + K_P (M s² + (D + F_q) s + K) = 0; every pole in the open "
+            "left half-plane",
         ),
         Row(
             "eq. (15): V at x_e = (θ_d, q_d, 0, 0) [J]",
@@ -365,10 +491,43 @@ def run() -> Report:
         "inverse dynamics: open-loop replay tracks q_d to 1e-6": tracking < 1e-6,
         "inverse dynamics: τ_d equals Pinocchio's rnea": rnea_error < 1e-9,
     }
+    figures = ()
+    if out is not None:
+        figures = _figures(
+            out,
+            robot,
+            p,
+            kp_eig,
+            traces,
+            V_eq,
+            {"0.8 × critical K_P": nc_below, "1.2 × critical K_P": nc_above},
+            {"τ_d derived": replay, "τ_d as printed": replay_printed},
+        )
+    played = GAINS.index(PLAYED_GAIN)
+    diverging = until_bound(unstable_traj, x_d[:2], PLAYED_BOUND)
+    motions = (
+        Motion(
+            "collocated_regulation",
+            ROBOT,
+            trajectories[played],
+            f"collocated τ = −M g0 + K_P (θ_d − θ), K_P = {PLAYED_GAIN:g} N/m: to q_d = {Q_D:g} m",
+            desired_q=np.tile(x_d[:2], (len(trajectories[played]), 1)),
+        ),
+        Motion(
+            "non_collocated_unstable",
+            ROBOT,
+            diverging,
+            f"non-collocated τ = −M g0 + K_P (q_d − q), K_P = 1.2 × {kp_eig:.4g} N/m: unstable "
+            f"(shown until a mass is {PLAYED_BOUND:g} m off)",
+            desired_q=np.tile(x_d[:2], (len(diverging), 1)),
+        ),
+    )
     return Report(
         key=KEY,
         title="elastic two-mass system: regulation, non-collocation, inverse dynamics",
         source="robotics2-exam-2024-07-08 Ex. 3, eqs. (7)–(19)",
         rows=rows,
         checks={k: bool(v) for k, v in checks.items()},
+        figures=figures,
+        motions=motions,
     )

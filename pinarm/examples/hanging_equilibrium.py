@@ -8,11 +8,19 @@ drift measured), and with viscous joint friction added the equilibrium becomes a
 stable (eigenvalues in the open left half-plane, the simulated motion decays at the rate the
 slowest eigenvalue predicts, V̇ ≤ 0 and LaSalle's principle). The notes' ∂G/∂θ at θ* and its
 sign claims (§32.3) are checked against finite differences of Pinocchio's g(q).
+
+With an output folder it draws the eigenvalues of both linearizations in the complex plane, the
+energy of both simulations against time, and the phase portrait of joint 1 with joint 2 locked
+at θ2* = 0 (the arm swinging as one pendulum: closed orbits without friction, a spiral with it,
+as MLS Fig. 4.9); the two simulations are played back.
 """
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
+from scipy.integrate import solve_ivp
 
 import pinarm
 from pinarm.analysis import (
@@ -26,10 +34,11 @@ from pinarm.analysis import (
     skewed_lyapunov,
     viscous_damping,
 )
-from pinarm.examples.report import Report, Row, compare, computed
-from pinarm.sim import decay_rate, simulate
+from pinarm.examples.report import Motion, Report, Row, compare, computed
+from pinarm.sim import Trajectory, decay_rate, simulate
 
 KEY = "hanging_equilibrium"
+ROBOT = "planar_2r_point_mass"
 PERTURBATION = np.array([0.2, -0.1])  # initial θ − θ* of the simulations [rad]
 T_PASSIVE, DT = 20.0, 1e-3  # [s]
 DAMPING = 4.0  # viscous friction added on each joint [N m s/rad]
@@ -54,13 +63,111 @@ def notes_gravity_jacobian(robot: pinarm.Robot) -> np.ndarray:
     )
 
 
+def _locked_joint1(robot: pinarm.Robot, q_star: np.ndarray, damping: float):
+    """Joint 1 with joint 2 locked at θ2*: M11 θ̈1 + g1(θ1, θ2*) + d θ̇1 = 0 (the velocity
+    terms vanish with θ̇2 = 0 and M11 does not depend on θ1). Returns the flow (θ1, θ̇1) ->
+    (θ̇1, θ̈1), its energy E(θ1, θ̇1) = ½ M11 θ̇1² + U(θ1, θ2*) − U(θ*) [J] and M11 [kg m²]."""
+    m11 = float(robot.M(q_star)[0, 0])
+    u_star = robot.potential_energy(q_star)
+
+    def flow(x: np.ndarray) -> np.ndarray:
+        q = np.array([x[0], q_star[1]])
+        return np.array([x[1], -(robot.g(q)[0] + damping * x[1]) / m11])
+
+    def energy(x: np.ndarray) -> float:
+        q = np.array([x[0], q_star[1]])
+        return 0.5 * m11 * x[1] ** 2 + robot.potential_energy(q) - u_star
+
+    return flow, energy, m11
+
+
+def _figures(
+    out: Path,
+    robot: pinarm.Robot,
+    q_star: np.ndarray,
+    eigenvalues: dict[str, np.ndarray],
+    passive: Trajectory,
+    damped: Trajectory,
+    drift: float,
+) -> tuple[str, ...]:
+    """Eigenvalues, energies and the phase portraits of the locked-joint pendulum (PNG files)."""
+    from pinarm.viz import plots
+
+    folder = Path(out)
+    made = [
+        plots.eigenvalues(
+            None,
+            folder / "eigenvalues_passive_vs_damped.png",
+            labels=eigenvalues,
+            title="Linearization at θ* = (−π/2, 0): eigenvalues of A",
+        ),
+        plots.energy(
+            passive,
+            folder / "energy_passive.png",
+            title=f"Passive motion from θ* + {PERTURBATION.tolist()} rad: E conserved, "
+            f"max |ΔE|/V(0) = {drift:.1e}",
+        ),
+        plots.energy(
+            damped,
+            folder / "energy_damped.png",
+            title=f"With viscous friction {DAMPING:g} N m s/rad: E decays (V̇ = −θ̇ᵀDθ̇ ≤ 0)",
+        ),
+    ]
+    # Joint 1 alone (joint 2 locked at θ2* = 0): a planar flow, MLS Fig. 4.9 for the arm.
+    x0 = np.array([q_star[0] + PERTURBATION[0], 0.0])
+    span, rate_span = 0.5, 1.4  # window half-widths [rad, rad/s]
+    window = {
+        "xlim": (q_star[0] - span, q_star[0] + span),
+        "ylim": (-rate_span, rate_span),
+        "labels": ("θ1 [rad]", "θ̇1 [rad/s]"),
+    }
+    for damping, name, t_end in ((0.0, "passive", T_PASSIVE), (DAMPING, "damped", 15.0)):
+        flow, energy, m11 = _locked_joint1(robot, q_star, damping)
+        solution = solve_ivp(
+            lambda t, x, f=flow: f(x),
+            (0.0, t_end),
+            x0,
+            t_eval=np.linspace(0.0, t_end, 1500),
+            rtol=1e-9,
+            atol=1e-11,
+        )
+        levels = {"energy E = T + U − U(θ*)": energy}
+        if damping > 0:
+            stiffness = float(gravity_jacobian(robot, q_star)[0, 0])
+            eps = skewed_lyapunov(m11, damping, stiffness).epsilon
+
+            def skewed(x: np.ndarray, e=energy, eps=eps, m=m11) -> float:
+                return e(x) + eps * m * (x[0] - q_star[0]) * x[1]
+
+            levels = {"(a) energy": energy, f"(b) skewed energy, ε = {eps:.3g} 1/s": skewed}
+        title = (
+            "Joint 1, joint 2 locked at 0, no friction: closed orbits"
+            if damping == 0
+            else f"Joint 1, joint 2 locked at 0, friction {DAMPING:g} N m s/rad: a spiral"
+        )
+        made.append(
+            plots.phase_portrait(
+                flow,
+                folder / f"phase_portrait_joint1_{name}.png",
+                levels=levels,
+                trajectories=[solution.y.T],
+                density=0.8,
+                title=title,
+                **window,
+            )
+        )
+    return tuple(str(saved.path) for saved in made)
+
+
 def _claim(quantity: str, value: object, printed: str, holds: bool, note: str) -> Row:
     return Row(quantity, value, printed, "agrees" if holds else "erratum", note)
 
 
-def run() -> Report:
-    """Linearize at the hanging equilibrium, classify it, and simulate with and without damping."""
-    robot = pinarm.load("planar_2r_point_mass")
+def run(out: Path | None = None) -> Report:
+    """Linearize at the hanging equilibrium, classify it, and simulate with and without damping.
+
+    With ``out``, the figures go there (see the module docstring)."""
+    robot = pinarm.load(ROBOT)
     q_star = robot.configuration("hanging")
     zero = np.zeros(robot.nv)
     tau_star = forced_equilibrium(robot, q_star)
@@ -236,10 +343,41 @@ def run() -> Report:
             0 < guaranteed <= rate
         ),
     }
+    figures = ()
+    if out is not None:
+        figures = _figures(
+            out,
+            robot,
+            q_star,
+            {
+                "no friction: ±jp, ±jq": stability.eigenvalues,
+                f"viscous friction {DAMPING:g} N m s/rad": stability_d.eigenvalues,
+            },
+            passive,
+            damped,
+            trace.relative_drift,
+        )
+    # The damped copy has the same kinematics and visuals: played with the robot's name.
+    motions = (
+        Motion(
+            "passive",
+            ROBOT,
+            passive,
+            f"passive motion from θ* + {PERTURBATION.tolist()} rad: energy conserved",
+        ),
+        Motion(
+            "damped",
+            ROBOT,
+            damped,
+            f"with viscous friction {DAMPING:g} N m s/rad: back to rest at θ*",
+        ),
+    )
     return Report(
         key=KEY,
         title="hanging equilibrium of the point-mass 2R arm: linearization and Lyapunov",
         source="planar-2dof-arm-notes §27–§41",
         rows=rows,
         checks=checks,
+        figures=figures,
+        motions=motions,
     )

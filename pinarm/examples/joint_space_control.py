@@ -36,10 +36,11 @@ from pinarm.control import (
     PDGravityCompensation,
     notes_reference,
 )
-from pinarm.examples.report import Report, computed, save_trajectories
+from pinarm.examples.report import Motion, Report, computed, save_trajectories
 from pinarm.sim import Trajectory, decay_rate, simulate
 
 KEY = "joint_space_control"
+ROBOT = "planar_2r"
 KP, KV = 100.0, 25.0
 SET_POINT = np.array([1.0, 0.5])
 GRAVITY = (0.0, -9.81, 0.0)
@@ -88,7 +89,7 @@ def lag(t: np.ndarray, q: np.ndarray, t_from: float) -> float:
 
 def run(out: Path | None = None) -> Report:
     """Simulate the four laws and the naive one; rows of errors and rates."""
-    robot = pinarm.load("planar_2r")
+    robot = pinarm.load(ROBOT)
     heavy = robot.with_gravity(GRAVITY)
     reference = notes_reference()
     zero = np.zeros(2)
@@ -204,10 +205,32 @@ def run(out: Path | None = None) -> Report:
         "naive law: lag as predicted (2 %)": abs(naive_lag_measured - naive_lag) < 0.02 * naive_lag,
     }
     save_trajectories(out, **runs)
+    # What each run should follow: the notes' reference θ_d(t), or the set-point. The copy
+    # with gravity has the arm's kinematics: every run is played with ROBOT.
+    titles = {
+        "computed_torque": "computed torque (4.49) tracking θ_d = (sin t, 0.5 cos t)",
+        "pd": f"PD (4.51) to θ_d = {SET_POINT.tolist()} rad, no gravity",
+        "pd_gravity_uncompensated": "plain PD under gravity: settles off the set-point",
+        "pd_gravity_compensation": "PD + g(θ) under gravity: converges to the set-point",
+        "augmented_pd": "augmented PD (4.53) tracking θ_d(t)",
+        "naive": "notes' §19 u = −K x: no feedforward, lags θ_d(t)",
+    }
+    tracking = {"computed_torque", "augmented_pd", "naive"}
+    motions = []
+    for name, trajectory in runs.items():
+        if name in tracking:
+            q_d = np.array([reference(t)[0] for t in trajectory.t])
+        else:
+            q_d = np.tile(SET_POINT, (len(trajectory), 1))
+        desired_tip = np.array([robot.tip_position(q) for q in q_d])
+        motions.append(
+            Motion(name, ROBOT, trajectory, titles[name], desired_q=q_d, desired_tip=desired_tip)
+        )
     return Report(
         key=KEY,
         title="Computed torque, PD (set-point, gravity compensation) and augmented PD",
         source="mls-ch4-robot-dynamics-and-control.txt §5.2–§5.3, Props. 4.8–4.10; notes §19",
         rows=tuple(rows),
         checks=checks,
+        motions=tuple(motions),
     )

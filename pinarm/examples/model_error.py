@@ -24,10 +24,11 @@ from scipy.integrate import solve_ivp
 
 import pinarm
 from pinarm.control import ComputedTorque, notes_reference
-from pinarm.examples.report import Report, computed, save_trajectories
+from pinarm.examples.report import Motion, Report, computed, save_trajectories
 from pinarm.sim import simulate
 
 KEY = "model_error"
+ROBOT = "planar_2r_point_mass"
 SCALE = 1.1
 KP, KV = 100.0, 20.0
 T_FINAL, DT = 10.0, 1e-3
@@ -51,7 +52,7 @@ def predicted_error(robot: pinarm.Robot, reference, t: np.ndarray, e0, e_dot0) -
 
 def run(out: Path | None = None) -> Report:
     """Simulate with and without the model error; rows of the tracking errors."""
-    robot = pinarm.load("planar_2r_point_mass")
+    robot = pinarm.load(ROBOT)
     plant = robot.with_scaled_inertias(SCALE)
     reference = notes_reference()
     controller = ComputedTorque(robot, reference, KP, KV)
@@ -93,10 +94,31 @@ def run(out: Path | None = None) -> Report:
         < 0.1 * worst_predicted,
     }
     save_trajectories(out, perfect_model=perfect, heavier_plant=mismatch)
+    # Both runs follow θ_d(t); the heavier plant has the arm's kinematics (played with ROBOT).
+    desired_tip = np.array([robot.tip_position(q) for q in q_d])
+    motions = (
+        Motion(
+            "perfect_model",
+            ROBOT,
+            perfect,
+            "computed torque, perfect model: the error vanishes",
+            desired_q=q_d,
+            desired_tip=desired_tip,
+        ),
+        Motion(
+            "heavier_plant",
+            ROBOT,
+            mismatch,
+            f"computed torque, plant masses × {SCALE:g}: bounded, non-zero error",
+            desired_q=q_d,
+            desired_tip=desired_tip,
+        ),
+    )
     return Report(
         key=KEY,
         title="Computed torque with the plant's masses 10 % off: bounded, non-zero error",
         source="mls-ch4-robot-dynamics-and-control.txt §5.3 (after Prop. 4.10); notes §14–§17",
         rows=tuple(rows),
         checks=checks,
+        motions=motions,
     )

@@ -11,6 +11,10 @@ estimates the region of attraction of the upright equilibrium on a grid of initi
 The exam's footnote says controllability "is generically satisfied"; pinarm finds the
 exceptions: on the families, 𝒞 drops to rank 2 exactly where cos q̄2 = 0, i.e. at
 q̄ = (0, ±π/2) and (π, ±π/2) (link 1 horizontal).
+
+With an output folder it draws the region of attraction, the eigenvalues at the upright
+equilibrium (open loop, LQR, pole placement) and the joint errors and torques of the LQR
+stabilization; the LQR and pole-placement stabilizations from the perturbation are played back.
 """
 
 from __future__ import annotations
@@ -32,10 +36,11 @@ from pinarm.analysis import (
     place,
     region_of_attraction,
 )
-from pinarm.examples.report import Report, Row, compare, computed
-from pinarm.sim import simulate
+from pinarm.examples.report import Motion, Report, Row, compare, computed
+from pinarm.sim import Trajectory, simulate
 
 KEY = "pendubot"
+ROBOT = "pendubot"
 Q_FORCED = np.array([np.pi / 4, np.pi / 4])  # link 2 vertical up, link 1 at 45°
 Q_WEIGHT = np.diag([10.0, 10.0, 1.0, 1.0])
 R_WEIGHT = 1.0
@@ -109,9 +114,40 @@ def _figure(roa: object, out: Path) -> Path:
     return path
 
 
+def _figures(
+    out: Path,
+    robot: pinarm.Robot,
+    eigenvalues: dict[str, np.ndarray],
+    stabilized: Trajectory,
+    q_up: np.ndarray,
+) -> list[Path]:
+    """Eigenvalues at the upright equilibrium, joint errors and torques of the LQR loop."""
+    from pinarm.viz import plots
+
+    folder = Path(out)
+    label = f"LQR from Δq = {PERTURBATION.tolist()} rad"
+    made = [
+        plots.eigenvalues(
+            None,
+            folder / "eigenvalues_upright_open_vs_closed_loop.png",
+            labels=eigenvalues,
+            title="Upright q̄ = (π/2, 0): eigenvalues, open and closed loop",
+        ),
+        plots.joint_tracking(
+            stabilized,
+            np.tile(q_up, (len(stabilized), 1)),
+            folder / "lqr_joint_error.png",
+            robot=robot,
+            title=f"{label}: joint error q̄ − q",
+        ),
+        plots.torques(stabilized, folder / "lqr_torque.png", robot=robot, title=f"{label}: torque"),
+    ]
+    return [saved.path for saved in made]
+
+
 def run(out: Path | None = None) -> Report:
     """Equilibria, linearizations, controllability, LQR, simulation and region of attraction."""
-    robot = pinarm.load("pendubot")
+    robot = pinarm.load(ROBOT)
     p = robot.parameters
     a4, a5 = exam_a4_a5(p)
 
@@ -203,7 +239,38 @@ def run(out: Path | None = None) -> Report:
     roa = region_of_attraction(
         robot, controller, lin_up.x0, samples, t_final=ROA_T, dt=5e-3, tol=ROA_TOL, wrap=wrap
     )
-    figures = (str(_figure(roa, out)),) if out is not None else ()
+    figures: tuple[str, ...] = ()
+    if out is not None:
+        closed_pp = np.linalg.eigvals(lin_up.A - lin_up.B @ K_place)
+        more = _figures(
+            out,
+            robot,
+            {
+                "open loop": st_up.eigenvalues,
+                "LQR": design.closed_loop_eigenvalues,
+                f"pole placement at {POLES.tolist()}": closed_pp,
+            },
+            traj,
+            q_up,
+        )
+        figures = tuple(str(f) for f in (_figure(roa, out), *more))
+    upright = np.tile(q_up, (len(traj), 1))
+    motions = (
+        Motion(
+            "lqr",
+            ROBOT,
+            traj,
+            f"LQR at the upright equilibrium from Δq = {PERTURBATION.tolist()} rad",
+            desired_q=upright,
+        ),
+        Motion(
+            "pole_placement",
+            ROBOT,
+            traj_pp,
+            f"pole placement at {POLES.tolist()} 1/s from Δq = {PERTURBATION.tolist()} rad",
+            desired_q=np.tile(q_up, (len(traj_pp), 1)),
+        ),
+    )
 
     rows = (
         computed("a4 = g0 (m1 dc1 + m2 l1), a5 = g0 m2 dc2 [N m]", [a4, a5]),
@@ -317,4 +384,5 @@ def run(out: Path | None = None) -> Report:
         rows=rows,
         checks=checks,
         figures=figures,
+        motions=motions,
     )

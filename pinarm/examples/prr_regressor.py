@@ -15,18 +15,27 @@ counts agree, and eq. (1) reads a2 = I2,yy + I3,xx, a3 = I3,yy − I3,xx, a4 = m
 a5 = I3,zz in joint-frame terms (I3,yy = Ic3,yy + m3 dc3², I3,zz = Ic3,zz + m3 dc3²).
 pinarm's URDF has Ic3,zz = 0.04 kg m², not DESIGN.md's 0.045, which violates the triangle
 inequality of inertia (robots/robots.toml).
+
+With an output folder it draws the singular values of the stacked regressor (the columns that
+appear, each scaled to unit norm, as :func:`~pinarm.analysis.base_parameters` does) and the
+pivoted QR's |R_ii| / |R_11| that the rank tolerance is applied to, under the exercise's
+assumptions and in general: 5 and 11 values above the tolerance, the rest at rounding level.
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 
 import pinarm
 from pinarm.analysis import (
     Assumptions,
+    BaseParameters,
     base_parameters,
     base_regressor,
     regressor,
+    stacked_regressor,
     standard_parameters,
 )
 from pinarm.examples.report import Report, Row, compare, computed
@@ -102,12 +111,43 @@ def _combination(row: np.ndarray, expressions: tuple[str, ...]) -> str:
     return joined[2:] if joined.startswith("+ ") else joined
 
 
+def scaled_singular_values(W: np.ndarray, base: BaseParameters) -> np.ndarray:
+    """σ of the stacked regressor's appearing columns (not removed by the assumptions, not
+    zero), each scaled to unit norm as in :func:`~pinarm.analysis.base_parameters`."""
+    gone = set(base.removed) | set(base.never_appear)
+    columns = [i for i, name in enumerate(base.names) if name not in gone]
+    Wa = W[:, columns]
+    return np.linalg.svd(Wa / np.linalg.norm(Wa, axis=0), compute_uv=False)
+
+
+def _figure(
+    out: Path, sigma: dict[str, np.ndarray], bases: dict[str, BaseParameters]
+) -> tuple[str, ...]:
+    from pinarm.viz import plots
+
+    sets: dict[str, np.ndarray] = {}
+    for name, base in bases.items():
+        sets[f"σ_i / σ_1, {name} ({base.appearing} columns)"] = sigma[name]
+        sets[f"pivoted QR |R_ii| / |R_11|, {name}"] = base.r_diagonal
+    rtol = next(iter(bases.values())).rtol
+    saved = plots.singular_values(
+        sets,
+        Path(out) / "regressor_singular_values.png",
+        tol=rtol,
+        ylabel="σ_i / σ_1, |R_ii| / |R_11| [-]",
+        title="Stacked regressor of the PRR robot: 5 base parameters (exam), 11 in general",
+    )
+    return (str(saved.path),)
+
+
 def _count(quantity: str, value: int, printed: str, note: str = "") -> Row:
     return compare(quantity, value, printed, note)
 
 
-def run() -> Report:
-    """Base parameters of the PRR robot under the exam's assumptions and in general."""
+def run(out: Path | None = None) -> Report:
+    """Base parameters of the PRR robot under the exam's assumptions and in general.
+
+    With ``out``, the singular-value figure goes there (see the module docstring)."""
     robot = pinarm.load("prr")
     p = robot.parameters
     g0 = p["g0"]
@@ -115,6 +155,11 @@ def run() -> Report:
     base = base_parameters(robot, assumptions=assumptions)
     general = base_parameters(robot)
     pi = standard_parameters(robot)
+    # The matrix base_parameters factorizes (its defaults: 40 states, seed 0), by SVD.
+    W = stacked_regressor(robot, 40, np.random.default_rng(0))
+    sigma = {"exam's assumptions": scaled_singular_values(W, base)}
+    sigma["general"] = scaled_singular_values(W, general)
+    svd_rank = [int(np.sum(s / s[0] > base.rtol)) for s in sigma.values()]
 
     # Base parameters ↔ a1…a5: a = T β with T from the two combination matrices.
     F = _coefficient_rows(base.names)
@@ -173,6 +218,12 @@ def run() -> Report:
             f"{general.appearing} appear, {len(general.never_appear)} never appear",
         ),
         computed("base parameters without assumptions, β", list(general.expressions())),
+        computed(
+            f"rank by SVD of the stacked regressor (σ_i / σ_1 > {base.rtol:g}): exam's "
+            "assumptions, general",
+            svd_rank,
+            "appearing columns scaled to unit norm; the next σ_i / σ_1 is below 1e-15",
+        ),
         computed("max |Y π − τ| / (1 + |τ|), Pinocchio's regressor", err_full),
         computed("max |Y_b β − τ| / (1 + |τ|), base regressor", err_base),
         Row(
@@ -203,10 +254,14 @@ def run() -> Report:
         )
         == (5, 7, 15, 8),
     }
+    figures = (
+        () if out is None else _figure(out, sigma, {"exam's assumptions": base, "general": general})
+    )
     return Report(
         key=KEY,
         title="PRR robot: regressor, base parameters, coefficients a1…a5",
         source="robotics2-exam-2024-07-08 Ex. 1, eqs. (1)–(3)",
         rows=rows,
         checks=checks,
+        figures=figures,
     )

@@ -22,7 +22,7 @@ import numpy as np
 import pinarm
 from pinarm.control.redundancy import RedundancyController, TaskAccelerationQP, TipTask
 from pinarm.control.references import Sinusoid
-from pinarm.examples.report import Report, compare, computed, save_trajectories
+from pinarm.examples.report import Motion, Report, compare, computed, save_trajectories
 from pinarm.qp import QPData, kkt_residuals
 from pinarm.sim import simulate
 
@@ -102,6 +102,27 @@ def run(out: Path | None = None) -> Report:
     after = traj.t >= 2.0
     route_gap = float(np.max(np.abs(runs["qp"].q - runs["closed_form"].q)))
     save_trajectories(out, tracking_qp=traj, tracking_closed_form=runs["closed_form"])
+    # The task fixes p_x = r_d(t) only: the desired tip is (r_d(t), y(t), z(t)), the point of
+    # the line x = r_d(t) at the tip's own height, so the tip error is e_x alone.
+    motions = tuple(
+        Motion(
+            f"tracking_{method}",
+            ROBOT,
+            trajectory,
+            f"{label}: p_x tracks r_d = {OFFSET:g} + {AMPLITUDE:g} sin {OMEGA:g}t m (y free)",
+            desired_tip=np.column_stack(
+                [
+                    OFFSET + AMPLITUDE * np.sin(OMEGA * trajectory.t),
+                    trajectory.tip[:, 1],
+                    trajectory.tip[:, 2],
+                ]
+            ),
+        )
+        for method, label, trajectory in (
+            ("qp", "task-acceleration QP", runs["qp"]),
+            ("closed_form", "eq. (4)", runs["closed_form"]),
+        )
+    )
 
     rows = (
         computed("J_r(q) [m]", kin.J[0], "first row of Pinocchio's tip Jacobian"),
@@ -166,4 +187,5 @@ def run(out: Path | None = None) -> Report:
         source="robotics2-exam-2024-07-08, Exercise 2, eqs. (4)–(6)",
         rows=rows,
         checks=checks,
+        motions=motions,
     )

@@ -6,7 +6,8 @@ tests to inspect its labels). Figures are drawn on matplotlib's Agg canvas witho
 window opens, no global state changes and nothing needs closing.
 
 Units follow the package: angles [rad], lengths [m], time [s], efforts [N m] (revolute) or [N]
-(prismatic), energy [J]; eigenvalues and poles [1/s] (their imaginary parts [rad/s]).
+(prismatic), energy [J], power [W]; eigenvalues and poles [1/s] (their imaginary parts [rad/s]);
+ratios [-].
 """
 
 from __future__ import annotations
@@ -31,9 +32,12 @@ __all__ = [
     "SavedFigure",
     "eigenvalues",
     "energy",
+    "joint_positions",
     "joint_tracking",
+    "lyapunov",
     "phase_portrait",
     "root_locus",
+    "singular_values",
     "task_tracking",
     "tip_path",
     "torques",
@@ -180,6 +184,185 @@ def joint_tracking(
     return _save(figure, path)
 
 
+def joint_positions(
+    trajectories: Trajectory | Mapping[str, Trajectory],
+    path: str | Path,
+    *,
+    desired: Any = None,
+    robot: Robot | None = None,
+    joints: Sequence[int] | None = None,
+    ylim: tuple[float, float] | None = None,
+    title: str | None = "Joint positions",
+) -> SavedFigure:
+    """Joint coordinates q(t) against the desired q_d(t), and |q_d − q| on a log scale.
+
+    Args:
+        trajectories: the motion, or several by label (``{"τ_d derived": a, "printed": b}``).
+        desired: desired configurations [rad, m], shape (N, nq) at the trajectories' times (all
+            then have N samples), or shape (nq,) for a set-point; drawn dashed. Without it, one
+            panel of q(t).
+        robot: names the joints and gives their units (rad or m).
+        joints: indices of the coordinates drawn (default: all).
+        ylim: the q window [rad, m] (default: all of every motion), for a motion that diverges:
+            each q(t) is drawn until it leaves the window (the error panel shows all of it).
+    """
+    if ylim is not None and not (
+        len(ylim) == 2 and np.all(np.isfinite(ylim)) and ylim[0] < ylim[1]
+    ):
+        raise InputError("ylim", "an increasing (low, high) pair", describe(ylim))
+    runs = (
+        {"": _trajectory(trajectories)}
+        if isinstance(trajectories, Trajectory)
+        else {str(k): _trajectory(v) for k, v in dict(trajectories).items()}
+    )
+    if not runs:
+        raise InputError("trajectories", "a Trajectory or a mapping of them", "an empty mapping")
+    nq = {traj.nq for traj in runs.values()}
+    if len(nq) != 1:
+        raise InputError("trajectories", "motions of the same robot (one nq)", describe(nq))
+    n = nq.pop()
+    labels = _coordinates(robot, n, "q")
+    chosen = list(range(n)) if joints is None else [int(j) for j in joints]
+    if not chosen or any(not 0 <= j < n for j in chosen):
+        raise InputError("joints", f"indices in 0…{n - 1}", describe(joints))
+    targets: dict[str, np.ndarray] = {}
+    if desired is not None:
+        d = _array(desired, "desired", 1 if np.ndim(desired) == 1 else 2)
+        for name, traj in runs.items():
+            if d.shape == (n,):
+                targets[name] = np.tile(d, (len(traj), 1))
+            elif d.shape == traj.q.shape:
+                targets[name] = d
+            else:
+                raise InputError(
+                    "desired",
+                    f"shape {traj.q.shape} (one row per sample) or ({n},)",
+                    describe(desired),
+                )
+    units = _units([labels[j] for j in chosen])
+    figure = _figure(2, 1, (6.4, 5.2)) if targets else _figure()
+    top = figure.axes[0]
+    k = 0
+    for name, traj in runs.items():
+        for j in chosen:
+            joint, unit = labels[j]
+            color = f"C{k % 10}"
+            k += 1
+            label = f"{name}: {joint} [{unit}]" if name else f"{joint} [{unit}]"
+            shown = len(traj)
+            if ylim is not None:  # up to (and with) the first sample outside the window
+                outside = (traj.q[:, j] < ylim[0]) | (traj.q[:, j] > ylim[1])
+                shown = int(np.argmax(outside)) + 1 if outside.any() else shown
+            top.plot(traj.t[:shown], traj.q[:shown, j], color=color, lw=1.3, label=label)
+            if targets:
+                error = np.abs(targets[name][:, j] - traj.q[:, j])
+                positive = error > 0
+                figure.axes[1].semilogy(
+                    traj.t[positive], error[positive], color=color, lw=1.2, label=label
+                )
+    if targets:
+        # The desired coordinates, once per joint (a set-point, or the shared time series).
+        longest = max(runs, key=lambda name: runs[name].t[-1])
+        for j in chosen:
+            joint, unit = labels[j]
+            top.plot(
+                runs[longest].t,
+                targets[longest][:, j],
+                "--",
+                color="black",
+                lw=1.0,
+                label=f"desired {joint} [{unit}]",
+            )
+    if ylim is not None:
+        top.set_ylim(*ylim)
+    top.set_xlabel("t [s]")
+    top.set_ylabel(f"q [{units}]")
+    top.legend(fontsize=8)
+    top.grid(True, alpha=0.3)
+    if targets:
+        bottom = figure.axes[1]
+        bottom.set_xlabel("t [s]")
+        bottom.set_ylabel(f"|q_d − q| [{units}]")
+        bottom.grid(True, which="both", alpha=0.3)
+        if bottom.get_legend_handles_labels()[0] and len(runs) * len(chosen) > 1:
+            bottom.legend(fontsize=8)
+    _title(figure, title)
+    return _save(figure, path)
+
+
+def lyapunov(
+    runs: Mapping[str, Any],
+    path: str | Path,
+    *,
+    log: bool = False,
+    ylabel: str = "V [J]",
+    title: str | None = "Lyapunov function along the motion",
+) -> SavedFigure:
+    """V(t) [J] along simulated motions and, below, V̇(t) [W] (the direct method: V̇ ≤ 0).
+
+    Args:
+        runs: by label, a :class:`~pinarm.analysis.LyapunovTrace` (fields t, V, Vdot) or a tuple
+            ``(t, V)`` or ``(t, V, Vdot)`` of arrays of shape (N,).
+        log: V on a log scale (its positive samples; for V relative to its minimum), and the
+            dissipated power −V̇ on a log scale (its positive samples; the legend gives max V̇,
+            which is ≤ 0 for a Lyapunov function).
+        ylabel: the V axis's label with its unit (``"V − V(x_e) [J]"``).
+    """
+    series: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray | None]] = {}
+    for name, run in dict(runs).items():
+        if hasattr(run, "t") and hasattr(run, "V"):
+            parts = (run.t, run.V, getattr(run, "Vdot", None))
+        elif isinstance(run, tuple | list) and len(run) in (2, 3):
+            parts = (run[0], run[1], run[2] if len(run) == 3 else None)
+        else:
+            raise InputError(
+                f"runs[{name!r}]", "a LyapunovTrace or a tuple (t, V[, Vdot])", describe(run)
+            )
+        t = _array(parts[0], f"runs[{name!r}].t", 1)
+        V = _array(parts[1], f"runs[{name!r}].V", 1)
+        Vdot = None if parts[2] is None else _array(parts[2], f"runs[{name!r}].Vdot", 1)
+        if V.shape != t.shape or (Vdot is not None and Vdot.shape != t.shape):
+            raise InputError(f"runs[{name!r}]", f"V and V̇ of shape {t.shape}", describe(V))
+        series[str(name)] = (t, V, Vdot)
+    if not series:
+        raise InputError("runs", "at least one motion", "an empty mapping")
+    with_rate = any(vd is not None for _, _, vd in series.values())
+    figure = _figure(2, 1, (6.4, 5.2)) if with_rate else _figure()
+    top = figure.axes[0]
+    for k, (name, (t, V, Vdot)) in enumerate(series.items()):
+        color = f"C{k % 10}"
+        if log:
+            positive = V > 0
+            top.semilogy(t[positive], V[positive], color=color, lw=1.3, label=name)
+        else:
+            top.plot(t, V, color=color, lw=1.3, label=name)
+        if Vdot is not None:
+            top_rate = float(Vdot.max()) + 0.0  # no "-0"
+            label = f"{name}: max V̇ = {top_rate:.2g} W"
+            if log:
+                dissipating = Vdot < 0
+                figure.axes[1].semilogy(
+                    t[dissipating], -Vdot[dissipating], color=color, lw=0.8, label=label
+                )
+            else:
+                figure.axes[1].plot(t, Vdot, color=color, lw=1.1, label=label)
+    top.set_xlabel("t [s]")
+    top.set_ylabel(ylabel)
+    top.grid(True, which="both", alpha=0.3)
+    if len(series) > 1:
+        top.legend(fontsize=8)
+    if with_rate:
+        bottom = figure.axes[1]
+        if not log:
+            bottom.axhline(0.0, color="gray", lw=0.6)
+        bottom.set_xlabel("t [s]")
+        bottom.set_ylabel("−V̇ [W]" if log else "V̇ [W]")
+        bottom.grid(True, which="both" if log else "major", alpha=0.3)
+        bottom.legend(fontsize=8)
+    _title(figure, title)
+    return _save(figure, path)
+
+
 def task_tracking(
     t: Any,
     tip: Any,
@@ -254,6 +437,13 @@ def energy(
     figure = _figure(2, 1, (6.4, 5.0))
     top, bottom = figure.axes
     top.plot(t, e, color="tab:blue")
+    # A conserved energy: no offset notation ("1e−11 − 4.5e1") and a readable window around
+    # it; the lower panel shows the drift.
+    top.ticklabel_format(axis="y", useOffset=False)
+    scale = max(float(np.abs(e).max()), 1.0)
+    if np.ptp(e) <= 1e-6 * scale:
+        middle, pad = float(np.mean(e)), 0.05 * scale
+        top.set_ylim(middle - pad, middle + pad)
     top.set_xlabel("t [s]")
     top.set_ylabel("E = T + V [J]")
     top.grid(True, alpha=0.3)
@@ -339,16 +529,23 @@ def _complex(x: Any, name: str) -> np.ndarray:
     return arr
 
 
-def _complex_plane(ax: Axes, points: np.ndarray, variable: str) -> None:
-    """Axes of the complex plane around ``points`` (and the origin), the right half shaded."""
+def _complex_plane(
+    ax: Axes,
+    points: np.ndarray,
+    variable: str,
+    xlim: tuple[float, float] | None = None,
+    ylim: tuple[float, float] | None = None,
+) -> None:
+    """Axes of the complex plane around ``points`` (and the origin), or the window given; the
+    right half shaded."""
     re = np.concatenate([points.real, [0.0]])
     im = np.concatenate([points.imag, [0.0]])
     span_re, span_im = float(np.ptp(re)), float(np.ptp(im))
     span = max(span_re, span_im, 1e-3)
     pad_re = 0.15 * max(span_re, 0.25 * span)
     pad_im = 0.15 * max(span_im, 0.25 * span)
-    ax.set_xlim(re.min() - pad_re, re.max() + pad_re)
-    ax.set_ylim(im.min() - pad_im, im.max() + pad_im)
+    ax.set_xlim(*(xlim or (re.min() - pad_re, re.max() + pad_re)))
+    ax.set_ylim(*(ylim or (im.min() - pad_im, im.max() + pad_im)))
     right = ax.get_xlim()[1]
     if right > 0:
         ax.axvspan(0, right, color="tab:red", alpha=0.06, lw=0)
@@ -428,7 +625,10 @@ def root_locus(
     *,
     gains: Any = None,
     gain: str = "K",
-    marks: Sequence[float] = (),
+    unit: str = "",
+    marks: Sequence[float] | Mapping[str, float] = (),
+    xlim: tuple[float, float] | None = None,
+    ylim: tuple[float, float] | None = None,
     title: str | None = "Root locus",
 ) -> SavedFigure:
     """Closed-loop poles of den(s) + K num(s) = 0 for K >= 0 (the loop gain K num/den).
@@ -439,7 +639,12 @@ def root_locus(
         gains: the gains swept (default: 0 and 600 values from 1e-3 to 1e5, log-spaced, scaled
             by the ratio of the polynomials' leading coefficients).
         gain: the gain's name in the legend (``"K_P"``).
-        marks: gains whose poles are marked (a critical gain, the gain used).
+        unit: the gain's unit in the legend (``"N/m"``).
+        marks: gains whose poles are marked (a critical gain, the gain used), or
+            ``{"critical": k1, ...}`` to name them in the legend.
+        xlim, ylim: the window [1/s, rad/s] (default: the open-loop poles and zeros, the marked
+            poles and the branches near them), to zoom on a crossing when a pole or zero lies
+            far away.
 
     Open-loop poles are drawn as ×, zeros as ○.
     """
@@ -456,6 +661,11 @@ def root_locus(
     if (gains < 0).any():
         raise InputError("gains", "gains >= 0", describe(gains))
     gains = np.sort(gains)
+    for name, window in (("xlim", xlim), ("ylim", ylim)):
+        if window is not None and not (
+            len(window) == 2 and np.all(np.isfinite(window)) and window[0] < window[1]
+        ):
+            raise InputError(name, "an increasing (low, high) pair", describe(window))
     padded = np.concatenate([np.zeros(len(den) - len(num)), num])
     roots = [np.roots(den + k * padded) for k in gains]
     loci = _branches(roots)
@@ -483,9 +693,12 @@ def root_locus(
             label="open-loop zeros",
         )
     marked = []
-    for k in marks:
+    named = marks.items() if isinstance(marks, Mapping) else ((None, k) for k in marks)
+    suffix = f" {unit}" if unit else ""
+    for name, k in named:
         r = np.roots(den + float(k) * padded)
-        ax.plot(r.real, r.imag, "D", ms=6, label=f"{gain} = {float(k):.4g}")
+        label = f"{gain} = {float(k):.4g}{suffix}" + (f" ({name})" if name else "")
+        ax.plot(r.real, r.imag, "D", ms=6, label=label)
         marked.append(r)
     # The window: the open-loop poles and zeros, the marked poles, and the branches as far
     # as twice that box (the asymptotes run off to infinity).
@@ -494,8 +707,70 @@ def root_locus(
     reach = 2.0 * max(float(np.ptp(core.real)), float(np.ptp(core.imag)), 1.0)
     near = loci.ravel()
     near = near[np.isfinite(near) & (np.abs(near - centre) <= reach)]
-    _complex_plane(ax, np.concatenate([core, near]), "s")
+    _complex_plane(ax, np.concatenate([core, near]), "s", xlim, ylim)
     ax.legend(fontsize=8, loc="best")
+    _title(figure, title)
+    return _save(figure, path)
+
+
+def singular_values(
+    sets: Mapping[str, Any],
+    path: str | Path,
+    *,
+    tol: float | None = None,
+    ylabel: str = "σ_i / σ_1 [-]",
+    title: str | None = "Singular values",
+) -> SavedFigure:
+    """Singular values (or any rank-revealing diagonal) relative to the largest, on a log scale.
+
+    Each set is sorted in descending order, divided by its largest value and drawn against its
+    index i = 1, 2, …; zeros are drawn at 1e-3 of the smallest positive value shown. With
+    ``tol``, the rank tolerance is a dashed line and each set's legend gives how many values
+    lie above it (the numerical rank).
+
+    Args:
+        sets: by label, non-negative values, shape (n,) each (``{"W": σ}``).
+        tol: the relative rank tolerance [-].
+        ylabel: the value axis's label with its unit.
+    """
+    values: dict[str, np.ndarray] = {}
+    for name, vals in dict(sets).items():
+        arr = _array(vals, f"sets[{name!r}]", 1)
+        if (arr < 0).any() or arr.max() <= 0:
+            raise InputError(f"sets[{name!r}]", "non-negative values, not all zero", describe(vals))
+        values[str(name)] = np.sort(arr)[::-1] / arr.max()
+    if not values:
+        raise InputError("sets", "at least one set of values", "an empty mapping")
+    if tol is not None and not (np.isfinite(tol) and tol > 0):
+        raise InputError("tol", "a tolerance > 0", describe(tol))
+    positive = np.concatenate([v[v > 0] for v in values.values()])
+    floor = 1e-3 * float(positive.min())
+    figure = _figure(size=(6.4, 4.6 + 0.2 * (len(values) + (tol is not None))))
+    (ax,) = figure.axes
+    markers = "os^vdP"
+    for k, (name, rel) in enumerate(values.items()):
+        index = np.arange(1, rel.size + 1)
+        label = name if tol is None else f"{name}: {int(np.sum(rel > tol))} above"
+        ax.semilogy(
+            index,
+            np.where(rel > 0, rel, floor),
+            marker=markers[k % len(markers)],
+            color=f"C{k % 10}",
+            lw=1.0,
+            ms=6,
+            fillstyle="none" if k % 2 else "full",
+            label=label,
+        )
+    if tol is not None:
+        ax.axhline(tol, color="tab:red", ls="--", lw=1.2, label=f"rank tolerance {tol:g}")
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_xlabel("index i [-]")
+    ax.set_ylabel(ylabel)
+    ax.grid(True, which="major", alpha=0.3)
+    # Below the axes: the values fill the panel from the top left to the bottom right.
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.16))
     _title(figure, title)
     return _save(figure, path)
 

@@ -55,3 +55,51 @@ def test_verdicts(report: Report) -> None:
     assert found["energy drift max |V − V(0)| / V(0) of the passive motion"].value < 1e-8
     rate, predicted = found["damped arm: decay rate, simulated vs −max Re λ [1/s]"].value
     assert rate == pytest.approx(predicted, rel=0.05)
+
+
+@pytest.fixture(scope="module")
+def drawn(figures, tmp_path_factory: pytest.TempPathFactory):
+    return figures.run(example, tmp_path_factory.mktemp("hanging_equilibrium"))
+
+
+def test_figures(drawn, figures) -> None:
+    figures.check(
+        drawn,
+        {
+            "eigenvalues_passive_vs_damped.png",
+            "energy_passive.png",
+            "energy_damped.png",
+            "phase_portrait_joint1_passive.png",
+            "phase_portrait_joint1_damped.png",
+        },
+    )
+    legend = drawn.saved["eigenvalues_passive_vs_damped.png"].figure.axes[0].get_legend()
+    assert len(legend.get_texts()) == 2
+    assert drawn.saved["energy_passive.png"].figure.axes[1].get_ylabel() == "E − E(0) [J]"
+    # MLS Fig. 4.9: one panel without friction, (a) energy and (b) skewed energy with it.
+    passive = drawn.saved["phase_portrait_joint1_passive.png"].figure.axes
+    damped = drawn.saved["phase_portrait_joint1_damped.png"].figure.axes
+    assert len(passive) == 1 and len(damped) == 2
+    assert damped[0].get_title().startswith("(a)") and damped[1].get_title().startswith("(b)")
+    assert passive[0].get_xlabel() == "θ1 [rad]"
+
+
+def test_figures_do_not_change_the_numbers(drawn, report: Report) -> None:
+    assert [r.value for r in drawn.report.rows] == [r.value for r in report.rows]
+    assert drawn.report.checks == report.checks
+    assert report.figures == ()
+
+
+def test_motions(report: Report, figures) -> None:
+    motions = figures.motions(report, ["passive", "damped"])
+    for m in motions.values():
+        assert m.robot == "planar_2r_point_mass"
+        assert np.allclose(m.trajectory.q[0], np.array([-math.pi / 2, 0.0]) + example.PERTURBATION)
+    assert motions["passive"].trajectory.t[-1] == pytest.approx(example.T_PASSIVE)
+    damped = motions["damped"].trajectory
+    assert damped.t[-1] == pytest.approx(example.T_DAMPED)
+    # The damped run comes to rest at θ*; its energy decays, the passive one's does not.
+    assert np.abs(damped.q[-1] - np.array([-math.pi / 2, 0.0])).max() < 1e-3
+    assert damped.energy[-1] < damped.energy[0] - 0.5
+    passive = motions["passive"].trajectory.energy
+    assert np.ptp(passive) < 1e-8 * abs(passive[0])

@@ -14,8 +14,14 @@ from pinarm.sim import simulate
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory: pytest.TempPathFactory) -> Report:
-    return example.run(out=tmp_path_factory.mktemp("pendubot"))
+def drawn(figures, tmp_path_factory: pytest.TempPathFactory):
+    """The example run with an output folder, its figures recorded."""
+    return figures.run(example, tmp_path_factory.mktemp("pendubot"))
+
+
+@pytest.fixture(scope="module")
+def report(drawn) -> Report:
+    return drawn.report
 
 
 def test_self_checks_pass(report: Report) -> None:
@@ -56,3 +62,35 @@ def test_controllability_rows(report: Report) -> None:
     assert lost.shape == (4, 2)
     assert np.allclose(np.abs(lost[:, 1]), np.pi / 2, atol=1e-6)
     assert np.allclose(np.sin(lost[:, 0]), 0, atol=1e-6)
+
+
+def test_figures(drawn, figures) -> None:
+    figures.check(
+        drawn,
+        {
+            "pendubot_roa.png",
+            "eigenvalues_upright_open_vs_closed_loop.png",
+            "lqr_joint_error.png",
+            "lqr_torque.png",
+        },
+        unrecorded={"pendubot_roa.png"},  # drawn with pyplot
+    )
+    ax = drawn.saved["eigenvalues_upright_open_vs_closed_loop.png"].figure.axes[0]
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert labels[:2] == ["open loop", "LQR"] and labels[2].startswith("pole placement")
+    # Open loop: a pair of real eigenvalues in the right half-plane; closed loops: none.
+    open_loop, lqr_loop, placed = (line.get_xdata() for line in ax.get_lines()[:3])
+    assert (np.asarray(open_loop) > 0).sum() == 2
+    assert np.asarray(lqr_loop).max() < 0 and np.asarray(placed).max() < 0
+    assert drawn.saved["lqr_torque.png"].figure.axes[0].get_ylabel() == "τ [N m]"
+
+
+def test_motions(report: Report, figures) -> None:
+    assert example.run().figures == ()  # no folder, no files
+    motions = figures.motions(report, ["lqr", "pole_placement"])
+    upright = np.array([np.pi / 2, 0.0])
+    for m in motions.values():
+        assert m.robot == "pendubot"
+        assert np.allclose(m.desired_q, upright)
+        assert np.allclose(m.trajectory.q[0], upright + example.PERTURBATION)
+        assert np.abs(m.trajectory.q[-1] - upright).max() < 1e-3

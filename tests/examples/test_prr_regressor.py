@@ -49,3 +49,23 @@ def test_coefficients_from_the_parameters() -> None:
     p = pinarm.load("prr").parameters
     a = example.exam_coefficients(p)
     assert a == pytest.approx([7.5, 0.034, 0.21975, 0.525, 0.22375])
+
+
+def test_rank_by_svd(report: Report) -> None:
+    quantity = (
+        "rank by SVD of the stacked regressor (σ_i / σ_1 > 1e-08): exam's assumptions, general"
+    )
+    assert rows(report)[quantity].value == [5, 11]
+
+
+def test_singular_value_figure(figures, tmp_path) -> None:
+    drawn = figures.run(example, tmp_path)
+    figures.check(drawn, {"regressor_singular_values.png"})
+    ax = drawn.saved["regressor_singular_values.png"].figure.axes[0]
+    assert ax.get_yscale() == "log"
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert sum(label.endswith(": 5 above") for label in labels) == 2  # σ and |R_ii|, exam
+    assert sum(label.endswith(": 11 above") for label in labels) == 2  # in general
+    assert "rank tolerance 1e-08" in labels
+    assert [r.value for r in drawn.report.rows] == [r.value for r in example.run().rows]
+    assert example.run().figures == ()

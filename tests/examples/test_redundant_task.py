@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from pinarm.examples import redundant_task as example
+from pinarm.examples import tour
 from pinarm.sim import Trajectory
 
 
@@ -63,3 +64,20 @@ def test_tracking_files(report) -> None:
     error = qp.tip[:, 0] - (example.OFFSET + example.AMPLITUDE * np.sin(example.OMEGA * qp.t))
     assert abs(error[0]) == pytest.approx(math.sqrt(2.0) - 1.2, abs=1e-12)
     assert abs(error[-1]) < 1e-6
+
+
+def test_motions_declare_the_task(report, tmp_path: Path) -> None:
+    """Both routes are Motions whose desired tip is (r_d(t), y(t), z(t)): the task fixes p_x
+    only, so the tip error is e_x alone; the tour draws it."""
+    motions = {m.name: m for m in report[0].motions}
+    assert list(motions) == ["tracking_qp", "tracking_closed_form"]
+    for m in motions.values():
+        assert m.robot == example.ROBOT
+        traj = m.trajectory
+        r_d = example.OFFSET + example.AMPLITUDE * np.sin(example.OMEGA * traj.t)
+        assert np.allclose(m.desired_tip[:, 0], r_d)
+        assert np.array_equal(m.desired_tip[:, 1:], traj.tip[:, 1:])
+        assert m.desired_q is None  # a redundant task: no joint reference
+    media = tour.write_media(report[0], tmp_path, playbacks=False)
+    shown = {Path(p).name for p, _ in media.figures}
+    assert {"tracking_qp_task_error.png", "tracking_closed_form_task_error.png"} <= shown
