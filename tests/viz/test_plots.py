@@ -130,3 +130,21 @@ def test_errors(tmp_path: Path, motion) -> None:
         plots.root_locus([1, 0, 0, 0], [1, 1], tmp_path / "r.png")
     with pytest.raises(InputError, match="values"):
         plots.eigenvalues([np.nan], tmp_path / "e.png")
+
+
+def test_joint_positions_lyapunov_and_singular_values(tmp_path: Path, arm, motion) -> None:
+    trajectory, q_desired, _ = motion
+    saved = plots.joint_positions(trajectory, tmp_path / "q.png", desired=q_desired, robot=arm)
+    _check(saved, tmp_path / "q.png")
+    t = np.linspace(0.0, 1.0, 50)
+    V = np.exp(-t)
+    saved = plots.lyapunov({"decaying": (t, V, -V)}, tmp_path / "V.png", log=True)
+    _check(saved, tmp_path / "V.png")
+    assert saved.figure.axes[0].get_yscale() == "log"
+    sigma = np.array([3.0, 1.0, 1e-3, 1e-17, 0.0])
+    saved = plots.singular_values({"Y": sigma}, tmp_path / "s.png", tol=1e-8)
+    _check(saved, tmp_path / "s.png")
+    legend = saved.figure.axes[0].get_legend()
+    assert any("3" in text.get_text() for text in legend.get_texts())  # rank 3 above 1e-8
+    with pytest.raises(InputError, match="sets"):
+        plots.singular_values({"Y": [-1.0, 1.0]}, tmp_path / "bad.png")
