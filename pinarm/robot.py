@@ -276,7 +276,12 @@ class Robot:
         self._frame_ids[name] = fid
         return fid
 
-    def _symmetrize(self, M: np.ndarray) -> np.ndarray:
+    def symmetrize(self, M: np.ndarray) -> np.ndarray:
+        """Copy the upper triangle of ``M`` into its lower one, in place, and return it.
+
+        For callers that run ``pin.crba(robot.model, robot.data, q)`` themselves on a hot path
+        (Pinocchio fills only the upper triangle); :meth:`M` does this for you.
+        """
         if len(self._lower_pairs) <= 3:
             for i, j in self._lower_pairs:
                 M[i, j] = M[j, i]
@@ -292,7 +297,7 @@ class Robot:
         """
         if not self._fast_q(q) or self._needs_normalization:
             q = self._q(q)
-        return self._symmetrize(pin.crba(self.model, self.data, q))
+        return self.symmetrize(pin.crba(self.model, self.data, q))
 
     def C(self, q: Any, v: Any) -> np.ndarray:
         """Coriolis matrix C(q, v) of MLS eq. (4.23) (Christoffel symbols), shape (nv, nv).

@@ -129,8 +129,7 @@ class HybridForcePosition(JointSpaceController):
         J = point.J
         Jdot = point.d2f * sdot
         model, data = self._model, self._data
-        M = pin.crba(model, data, q)
-        M[1, 0] = M[0, 1]  # crba fills the upper triangle only (nv = 2)
+        M = self.robot.symmetrize(pin.crba(model, data, q))
         C = pin.computeCoriolisMatrix(model, data, q, v)
         N = pin.computeGeneralizedGravity(model, data, q)
         if self._fe is not None:

@@ -288,7 +288,7 @@ class TaskAccelerationQP:
         self._nv = nv
         self._euclidean = robot.nq == nv
         self._fe = force_element_function(robot)
-        self._lower = np.tril(np.ones((nv, nv), dtype=bool), -1)
+        self._symmetrize = robot.symmetrize
         self._H = np.eye(nv) if self.W is None else np.array(self.W)
         n_in = nv * (self.acceleration_bounds is not None) + nv * (self.torque_bounds is not None)
         self.n_in = n_in
@@ -322,11 +322,7 @@ class TaskAccelerationQP:
 
     def _dynamics(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         model, data = self._model, self._data
-        M = pin.crba(model, data, q)  # crba fills the upper triangle only
-        if self._nv == 2:
-            M[1, 0] = M[0, 1]
-        else:
-            np.copyto(M, M.T, where=self._lower)
+        M = self._symmetrize(pin.crba(model, data, q))
         n = pin.nonLinearEffects(model, data, q, v)
         if self._fe is not None:
             n = n + self._fe(q, v)
