@@ -227,8 +227,9 @@ class Slot:
         """J = ∂f/∂s [rad/m], shape (2,): MLS's J with the square restored (module docstring).
 
         Raises:
-            UnreachableError: out of reach. SingularityError: at the edge of the annulus
-            (arm stretched or folded), where J is infinite.
+            UnreachableError: out of reach.
+            SingularityError: at the edge of the annulus (arm stretched or folded), where J is
+                infinite.
         """
         s = scalar(s, "s")
         x, y, R = self._distance(s)

@@ -78,7 +78,7 @@ class LyapunovTrace:
         V: V at the samples [J], shape (N,).
         Vdot: V̇ from the formula given (default :func:`power`) [W], shape (N,).
         Vdot_numeric: V̇ from finite differences of V (``numpy.gradient``) [W], shape (N,).
-        drift: V[-1] − V[0] [J].
+        drift: ``V[-1] − V[0]`` [J].
         relative_drift: max |V − V[0]| / max(|V[0]|, tiny) over the samples.
         vdot_max: max of ``Vdot`` [W] (≤ 0 for a Lyapunov function).
     """
@@ -201,7 +201,9 @@ def skewed_lyapunov(M: Any, B: Any, K: Any, epsilon: float | None = None) -> Ske
     """The skewed energy of MLS Example 4.5 for M q̈ + B q̇ + K q = 0 (scalars or matrices).
 
     Args:
-        M, B, K: mass, damping and stiffness (each > 0, or symmetric positive definite).
+        M: mass (> 0, or symmetric positive definite).
+        B: damping (> 0, or symmetric positive definite).
+        K: stiffness (> 0, or symmetric positive definite).
         epsilon: the skew ε; default half of ``epsilon_max``.
 
     Raises:

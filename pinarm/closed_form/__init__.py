@@ -134,7 +134,7 @@ GRAVITY_TOLERANCE = 1e-12
 
 
 def g0_along(gravity: Any, axis: int, ignored: Iterable[int], robot: str) -> float:
-    """The source's g0 = −gravity[axis] [m/s²] (gravity along −axis).
+    """The source's g0 = −``gravity[axis]`` [m/s²] (gravity along −axis).
 
     Components listed in ``ignored`` do no work on this robot (they are represented exactly, as
     zero); any other nonzero component raises InputError naming ``gravity``.

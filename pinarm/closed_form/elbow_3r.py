@@ -3,7 +3,7 @@
 Joint twists as printed: ξ1 about z through the origin, ξ2 and ξ3 about −x through (0, 0, l0) and
 (0, l1, l0). Link frames at the centres of mass, (0, 0, r0), (0, r1, l0), (0, l1 + r2, l0) at
 θ = 0, aligned with the base frame; masses m_i [kg], principal inertias Ix_i, Iy_i, Iz_i [kg m²].
-Gravity along −z, g0 = −gravity[2] [m/s²]. q = θ = (θ1, θ2, θ3) [rad], Pinocchio's order
+Gravity along −z, g0 = −``gravity[2]`` [m/s²]. q = θ = (θ1, θ2, θ3) [rad], Pinocchio's order
 (joint1, joint2, joint3).
 
 With s_i = sin θ_i, s23 = sin(θ2 + θ3) (and c likewise), MLS Example 4.3:
@@ -160,7 +160,7 @@ def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
 def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
     """N = ∂V/∂θ of MLS eq. (4.25), corrected [N m]: q (..., 3) -> (..., 3).
 
-    N = (0, −(m2 r1 + m3 l1) g0 c2 − m3 g0 r2 c23, −m3 g0 r2 c23), g0 = −gravity[2] [m/s²];
+    N = (0, −(m2 r1 + m3 l1) g0 c2 − m3 g0 r2 c23, −m3 g0 r2 c23), g0 = −``gravity[2]`` [m/s²];
     an x or y component of gravity raises InputError naming ``gravity``.
     """
     l1, r1, r2, m2, m3 = _p(p)[:5]

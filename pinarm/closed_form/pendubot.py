@@ -1,7 +1,7 @@
 """Pendubot: a 2R arm in the vertical xy-plane, only joint 1 actuated (exam Ex. 4, eq. (20)).
 
 Links l1 [m], centres of mass at dc1, dc2 from the joints, masses m1, m2 [kg], barycentric
-inertias I1, I2 about z [kg m²]; angles from +x, gravity along −y, g0 = −gravity[1] [m/s²] (a z
+inertias I1, I2 about z [kg m²]; angles from +x, gravity along −y, g0 = −``gravity[1]`` [m/s²] (a z
 component does no work in the plane and is ignored). q = (q1, q2) [rad], Pinocchio's order
 (joint1, joint2).
 
@@ -77,7 +77,7 @@ def christoffel(q: Any, p: Mapping[str, float]) -> np.ndarray:
 def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
     """Christoffel Coriolis matrix (MLS eq. (4.23)) whose C q̇ is eq. (20)'s vector: (..., 2, 2).
 
-    C = [[−a2 s2 q̇2, −a2 s2 (q̇1 + q̇2)], [a2 s2 q̇1, 0]] [kg m²/s].
+    C = ``[[−a2 s2 q̇2, −a2 s2 (q̇1 + q̇2)], [a2 s2 q̇1, 0]]`` [kg m²/s].
     """
     _, a2, _, _, _ = coefficients(p)
     q = state(q, _N, "q")
@@ -90,7 +90,7 @@ def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
 def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
     """Gravity vector of exam eq. (20): (a4 c1 + a5 c12, a5 c12) [N m], -> (..., 2).
 
-    g0 = −gravity[1] [m/s²]; an x component of gravity raises InputError naming ``gravity``.
+    g0 = −``gravity[1]`` [m/s²]; an x component of gravity raises InputError naming ``gravity``.
     """
     g0 = g0_along(gravity, axis=1, ignored=(2,), robot=NAME)
     _, _, _, a4, a5 = coefficients(p, g0)

@@ -12,7 +12,7 @@ MLS eq. (4.10)–(4.11):
     C = [[−β s2 θ̇2, −β s2 (θ̇1 + θ̇2)], [β s2 θ̇1, 0]]
 
 Eq. (4.11) has no gravity (the robot's default gravity is zero). For a gravity along −y,
-g0 = −gravity[1] [m/s²] (V = m1 g0 r1 s1 + m2 g0 (l1 s1 + r2 s12), from the CoM positions of
+g0 = −``gravity[1]`` [m/s²] (V = m1 g0 r1 s1 + m2 g0 (l1 s1 + r2 s12), from the CoM positions of
 §2.3): g1 = (m1 r1 + m2 l1) g0 c1 + m2 r2 g0 c12, g2 = m2 r2 g0 c12. A z component does no work in
 the plane and is ignored; an x component raises InputError naming ``gravity``.
 """
@@ -81,7 +81,7 @@ def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
 def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
     """Generalized gravity for gravity along −y (not in eq. (4.11)) [N m]: -> (..., 2).
 
-    g1 = (m1 r1 + m2 l1) g0 c1 + m2 r2 g0 c12, g2 = m2 r2 g0 c12, g0 = −gravity[1] [m/s²].
+    g1 = (m1 r1 + m2 l1) g0 c1 + m2 r2 g0 c12, g2 = m2 r2 g0 c12, g0 = −``gravity[1]`` [m/s²].
     """
     l1, _, r1, r2, m1, m2, _ = require(p, PARAMETERS, NAME)
     g0 = g0_along(gravity, axis=1, ignored=(2,), robot=NAME)

@@ -1,7 +1,7 @@
 """2-DOF planar arm with point masses: the notes' model (§4–§7, written out in §7.3 and §22).
 
 Massless links L1, L2 [m], point masses m1 at the elbow and m2 at the tip [kg], in the xy-plane
-with joints about +z and θ measured from +x; gravity along −y, g0 = −gravity[1] [m/s²] (a z
+with joints about +z and θ measured from +x; gravity along −y, g0 = −``gravity[1]`` [m/s²] (a z
 component does no work in the plane and is ignored). q = (θ1, θ2) [rad], Pinocchio's order
 (joint1, joint2).
 
@@ -105,7 +105,7 @@ def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
 def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
     """Gravity vector G(θ) of notes §7.3 / §22.3 [N m]: q (..., 2) -> (..., 2).
 
-    G = ((m1 + m2) g0 L1 c1 + m2 g0 L2 c12, m2 g0 L2 c12), g0 = −gravity[1] [m/s²]. Raises
+    G = ((m1 + m2) g0 L1 c1 + m2 g0 L2 c12, m2 g0 L2 c12), g0 = −``gravity[1]`` [m/s²]. Raises
     InputError naming ``gravity`` if it has an x component (not in the notes' model).
     """
     L1, L2, m1, m2 = _p(p)

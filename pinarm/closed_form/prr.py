@@ -3,7 +3,7 @@
 q1 [m] prismatic along +z; joint 2 [rad] about y at the top of link 1; joint 3 [rad] at l2 along
 y of link 2, about link 2's z axis; p_c3 = (dc3 c2 c3, l2 + dc3 s3, q1 − dc3 s2 c3). Masses m_i
 [kg], barycentric inertias Ic2yy, Ic3xx, Ic3yy, Ic3zz [kg m²]. Gravity along −z,
-g0 = −gravity[2] [m/s²]. q = (q1, q2, q3), Pinocchio's order (joint1, joint2, joint3).
+g0 = −``gravity[2]`` [m/s²]. q = (q1, q2, q3), Pinocchio's order (joint1, joint2, joint3).
 
 Exam eq. (1): a1 = m1 + m2 + m3, a2 = Ic2yy + Ic3xx, a3 = Ic3yy − Ic3xx + m3 dc3²,
 a4 = m3 dc3, a5 = Ic3zz + m3 dc3², and
@@ -156,7 +156,7 @@ def c(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
 def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
     """g(q) of exam eq. (2): (a1 g0, −a4 g0 c2 c3, a4 g0 s2 s3) [N, N m], -> (..., 3).
 
-    g0 = −gravity[2] [m/s²]; an x or y component raises InputError naming ``gravity``.
+    g0 = −``gravity[2]`` [m/s²]; an x or y component raises InputError naming ``gravity``.
     """
     a1, _, _, a4, _ = coefficients(p)
     g0 = g0_along(gravity, axis=2, ignored=(), robot=NAME)
@@ -167,7 +167,7 @@ def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
 def regressor(q: Any, v: Any, a: Any, gravity: Any) -> np.ndarray:
     """Y(q, q̇, q̈) of exam eq. (3) (row 2 corrected), with Y a = τ: -> (..., 3, 5).
 
-    a = (a1, ..., a5) of eq. (1) (:func:`coefficients`); g0 = −gravity[2] [m/s²].
+    a = (a1, ..., a5) of eq. (1) (:func:`coefficients`); g0 = −``gravity[2]`` [m/s²].
     """
     g0 = g0_along(gravity, axis=2, ignored=(), robot=NAME)
     _, s2, c2, s3, c3 = _angles(q)

@@ -4,7 +4,7 @@ Joints 1–3 revolute about z through (0, 0, 0), (0, l1, 0), (0, l1 + l2, 0), jo
 along +z; link frames aligned with the base frame at the centres of mass: links 1 and 2 at
 distance r1, r2 from their joints along the arm, links 3 and 4 on the joint-3 axis; masses m_i
 [kg], inertias Iz_i about z [kg m²] (the other moments never enter: every rotation is about z).
-Gravity along −z, g0 = −gravity[2] [m/s²]. q = (θ1, θ2, θ3 [rad], θ4 [m]), Pinocchio's order
+Gravity along −z, g0 = −``gravity[2]`` [m/s²]. q = (θ1, θ2, θ3 [rad], θ4 [m]), Pinocchio's order
 (joint1, ..., joint4).
 
 MLS Example 4.4:
@@ -146,7 +146,7 @@ def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
 def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
     """N = (0, 0, 0, m4 g0) of MLS Example 4.4 [N m, N]: q (..., 4) -> (..., 4).
 
-    g0 = −gravity[2] [m/s²]; an x or y component raises InputError naming ``gravity``.
+    g0 = −``gravity[2]`` [m/s²]; an x or y component raises InputError naming ``gravity``.
     """
     m4 = require(p, ("m4",), NAME)[0]
     g0 = g0_along(gravity, axis=2, ignored=(), robot=NAME)

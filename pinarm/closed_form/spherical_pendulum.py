@@ -1,7 +1,7 @@
 """Spherical pendulum of MLS Example 4.1, eqs. (4.6)–(4.7).
 
 A point mass m [kg] on a massless rod of length l [m], r(θ, φ) = (l sθ cφ, l sθ sφ, −l cθ)
-(eq. (4.6)); gravity along −z, g0 = −gravity[2] [m/s²].
+(eq. (4.6)); gravity along −z, g0 = −``gravity[2]`` [m/s²].
 
 Joint order: the book's q is (θ, φ); Pinocchio's (the model: a joint φ about z, then a joint θ
 about the rotated −y axis) is (φ, θ). **Every function of this module takes and returns
@@ -92,7 +92,7 @@ def christoffel(q: Any, p: Mapping[str, float]) -> np.ndarray:
 def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
     """Christoffel Coriolis matrix whose C v is eq. (4.7)'s vector, order (φ, θ): (..., 2, 2).
 
-    C = m l² sθ cθ [[θ̇, φ̇], [−φ̇, 0]] [kg m²/s]; C v = (2 m l² sθ cθ θ̇ φ̇, −m l² sθ cθ φ̇²).
+    C = m l² sθ cθ ``[[θ̇, φ̇], [−φ̇, 0]]`` [kg m²/s]; C v = (2 m l² sθ cθ θ̇ φ̇, −m l² sθ cθ φ̇²).
     """
     m, length = require(p, PARAMETERS, NAME)
     theta, _ = _angles(q)
@@ -105,7 +105,7 @@ def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
 def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
     """Gravity term of eq. (4.7), order (φ, θ): (0, m g0 l sin θ) [N m], -> (..., 2).
 
-    From V = −m g0 l cos θ, g0 = −gravity[2] [m/s²]; an x or y component raises InputError
+    From V = −m g0 l cos θ, g0 = −``gravity[2]`` [m/s²]; an x or y component raises InputError
     naming ``gravity``.
     """
     m, length = require(p, PARAMETERS, NAME)

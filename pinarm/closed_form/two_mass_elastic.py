@@ -3,7 +3,7 @@
 Mass B [kg] moved horizontally by θ [m] (no gravity on it), mass M [kg] at q [m], positive
 downward, under gravity; a spring K [N/m] on the deformation q − θ (zero at q = θ), a damper
 D [N s/m] on q̇ − θ̇, viscous friction F_θ, F_q [N s/m]. Only θ is actuated. q = (θ, q),
-Pinocchio's order (B_theta, M_q). Gravity along −z, g0 = −gravity[2] [m/s²] (a y component does
+Pinocchio's order (B_theta, M_q). Gravity along −z, g0 = −``gravity[2]`` [m/s²] (a y component does
 no work on either mass and is ignored; an x component would act on B and raises InputError).
 
 Exam eqs. (7)–(8):
@@ -101,7 +101,7 @@ def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
 def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
     """g = ∂U_g/∂(θ, q) = (0, −M g0), U_g = −M g0 q (exam Ex. 3) [N]: -> (..., 2).
 
-    g0 = −gravity[2] [m/s²]; an x component (acting on B) raises InputError naming ``gravity``.
+    g0 = −``gravity[2]`` [m/s²]; an x component (acting on B) raises InputError naming ``gravity``.
     """
     m = _p(p)[1]
     g0 = g0_along(gravity, axis=2, ignored=(1,), robot=NAME)

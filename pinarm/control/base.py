@@ -29,18 +29,20 @@ from pinarm.validation import describe, fast_path, vector
 
 @runtime_checkable
 class Controller(Protocol):
-    """A feedback law ``tau = controller(t, q, v)``.
+    """A feedback law ``tau = controller(t, q, v)``."""
 
-    Args:
-        t: time [s].
-        q: configuration [rad, m], shape (nq,).
-        v: velocity [rad/s, m/s], shape (nv,).
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """The efforts at time t in state (q, v).
 
-    Returns:
-        Actuator efforts [N m, N], shape (nu,).
-    """
+        Args:
+            t: time [s].
+            q: configuration [rad, m], shape (nq,).
+            v: velocity [rad/s, m/s], shape (nv,).
 
-    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray: ...
+        Returns:
+            Actuator efforts [N m, N], shape (nu,).
+        """
+        ...
 
 
 def gain_matrix(value: Any, n: int, name: str, *, positive_definite: bool = True) -> np.ndarray:
@@ -179,7 +181,8 @@ class TrackingController(JointSpaceController):
         robot: the model the controller uses.
         reference: set-point, shape (nq,), a Reference or a callable t -> (q_d, v_d, a_d)
             (:func:`~pinarm.control.references.as_reference`).
-        Kp, Kv: scalar, shape (nv,) or (nv, nv), symmetric positive definite.
+        Kp: proportional gain: scalar, shape (nv,) or (nv, nv), symmetric positive definite.
+        Kv: derivative gain: the same forms.
 
     Attributes:
         reference: the checked reference.

@@ -160,10 +160,16 @@ class HybridQP(HybridForcePosition):
     τ_φ. Without active limits, (a, λ) = (a*, λ_d) and τ is eq. (4.63)'s.
 
     Args:
-        robot, slot, reference, force, Kp, Kv: as :class:`HybridForcePosition`.
+        robot: as :class:`HybridForcePosition`.
+        slot: as :class:`HybridForcePosition`.
+        reference: as :class:`HybridForcePosition`.
+        force: as :class:`HybridForcePosition`.
+        Kp: as :class:`HybridForcePosition` [1/s²].
+        Kv: as :class:`HybridForcePosition` [1/s].
         torque_bounds: |τ| <= limit (a number or shape (nv,)) or a tuple (lower, upper) [N m].
-        motion_weight: w_m [1/(m/s²)²]; force_weight: w_f [1/N²] (defaults 1 and 1e-2: 10 N of
-            force error cost as much as 1 m/s² of acceleration error).
+        motion_weight: w_m [1/(m/s²)²] (default 1).
+        force_weight: w_f [1/N²] (default 1e-2: 10 N of force error cost as much as 1 m/s² of
+            acceleration error).
         min_force: λ_min [N], or None.
         eps_abs: solver tolerance.
 

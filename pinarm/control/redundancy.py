@@ -132,8 +132,11 @@ def pd_task_command(
     Args:
         kin: the task kinematics at (q, v).
         v: joint velocity, shape (nv,).
-        r_d, rdot_d, rddot_d: desired task position [m], velocity and acceleration, shape (m,).
-        KP: [1/s²], KD: [1/s]: (m, m) matrices, or None for no correction (eq. (4)).
+        r_d: desired task position [m], shape (m,).
+        rdot_d: desired task velocity [m/s], shape (m,).
+        rddot_d: desired task acceleration [m/s²], shape (m,).
+        KP: task stiffness [1/s²], shape (m, m), or None for no correction (eq. (4)).
+        KD: task damping [1/s], shape (m, m), or None for no correction (eq. (4)).
     """
     command = rddot_d
     if KD is not None:

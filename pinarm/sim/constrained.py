@@ -113,7 +113,7 @@ class ConstrainedDynamics:
         return result.x, result.y, h
 
     def kkt(self, q: Any, v: Any, tau: Any) -> tuple[np.ndarray, np.ndarray]:
-        """(a, λ) from the KKT system [[M, Gᵀ], [G, 0]] [a; λ] = [τ − n; rhs], solved by numpy.
+        """(a, λ) from the KKT system ``[[M, Gᵀ], [G, 0]] [a; λ] = [τ − n; rhs]``, solved by numpy.
 
         The same problem as :meth:`__call__`, by a direct linear solve (for checks).
         """

@@ -102,7 +102,7 @@ class Trajectory:
 
     @property
     def duration(self) -> float:
-        """t[-1] − t[0] [s]."""
+        """``t[-1] − t[0]`` [s]."""
         return float(self.t[-1] - self.t[0]) if len(self) else 0.0
 
     def save(self, path: str | os.PathLike[str]) -> Path:

@@ -323,7 +323,8 @@ def play(
             with a time scrubber, also when it connects later) and returns at once;
             ``"stream"`` poses the robot frame by frame in real time / speed and returns when
             the motion is over.
-        fps, max_frames: the frame rate [1/s] and the frame budget, as for :func:`export_html`.
+        fps: the frame rate [1/s], as for :func:`export_html`.
+        max_frames: the frame budget, as for :func:`export_html`.
         loop: repeat the animation (``"animation"`` mode).
         hold: seconds the final pose is held before the animation restarts [s].
 

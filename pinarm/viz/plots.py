@@ -634,17 +634,19 @@ def root_locus(
     """Closed-loop poles of den(s) + K num(s) = 0 for K >= 0 (the loop gain K num/den).
 
     Args:
-        numerator, denominator: open-loop polynomial coefficients, highest power first
-            (``numpy.polyval`` order), deg num <= deg den.
+        numerator: open-loop numerator coefficients, highest power first (``numpy.polyval``
+            order).
+        denominator: open-loop denominator coefficients, the same order, deg num <= deg den.
         gains: the gains swept (default: 0 and 600 values from 1e-3 to 1e5, log-spaced, scaled
             by the ratio of the polynomials' leading coefficients).
         gain: the gain's name in the legend (``"K_P"``).
         unit: the gain's unit in the legend (``"N/m"``).
         marks: gains whose poles are marked (a critical gain, the gain used), or
             ``{"critical": k1, ...}`` to name them in the legend.
-        xlim, ylim: the window [1/s, rad/s] (default: the open-loop poles and zeros, the marked
-            poles and the branches near them), to zoom on a crossing when a pole or zero lies
-            far away.
+        xlim: the window's real-axis range [1/s] (default: the open-loop poles and zeros, the
+            marked poles and the branches near them), to zoom on a crossing when a pole or zero
+            lies far away.
+        ylim: the window's imaginary-axis range [rad/s] (default: as for ``xlim``).
 
     Open-loop poles are drawn as ×, zeros as ○.
     """
@@ -794,7 +796,8 @@ def phase_portrait(
 
     Args:
         flow: f(x) -> ẋ for x = (x1, x2), shape (2,) -> (2,).
-        xlim, ylim: the window in x1 and x2 [units of ``labels``].
+        xlim: the window in x1 [units of ``labels``].
+        ylim: the window in x2 [units of ``labels``].
         levels: Lyapunov functions V(x) -> float, drawn as dashed level sets.
         trajectories: simulated solutions, each an array of shape (N, 2), drawn on top.
         labels: axis labels with units.
