@@ -4,14 +4,14 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup chromium tour test bench bench-quick lint clean
+.PHONY: setup chromium tour test bench bench-quick lint docs clean
 
 setup: $(STAMP)
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[test]"
+	$(BIN)/python -m pip install --quiet -e ".[test,docs]"
 	touch $(STAMP)
 
 tour: setup
@@ -34,7 +34,7 @@ chromium:
 	  fi; }
 
 test: setup chromium
-	$(BIN)/ruff check pinarm tests benchmarks
+	$(BIN)/ruff check pinarm tests benchmarks docs
 	$(BIN)/python -m pytest -q
 
 bench: setup
@@ -46,7 +46,17 @@ bench-quick: setup
 	$(BIN)/pinarm bench --quick
 
 lint: setup
-	$(BIN)/ruff check pinarm tests benchmarks
+	$(BIN)/ruff check pinarm tests benchmarks docs
+
+# The site: the tour's output folder (rerun when the package or its robots changed), then a
+# strict MkDocs build into site/ that fails on warnings, broken links and network references.
+TOUR_INPUTS := $(shell find pinarm robots -type f \( -name '*.py' -o -name '*.urdf' -o -name '*.toml' \))
+
+tour/results.json: $(STAMP) $(TOUR_INPUTS)
+	$(BIN)/pinarm tour --out tour > /dev/null
+
+docs: setup tour/results.json
+	NO_MKDOCS_2_WARNING=1 PINARM_DOCS_TOUR=tour $(BIN)/mkdocs build --strict --site-dir site
 
 clean:
-	rm -rf $(VENV) build dist *.egg-info .pytest_cache .ruff_cache tour
+	rm -rf $(VENV) build dist *.egg-info .pytest_cache .ruff_cache tour site

@@ -21,7 +21,7 @@ from pinarm.control.references import Sinusoid
 if TYPE_CHECKING:
     from pinarm.examples.report import Report, Row
 
-#: The eight bundled robots of DESIGN.md, in its order.
+#: The eight bundled robots of the sources, in the order of the robot table (README).
 BUNDLED = (
     "planar_2r_point_mass",
     "planar_2r",

@@ -12,7 +12,8 @@ One concept per module:
 - :mod:`~pinarm.analysis.region_of_attraction`: simulation-based estimates on any executor.
 - :mod:`~pinarm.analysis.regressor`: Y(q, v, a) π = tau and base parameters.
 - :mod:`~pinarm.analysis.variants`: copies of a robot with other force elements.
-- :mod:`~pinarm.analysis.exceptions`: the errors and warnings above raise.
+The errors and warnings they raise live in :mod:`pinarm.errors` (``NotAnEquilibriumError``,
+``NotAnEquilibriumWarning``, ``UncontrollableError``), re-exported here.
 """
 
 from pinarm.analysis.design import (

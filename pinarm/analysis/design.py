@@ -13,7 +13,7 @@
 * :func:`lqr`: u = u0 − K (x − x0) minimizing ∫ δxᵀ Q δx + δuᵀ R δu dt, from
   ``scipy.linalg.solve_continuous_are``.
 * :func:`place`: K with eig(A − B K) = ``poles``, from ``scipy.signal.place_poles``; an
-  uncontrollable pair raises :class:`~pinarm.analysis.exceptions.UncontrollableError`.
+  uncontrollable pair raises :class:`~pinarm.errors.UncontrollableError`.
 * :class:`StateFeedback`: the closed-loop controller ``controller(t, q, v) -> tau`` that applies
   such a gain about an equilibrium (picklable, so that process pools can run it).
 """

@@ -20,7 +20,7 @@ x = (δq ∈ T_q Q, v) that the notes do not use.
 
 Away from an equilibrium (v0 ≠ 0 or a0 = aba(q0, v0, u0) ≠ 0) A and B are still the Jacobians
 of f, and the affine drift f0 = f(x0, u0) is returned; by default a
-:class:`~pinarm.analysis.exceptions.NotAnEquilibriumWarning` is issued and the result says
+:class:`~pinarm.errors.NotAnEquilibriumWarning` is issued and the result says
 ``equilibrium=False`` (``on_non_equilibrium="raise"`` refuses instead, ``"ignore"`` keeps quiet).
 """
 

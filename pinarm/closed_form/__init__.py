@@ -191,7 +191,7 @@ from pinarm.closed_form import (  # noqa: E402
     two_mass_elastic,
 )
 
-#: Robot name -> closed-form module (one per bundled robot of DESIGN.md, under its own name).
+#: Robot name -> closed-form module (one per bundled robot of the sources, under its own name).
 MODULES: Mapping[str, ModuleType] = MappingProxyType(
     {
         module.NAME: module

@@ -13,8 +13,8 @@ Pinocchio's parameters are inertias about the joint-frame origin (I = I_C + m S(
 exam's are barycentric: with the CoM on a link axis the two sets correspond one to one, so the
 counts agree, and eq. (1) reads a2 = I2,yy + I3,xx, a3 = I3,yy − I3,xx, a4 = m3 c3,x,
 a5 = I3,zz in joint-frame terms (I3,yy = Ic3,yy + m3 dc3², I3,zz = Ic3,zz + m3 dc3²).
-pinarm's URDF has Ic3,zz = 0.04 kg m², not DESIGN.md's 0.045, which violates the triangle
-inequality of inertia (robots/robots.toml).
+pinarm's URDF has Ic3,zz = 0.04 kg m², not the first parameter set's 0.045, which violates the
+triangle inequality of inertia (robots/robots.toml).
 
 With an output folder it draws the singular values of the stacked regressor (the columns that
 appear, each scaled to unit norm, as :func:`~pinarm.analysis.base_parameters` does) and the

@@ -50,7 +50,8 @@ from pinarm.errors import InputError, PinarmError, UnknownNameError
 from pinarm.examples.report import Motion, Report
 from pinarm.sim import Trajectory
 
-# DESIGN.md's order; examples not listed here follow in alphabetical order.
+# The sources' order (the notes, the exam, then MLS ch. 4); examples not listed here follow in
+# alphabetical order.
 ORDER = (
     "planar_2r_computed_torque",
     "planar_2r_tracking",

@@ -1,4 +1,4 @@
-"""The tour: discovery in DESIGN.md's order, table and JSON output, output folder errors."""
+"""The tour: discovery in the sources' order, table and JSON output, output folder errors."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from pinarm.examples import tour
 KEY = "planar_2r_computed_torque"
 
 
-def test_examples_are_discovered_in_design_order() -> None:
+def test_examples_are_discovered_in_source_order() -> None:
     keys = list(tour.examples())
     assert KEY in keys
     known = [k for k in keys if k in tour.ORDER]
