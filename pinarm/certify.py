@@ -79,6 +79,7 @@ class Property:
     sense: str = "<="
 
     def to_json(self) -> dict[str, Any]:
+        """The property as plain JSON types."""
         return {
             "name": self.name,
             "residual": self.residual if math.isfinite(self.residual) else str(self.residual),
@@ -112,9 +113,11 @@ class Certificate:
 
     @property
     def failed(self) -> tuple[Property, ...]:
+        """The properties that failed."""
         return tuple(p for p in self.properties if not p.passed)
 
     def to_json(self) -> dict[str, Any]:
+        """The certificate as plain JSON types."""
         return {
             "robot": self.robot,
             "ok": self.ok,

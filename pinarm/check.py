@@ -53,10 +53,12 @@ class UrdfReport:
 
     @property
     def errors(self) -> tuple[Finding, ...]:
+        """The findings of severity ``"error"``."""
         return tuple(f for f in self.findings if f.severity == "error")
 
     @property
     def warnings(self) -> tuple[Finding, ...]:
+        """The findings of severity ``"warning"``."""
         return tuple(f for f in self.findings if f.severity == "warning")
 
     @property
@@ -65,6 +67,7 @@ class UrdfReport:
         return not self.errors
 
     def to_json(self) -> dict[str, Any]:
+        """The report as plain JSON types."""
         return {
             "path": self.path,
             "ok": self.ok,

@@ -49,11 +49,14 @@ class HolonomicConstraint(Protocol):
 
     dim: int
 
-    def value(self, q: np.ndarray) -> np.ndarray: ...
+    def value(self, q: np.ndarray) -> np.ndarray:
+        """h(q) [m for the slot], shape (k,)."""
 
-    def gradient(self, q: np.ndarray) -> np.ndarray: ...
+    def gradient(self, q: np.ndarray) -> np.ndarray:
+        """G(q) = ∂h/∂q, shape (k, nv)."""
 
-    def gradient_dot_v(self, q: np.ndarray, v: np.ndarray) -> np.ndarray: ...
+    def gradient_dot_v(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Ġ(q, v) v, the velocity product of ḧ = G a + Ġ v, shape (k,)."""
 
     def evaluate(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(value, gradient, gradient_dot_v) at once, shapes (k,), (k, nv), (k,)."""

@@ -60,6 +60,7 @@ class ForceElements:
 
     @property
     def has_coulomb(self) -> bool:
+        """True when some joint has Coulomb friction (a non-smooth term)."""
         return self._coulomb
 
     def _x(self, q: np.ndarray) -> np.ndarray:

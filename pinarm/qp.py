@@ -85,14 +85,17 @@ class QPData:
 
     @property
     def n(self) -> int:
+        """Number of variables."""
         return self.H.shape[0]
 
     @property
     def n_eq(self) -> int:
+        """Number of equality constraints."""
         return 0 if self.A is None else self.A.shape[0]
 
     @property
     def n_in(self) -> int:
+        """Number of inequality constraints."""
         return 0 if self.C is None else self.C.shape[0]
 
 
@@ -416,6 +419,7 @@ class KKTResiduals:
     complementarity: float
 
     def max(self) -> float:
+        """The largest of the three residuals."""
         return max(self.primal, self.stationarity, self.complementarity)
 
 

@@ -101,6 +101,7 @@ class Robot:
     # ----------------------------------------------------------------- sizes and metadata
     @property
     def name(self) -> str:
+        """The robot's name (catalog name, or the URDF's)."""
         return self.info.name
 
     @property
@@ -145,6 +146,7 @@ class Robot:
 
     @property
     def actuated_joints(self) -> tuple[str, ...]:
+        """Names of the actuated joints, in the order of tau's entries."""
         return self._actuated
 
     @property

@@ -315,6 +315,11 @@ def examples_index(results: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def examples_nav(results: dict[str, Any]) -> list[Any]:
+    """The nav of the worked examples: the overview, then one page per example, in tour order."""
+    return ["examples/index.md"] + [{key: f"examples/{key}/index.md"} for key in results]
+
+
 def _media(entry: dict[str, Any]) -> list[str]:
     return [*entry.get("playbacks", []), *entry.get("shown_figures", [])]
 
@@ -417,7 +422,7 @@ def on_config(config: MkDocsConfig) -> MkDocsConfig:
     folder = tour_folder(config)
     results = read_results(folder)
     _state.update(package=package, pages=pages, folder=folder, results=results)
-    examples = ["examples/index.md"] + [{key: f"examples/{key}/index.md"} for key in results]
+    examples = examples_nav(results)
     config.nav = [
         *(config.nav or []),
         {"Worked examples": examples},

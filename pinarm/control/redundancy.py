@@ -74,7 +74,8 @@ class Task(Protocol):
 
     dim: int
 
-    def kinematics(self, q: np.ndarray, v: np.ndarray) -> TaskKinematics: ...
+    def kinematics(self, q: np.ndarray, v: np.ndarray) -> TaskKinematics:
+        """The task's r, J and J̇ q̇ at (q, v)."""
 
 
 class TipTask:

@@ -62,6 +62,7 @@ class Constant(Reference):
 
     @property
     def position(self) -> np.ndarray:
+        """The constant q_d [rad, m], shape (n,)."""
         return self._triple[0]
 
     def __call__(self, t: float) -> Triple:

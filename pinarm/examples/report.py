@@ -67,6 +67,7 @@ class Motion:
     force: Any = None
 
     def to_json(self) -> dict[str, Any]:
+        """The motion's name, robot, title and trajectory file (None when held in memory)."""
         trajectory = self.trajectory
         where = str(trajectory) if isinstance(trajectory, str | os.PathLike) else None
         return {
@@ -101,6 +102,7 @@ class Report:
 
     @property
     def errata(self) -> tuple[Row, ...]:
+        """The rows whose printed value is wrong."""
         return tuple(r for r in self.rows if r.verdict == "erratum")
 
     @property
@@ -109,6 +111,7 @@ class Report:
         return all(self.checks.values())
 
     def to_json(self) -> dict[str, Any]:
+        """The report as plain JSON types: what ``pinarm tour --json`` prints per example."""
         return {
             "title": self.title,
             "source": self.source,

@@ -167,6 +167,7 @@ class ConstrainedTrajectory:
 
     @property
     def t(self) -> np.ndarray:
+        """Sample times [s], shape (N,)."""
         return self.trajectory.t
 
     @property

@@ -90,14 +90,17 @@ class Trajectory:
 
     @property
     def nq(self) -> int:
+        """Configuration size."""
         return self.q.shape[1]
 
     @property
     def nv(self) -> int:
+        """Velocity size."""
         return self.v.shape[1]
 
     @property
     def nu(self) -> int:
+        """Number of actuator efforts."""
         return self.tau.shape[1]
 
     @property

@@ -101,6 +101,7 @@ class PoEModel:
 
     @property
     def n(self) -> int:
+        """Number of joints."""
         return len(self.joints)
 
     @property

@@ -184,6 +184,7 @@ def readme_pictures(
 
 
 def main(argv: list[str] | None = None) -> int:
+    """``python -m pinarm.viz.browser DOCS_DIR``: write the README's pictures; 0 on success."""
     parser = argparse.ArgumentParser(description="screenshots of the tour for the README")
     parser.add_argument("docs", help="folder of the pictures")
     parser.add_argument("--examples", nargs="+", default=list(README_EXAMPLES))

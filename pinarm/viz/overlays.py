@@ -84,6 +84,7 @@ class Overlays:
 
     @property
     def empty(self) -> bool:
+        """True when nothing is drawn over the motion."""
         return (
             self.desired_tip is None and self.slot is None and self.force is None and not self.trace
         )

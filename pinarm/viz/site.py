@@ -66,10 +66,12 @@ class Section:
 
     @property
     def errata(self) -> int:
+        """Number of rows whose printed value is wrong."""
         return sum(1 for r in self.rows if r.verdict == "erratum")
 
     @property
     def ok(self) -> bool:
+        """All self-checks passed."""
         return all(self.checks.values())
 
 
