@@ -74,6 +74,8 @@ plugins:
         python:
           paths: [.]
           options:
+            extensions:
+              - docs/hooks/pinarm_site.py:RSTRoles
             docstring_style: google
             docstring_options:
               warn_missing_types: false

@@ -19,8 +19,10 @@
 
 from __future__ import annotations
 
+import functools
 import html
 import html.parser
+import importlib.util
 import json
 import logging
 import os
@@ -65,7 +67,12 @@ def _public(path: str) -> bool:
 
 def load_package(root: str | Path) -> griffe.Module:
     """pinarm as griffe sees it (static analysis of the sources under ``root``)."""
-    return griffe.load(PACKAGE, search_paths=[str(root)], resolve_aliases=True)
+    return griffe.load(
+        PACKAGE,
+        search_paths=[str(root)],
+        resolve_aliases=True,
+        extensions=griffe.load_extensions(RSTRoles()),
+    )
 
 
 def _modules(module: griffe.Module) -> Iterator[griffe.Module]:
@@ -490,3 +497,82 @@ def on_post_build(config: MkDocsConfig) -> None:
         listing = "; ".join(f"{path}: {', '.join(refs[:3])}" for path, refs in found.items())
         raise PluginError(f"the site references the network ({len(found)} files): {listing}")
     log.info("offline check: no network reference in %s", config.site_dir)
+
+
+# ----------------------------------------------------------------------- docstring roles
+
+_ROLE = re.compile(r":(?:py:)?(class|func|meth|mod|attr|data|exc|obj):`(~?)([\w.]+)`")
+
+
+class RSTRoles(griffe.Extension):
+    """pinarm's docstrings cite objects as Sphinx roles (``:class:`~pinarm.sim.Trajectory```);
+    this griffe extension turns each into a cross-reference to the object's definition (its
+    page in the API reference), resolved like Python names: relative to the class, the module,
+    then absolute. A role that resolves to nothing is a warning (so a strict build fails); one
+    that resolves to a private object becomes plain code.
+    """
+
+    def on_package(self, *, pkg: griffe.Module, **kwargs: Any) -> None:
+        """Rewrite the roles of every docstring of the package."""
+        for obj in _objects(pkg):
+            if obj.docstring is not None and ":" in obj.docstring.value:
+                link = functools.partial(self._link, pkg, obj)
+                obj.docstring.value = _ROLE.sub(link, obj.docstring.value)
+
+    @staticmethod
+    def _link(pkg: griffe.Module, obj: griffe.Object, match: re.Match[str]) -> str:
+        _, short, target = match.groups()
+        label = target.rsplit(".", 1)[-1] if short else target.lstrip(".")
+        found = _resolve(pkg, obj, target)
+        if found is None and _external(target):
+            return f"`{label}`"
+        if found is None:
+            location = f"{obj.relative_filepath}:{obj.lineno}" if obj.lineno else obj.path
+            griffe.logger.warning(f"{location}: {match.group(0)} refers to no object")
+            return f"`{label}`"
+        if not _public(found.path) or (found.kind is griffe.Kind.ATTRIBUTE and not found.docstring):
+            return f"`{label}`"
+        return f"[`{label}`][{found.path}]"
+
+
+def _external(target: str) -> bool:
+    """A name of another package (``concurrent.futures.Executor``): shown, not linked."""
+    first = target.split(".", 1)[0]
+    return bool(first) and first != PACKAGE and importlib.util.find_spec(first) is not None
+
+
+def _objects(obj: griffe.Object) -> Iterator[griffe.Object]:
+    yield obj
+    for member in obj.members.values():
+        if not member.is_alias:
+            yield from _objects(member)
+
+
+def _lookup(root: griffe.Object, dotted: str) -> griffe.Object | None:
+    """The definition that ``root.dotted`` names (through re-exports), or None."""
+    current: Any = root
+    for part in dotted.split(".") if dotted else []:
+        try:
+            current = current.final_target if current.is_alias else current
+            current = current.members[part]
+        except (KeyError, AttributeError, griffe.AliasResolutionError, griffe.CyclicAliasError):
+            return None
+    try:
+        return current.final_target if current.is_alias else current
+    except (griffe.AliasResolutionError, griffe.CyclicAliasError):
+        return None
+
+
+def _resolve(pkg: griffe.Module, obj: griffe.Object, target: str) -> griffe.Object | None:
+    module = obj.module
+    if target.startswith("."):  # relative to the module's package
+        base = module if module.is_init_module else module.parent
+        return _lookup(base, target.lstrip("."))
+    if target == PACKAGE or target.startswith(PACKAGE + "."):
+        return _lookup(pkg, target.removeprefix(PACKAGE).lstrip("."))
+    scopes = [obj if obj.kind is griffe.Kind.CLASS else None, obj.parent, module]
+    for scope in (s for s in scopes if s is not None and s.kind is not griffe.Kind.FUNCTION):
+        found = _lookup(scope, target)
+        if found is not None:
+            return found
+    return None
