@@ -524,10 +524,11 @@ class RSTRoles(griffe.Extension):
         _, short, target = match.groups()
         label = target.rsplit(".", 1)[-1] if short else target.lstrip(".")
         found = _resolve(pkg, obj, target)
-        if found is None and _external(target):
+        if found is None and _external(target, pkg.name):
             return f"`{label}`"
         if found is None:
-            location = f"{obj.relative_filepath}:{obj.lineno}" if obj.lineno else obj.path
+            line = obj.docstring.lineno if obj.docstring else obj.lineno
+            location = f"{obj.relative_filepath}:{line}"
             griffe.logger.warning(f"{location}: {match.group(0)} refers to no object")
             return f"`{label}`"
         if not _public(found.path) or (found.kind is griffe.Kind.ATTRIBUTE and not found.docstring):
@@ -535,10 +536,10 @@ class RSTRoles(griffe.Extension):
         return f"[`{label}`][{found.path}]"
 
 
-def _external(target: str) -> bool:
+def _external(target: str, package: str) -> bool:
     """A name of another package (``concurrent.futures.Executor``): shown, not linked."""
     first = target.split(".", 1)[0]
-    return bool(first) and first != PACKAGE and importlib.util.find_spec(first) is not None
+    return bool(first) and first != package and importlib.util.find_spec(first) is not None
 
 
 def _objects(obj: griffe.Object) -> Iterator[griffe.Object]:
@@ -568,8 +569,8 @@ def _resolve(pkg: griffe.Module, obj: griffe.Object, target: str) -> griffe.Obje
     if target.startswith("."):  # relative to the module's package
         base = module if module.is_init_module else module.parent
         return _lookup(base, target.lstrip("."))
-    if target == PACKAGE or target.startswith(PACKAGE + "."):
-        return _lookup(pkg, target.removeprefix(PACKAGE).lstrip("."))
+    if target == pkg.name or target.startswith(pkg.name + "."):
+        return _lookup(pkg, target.removeprefix(pkg.name).lstrip("."))
     scopes = [obj if obj.kind is griffe.Kind.CLASS else None, obj.parent, module]
     for scope in (s for s in scopes if s is not None and s.kind is not griffe.Kind.FUNCTION):
         found = _lookup(scope, target)

@@ -10,6 +10,7 @@ import re
 from pathlib import Path
 from types import SimpleNamespace
 
+import griffe
 import pinarm_site
 import pytest
 from mkdocs.exceptions import PluginError
@@ -215,3 +216,43 @@ def test_every_example_of_the_tour_gets_a_page() -> None:
     assert [next(iter(item.values())) for item in nav[1:]] == [
         f"examples/{key}/index.md" for key in tour.examples()
     ]
+
+
+def test_docstring_roles_become_links(caplog: pytest.LogCaptureFixture) -> None:
+    modules = {
+        "__init__.py": '"""See :mod:`demo.a` and :func:`.a.f`."""\nfrom demo.a import C\n',
+        "a.py": (
+            '"""Module: :func:`f`, :class:`C`, :meth:`C.m`."""\n'
+            "import concurrent.futures\n"
+            "def f():\n"
+            '    """:class:`~demo.C` (re-exported), :class:`concurrent.futures.Executor`,'
+            ' :func:`_hidden`, :func:`nowhere`."""\n'
+            "def _hidden(): ...\n"
+            "class C:\n"
+            '    """:meth:`m` of the class."""\n'
+            "    def m(self): ...\n"
+        ),
+    }
+    extensions = griffe.load_extensions(pinarm_site.RSTRoles())
+    with (
+        caplog.at_level("WARNING"),
+        griffe.temporary_visited_package(
+            "demo",
+            modules,
+            extensions=extensions,
+            resolve_aliases=True,
+            modules_collection=griffe.ModulesCollection(),
+        ) as pkg,
+    ):
+        assert pkg.docstring.value == "See [`demo.a`][demo.a] and [`a.f`][demo.a.f]."
+        a = pkg["a"]
+        assert a.docstring.value == (
+            "Module: [`f`][demo.a.f], [`C`][demo.a.C], [`C.m`][demo.a.C.m]."
+        )
+        assert a["f"].docstring.value == (
+            "[`C`][demo.a.C] (re-exported), `concurrent.futures.Executor`, `_hidden`, `nowhere`."
+        )
+        assert a["C"].docstring.value == "[`m`][demo.a.C.m] of the class."
+    unresolved = [r.getMessage() for r in caplog.records if "refers to no" in r.getMessage()]
+    assert len(unresolved) == 1
+    assert unresolved[0].endswith("demo/a.py:4: :func:`nowhere` refers to no object")
