@@ -114,10 +114,11 @@ def _cell(text: str, *, code: bool = False) -> str:
 
 
 def _link(target: griffe.Object) -> str:
-    """An autorefs link to a documented object (classes, functions, modules), else code."""
+    """Where an object is defined (its module), linked to the object when it is documented."""
+    where = target.path if target.kind is griffe.Kind.MODULE else target.parent.path
     if target.kind in (griffe.Kind.CLASS, griffe.Kind.FUNCTION, griffe.Kind.MODULE):
-        return f"[`{target.path}`][{target.path}]"
-    return f"`{target.path}`"
+        return f"[`{where}`][{target.path}]"
+    return f"`{where}`"
 
 
 def reference_markdown(package: griffe.Module, page: ModulePage) -> str:
@@ -308,16 +309,15 @@ def examples_index(results: dict[str, Any]) -> str:
         "and sets each value beside the number the source prints. These pages are generated "
         "from its results when the site is built (`make docs` runs the tour first).",
         "",
-        "| example | what | source | errata | checks | playbacks | figures |",
-        "| --- | --- | --- | ---: | ---: | ---: | ---: |",
+        "| example | what | source | errata | checks |",
+        "| --- | --- | --- | ---: | ---: |",
     ]
     for key, entry in results.items():
         errata = sum(1 for r in entry["rows"] if r["verdict"] == "erratum")
         checks = f"{sum(entry['checks'].values())}/{len(entry['checks'])}"
         lines.append(
             f"| [`{key}`]({key}/index.md) | {_cell(entry['title'])} | {_cell(entry['source'])} | "
-            f"{errata} | {checks} | {len(entry.get('playbacks', []))} | "
-            f"{len(entry.get('shown_figures', []))} |"
+            f"{errata} | {checks} |"
         )
     return "\n".join(lines) + "\n"
 
