@@ -149,6 +149,11 @@ class NotAnEquilibriumWarning(UserWarning):
         self.residual = residual
 
 
+class CacheWarning(UserWarning):
+    """A disk cache pinarm cannot trust (a folder owned by someone else or writable by others)
+    or cannot write: the work goes on without it."""
+
+
 class UnreachableError(PinarmError, ValueError):
     """A point of a constraint surface that the arm cannot reach.
 

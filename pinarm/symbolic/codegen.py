@@ -30,26 +30,47 @@ Cache. :func:`compile_dynamics` keeps the generated source in :func:`cache_direc
 else ``~/.cache/pinarm/symbolic``), one file per key: the SHA-256 of the URDF file's contents,
 of every number of the Pinocchio model the derivation reads (so ``with_gravity`` and
 ``with_scaled_inertias`` copies get their own entries), the gravity vector, the options, this
-module's :data:`FORMAT` and sympy's version. A hit skips the derivation: it reads, compiles and
-executes the file (milliseconds). Delete the folder to clear it.
+module's :data:`FORMAT` and sympy's version. A hit skips the derivation (milliseconds instead
+of seconds). Delete the folder to clear it.
+
+The cache executes nothing it did not write, with the guarantees Python's bytecode cache and
+numba's cache rely on, and more:
+
+* the folder is created with mode 0700 and used only when it belongs to the user and no one
+  else can write it (otherwise a :class:`~pinarm.errors.CacheWarning` says why, and the
+  dynamics are derived without the cache);
+* a file is read only when it is a regular file (a symbolic link is not followed), belongs to
+  the user and is writable by no one else;
+* a file is written atomically (a new temporary file in the folder, then ``os.replace``:
+  :mod:`pinarm.files`), its first line the SHA-256 of the key and of the whole source after it;
+  that digest is checked before anything is compiled, so a truncated, damaged or foreign file
+  (one with a copied ``KEY`` line) is never executed;
+* the verified module is compiled, executed and each of its functions run once at a random state
+  (shapes, finite values, τ = M a + C v + g, batch against scalar, τ against Pinocchio's RNEA);
+  any failure to read, verify, compile or run the file means that it is regenerated.
 """
 
 from __future__ import annotations
 
 import hashlib
+import hmac
 import json
+import logging
 import os
-import tempfile
+import stat
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy
+import pinocchio as pin
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 from sympy.printing.pycode import PythonCodePrinter
 
-from pinarm.errors import InputError
+from pinarm.errors import CacheWarning, InputError
+from pinarm.files import write_bytes
 from pinarm.robot import Robot
 from pinarm.symbolic.derive import DEFAULT_MAX_JOINTS, Derivation, derive, model_digest
 
@@ -57,6 +78,10 @@ FORMAT = 1
 """Version of the generated code; part of the cache key."""
 
 _FUNCTIONS = ("M", "C", "g", "tau", "M_batch", "C_batch", "g_batch", "tau_batch")
+_READ = os.O_RDONLY | os.O_CLOEXEC | os.O_NONBLOCK | getattr(os, "O_NOFOLLOW", 0)
+
+log = logging.getLogger("pinarm.symbolic")
+log.addHandler(logging.NullHandler())
 
 
 # ------------------------------------------------------------------------------ printing
@@ -347,6 +372,10 @@ def compile_dynamics(
 ) -> GeneratedDynamics:
     """Derive (or read from the cache) and compile the generated dynamics of ``robot``.
 
+    A cached file is used only when every check of the module docstring's "Cache" passes; any
+    failure to read, verify, compile or run it means that the source is derived again (and the
+    file rewritten): never an exception, never a result of a file pinarm did not write.
+
     Args:
         robot: a :class:`pinarm.Robot` with revolute and prismatic joints.
         parametric: functions take the parameter vector ``p`` (``PARAMETERS`` gives the order).
@@ -355,6 +384,10 @@ def compile_dynamics(
         cache: read and write the disk cache.
         cache_dir: the cache folder (default :func:`cache_directory`).
 
+    Warns:
+        CacheWarning: the cache folder is not a folder owned by the user and writable by no
+            one else, or cannot be created or written: the work goes on without the cache.
+
     Example:
         >>> dyn = compile_dynamics(pinarm.load("planar_2r"))      # doctest: +SKIP
         >>> dyn.tau([0.5, 0.2], [0.8, -0.3], [25.7, 8.3])           # doctest: +SKIP
@@ -362,31 +395,154 @@ def compile_dynamics(
     options = {"parametric": bool(parametric), "simplify": bool(simplify)}
     key = cache_key(robot, **options)
     folder = Path(cache_dir).expanduser() if cache_dir is not None else cache_directory()
-    path = folder / f"{_safe(robot.name)}-{key[:24]}.py"
-    if cache and path.is_file():
-        try:
-            source = path.read_text(encoding="utf-8")
-            loaded = _load(source, str(path), key, path, True)
-            if f"KEY = {key!r}" in source:
-                return loaded
-        except (OSError, SyntaxError, KeyError, ValueError, TypeError, NameError):
-            pass  # a damaged or foreign file: regenerate it
-    derivation = derive(robot, numeric=not parametric, simplify=simplify, max_joints=max_joints)
-    source = generate_source(derivation, parametric=parametric, key=key)
-    if cache:
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tmp-", suffix=".py")
-            with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                fh.write(source)
-            os.replace(tmp, path)
-        except OSError:
-            path = None  # type: ignore[assignment]  # read-only home: work without the cache
-    else:
-        path = None  # type: ignore[assignment]
-    return _load(
-        source, str(path) if path else f"<pinarm generated {robot.name}>", key, path, False
+    name = f"{_safe(robot.name)}-{key[:24]}.py"
+    folder_fd = _open_cache(folder) if cache else None
+    try:
+        if folder_fd is not None:
+            source = _read_entry(folder_fd, name, key)
+            if source is not None:
+                loaded = _trusted(source, folder / name, key, robot, parametric)
+                if loaded is not None:
+                    return loaded
+        derivation = derive(robot, numeric=not parametric, simplify=simplify, max_joints=max_joints)
+        source = generate_source(derivation, parametric=parametric, key=key)
+        path = None
+        if folder_fd is not None:
+            try:
+                write_bytes(name, _entry(key, source), mode=0o600, dir_fd=folder_fd)
+                path = folder / name
+            except OSError as exc:
+                _distrust(folder, f"cannot be written ({exc})")
+    finally:
+        if folder_fd is not None:
+            os.close(folder_fd)
+    return _load(source, str(path or f"<pinarm generated {robot.name}>"), key, path, False)
+
+
+# ------------------------------------------------------------------------------ the cache
+_DIGEST = b"# pinarm cache entry, sha256 of the key and the source: "
+_MAX_ENTRY_BYTES = 64 * 2**20
+"""Larger cache files are not read (generated modules of 6 joints take well under 1 MB)."""
+
+
+def _distrust(folder: Path, why: str) -> None:
+    warnings.warn(
+        f"pinarm: the code cache {folder} {why}; working without the cache",
+        CacheWarning,
+        stacklevel=3,
     )
+
+
+def _open_cache(folder: Path) -> int | None:
+    """A descriptor of the cache folder (created 0700), or None (with a warning) when it is
+    not a folder owned by the user that no one else can write."""
+    try:
+        folder.mkdir(mode=0o700, parents=True, exist_ok=True)
+        fd = os.open(folder, os.O_RDONLY | os.O_CLOEXEC | getattr(os, "O_DIRECTORY", 0))
+    except OSError as exc:
+        _distrust(folder, f"cannot be created or opened ({exc})")
+        return None
+    info = os.fstat(fd)
+    why = None
+    if info.st_uid != os.geteuid():
+        why = f"belongs to uid {info.st_uid}, not to this user (uid {os.geteuid()})"
+    elif info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+        why = f"is writable by others (mode {stat.filemode(info.st_mode)}; chmod 700 it)"
+    if why is not None:
+        os.close(fd)
+        _distrust(folder, why)
+        return None
+    return fd
+
+
+def _digest_line(key: str, body: bytes) -> bytes:
+    return _DIGEST + hashlib.sha256(key.encode() + b"\n" + body).hexdigest().encode()
+
+
+def _entry(key: str, source: str) -> bytes:
+    """The cache file of ``source``: a digest line, then the source."""
+    body = source.encode("utf-8")
+    return _digest_line(key, body) + b"\n" + body
+
+
+def _read_entry(folder_fd: int, name: str, key: str) -> str | None:
+    """The source in the cache file ``name`` if it is a regular file of the user's, writable by
+    no one else, whose whole content matches its recorded digest for ``key``; else None."""
+    try:
+        fd = os.open(name, _READ, dir_fd=folder_fd)
+    except OSError as exc:  # missing, or a symbolic link (ELOOP): regenerate
+        if not isinstance(exc, FileNotFoundError):
+            log.info("code cache %s: not read (%s)", name, exc)
+        return None
+    with os.fdopen(fd, "rb") as fh:
+        info = os.fstat(fh.fileno())
+        if not stat.S_ISREG(info.st_mode):
+            why = "not a regular file"
+        elif info.st_uid != os.geteuid():
+            why = f"owned by uid {info.st_uid}"
+        elif info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+            why = f"writable by others ({stat.filemode(info.st_mode)})"
+        elif info.st_size > _MAX_ENTRY_BYTES:
+            why = f"{info.st_size} bytes"
+        else:
+            why = None
+            data = fh.read(_MAX_ENTRY_BYTES + 1)
+    if why is None:
+        header, _, body = data.partition(b"\n")
+        if not hmac.compare_digest(header, _digest_line(key, body)):
+            why = "its content does not match its recorded digest"
+        else:
+            try:
+                return body.decode("utf-8")
+            except UnicodeDecodeError:
+                why = "not UTF-8"
+    log.info("code cache %s: not used (%s)", name, why)
+    return None
+
+
+def _trusted(
+    source: str, path: Path, key: str, robot: Robot, parametric: bool
+) -> GeneratedDynamics | None:
+    """The verified cached ``source`` compiled and run once, or None if anything fails."""
+    try:
+        loaded = _load(source, str(path), key, path, True)
+        if loaded.key != key or loaded.nq != robot.nq or loaded.name != robot.name:
+            raise ValueError("the module's KEY, NQ or NAME differ from the robot's")
+        _smoke_test(loaded, robot, parametric)
+    except Exception as exc:  # a cached file must never fail the caller: regenerate it
+        log.info("code cache %s: not used (%s: %s)", path.name, type(exc).__name__, exc)
+        return None
+    return loaded
+
+
+def _smoke_test(dyn: GeneratedDynamics, robot: Robot, parametric: bool) -> None:
+    """Run every function once: shapes, finite values, τ = M a + C v + g, the batch functions
+    against the scalar ones and, with the robot's numbers, τ against Pinocchio's RNEA."""
+    n = robot.nq
+    rng = numpy.random.default_rng(0)
+    q, v, a = (rng.uniform(-1.0, 1.0, n) for _ in range(3))
+    extra = (rng.uniform(0.5, 1.5, len(dyn.parameters)),) if parametric else ()
+    M, C, g, tau = dyn.M(q, *extra), dyn.C(q, v, *extra), dyn.g(q, *extra), dyn.tau(q, v, a, *extra)
+    batch = (
+        dyn.M_batch(q[None], *extra)[0],
+        dyn.C_batch(q[None], v[None], *extra)[0],
+        dyn.g_batch(q[None], *extra)[0],
+        dyn.tau_batch(q[None], v[None], a[None], *extra)[0],
+    )
+    for single, many, shape in zip(
+        (M, C, g, tau), batch, ((n, n), (n, n), (n,), (n,)), strict=True
+    ):
+        if not (single.shape == many.shape == shape and numpy.isfinite(single).all()):
+            raise ValueError(f"a function returned shape {single.shape}, expected {shape}")
+        _agree(single, many, "the batch and scalar functions")
+    _agree(tau, M @ a + C @ v + g, "tau and M a + C v + g")
+    if not parametric:
+        _agree(tau, pin.rnea(robot.model, robot.model.createData(), q, v, a), "Pinocchio's rnea")
+
+
+def _agree(x: numpy.ndarray, y: numpy.ndarray, what: str) -> None:
+    if not numpy.allclose(x, y, rtol=1e-9, atol=1e-9 * max(1.0, float(numpy.abs(y).max()))):
+        raise ValueError(f"the cached functions disagree with {what}")
 
 
 def _safe(name: str) -> str:

@@ -68,7 +68,7 @@ def test_disk_cache(tmp_path, monkeypatch):
     first = compile_dynamics(robot)
     assert not first.from_cache and first.path is not None
     assert first.path.parent == tmp_path / "symbolic" and first.path.is_file()
-    assert first.path.read_text() == first.source and first.key in first.source
+    assert first.path.read_text().endswith(first.source) and first.key in first.source
     second = compile_dynamics(robot)
     assert second.from_cache and second.source == first.source
     q = [0.5, 0.2]
