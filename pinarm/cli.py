@@ -258,6 +258,7 @@ def _play(args: argparse.Namespace, console: Console) -> int:
         speed=args.speed,
         open_browser=args.open,
         html=args.html,
+        host=args.host,
         console=console,
     )
 
@@ -347,6 +348,11 @@ def _parser() -> argparse.ArgumentParser:
     play.add_argument("--speed", type=float, default=1.0, help="playback speed factor")
     play.add_argument("--open", action="store_true", help="open the viewer in a browser")
     play.add_argument("--html", metavar="FILE", help="write a self-contained HTML file instead")
+    play.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="address the viewer listens on (default 127.0.0.1: this machine only)",
+    )
     play.set_defaults(run=_play)
 
     bench = sub.add_parser(

@@ -470,6 +470,7 @@ def play_command(
     open_browser: bool = False,
     html: str | Path | None = None,
     wait: bool = True,
+    host: str = "127.0.0.1",
     console: Console | None = None,
 ) -> int:
     """``pinarm play EXAMPLE``: run the example and play its motion in a live meshcat viewer.
@@ -481,6 +482,7 @@ def play_command(
         open_browser: open the viewer's URL in the default browser.
         html: write a self-contained HTML playback there instead of starting a viewer.
         wait: keep the viewer running until Ctrl-C (the server stops with the process).
+        host: the address the viewer listens on (``127.0.0.1``: this machine only).
 
     Returns:
         0 (errors raise a PinarmError).
@@ -518,7 +520,9 @@ def play_command(
         )
         console.print(escape(f"wrote {playback.path} ({playback.message})"))
         return 0
-    playback = play(item.robot, item.trajectory, speed=speed, overlays=_overlays(chosen))
+    playback = play(
+        item.robot, item.trajectory, speed=speed, overlays=_overlays(chosen), host=host
+    )
     console.print(escape(f"{title}: {playback.message}"))
     console.print(escape(f"meshcat viewer: {playback.url}"))
     if len(motions) > 1:

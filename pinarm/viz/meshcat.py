@@ -35,8 +35,9 @@ from pinarm.errors import InputError, PinarmError
 from pinarm.robot import Robot
 from pinarm.sim.trajectory import Trajectory
 from pinarm.validation import describe, scalar
-from pinarm.viz import _scene
+from pinarm.viz import _scene, server
 from pinarm.viz.overlays import Overlays
+from pinarm.viz.server import LOOPBACK
 
 __all__ = ["FRAME_BUDGET", "Playback", "export_html", "network_references", "play"]
 
@@ -288,13 +289,26 @@ def export_html(
     return _playback(robot, trajectory, scene, speed, message, path.name, path=path, size=size)
 
 
-def start_viewer() -> Any:
-    """Start a meshcat server on 127.0.0.1 (a subprocess) and return its ``meshcat.Visualizer``."""
+def start_viewer(host: str = LOOPBACK) -> Any:
+    """Start a meshcat server (a subprocess that ends with this process, see
+    :mod:`pinarm.viz.server`) and return its ``meshcat.Visualizer``.
+
+    Args:
+        host: the address its web and websocket server listens on (default ``127.0.0.1``:
+            this machine only).
+
+    The server process is ``viewer.window.server_proc``; :func:`pinarm.viz.server.stop`
+    stops it before this process ends.
+    """
     meshcat = _scene.require_meshcat()
+    started = server.start(host)
     try:
-        return meshcat.Visualizer()
+        viewer = meshcat.Visualizer(zmq_url=started.zmq_url)
     except (RuntimeError, OSError) as exc:
-        raise PinarmError(f"cannot start the meshcat server: {exc}") from None
+        server.stop(started.process)
+        raise PinarmError(f"cannot connect to the meshcat server: {exc}") from None
+    viewer.window.server_proc = started.process
+    return viewer
 
 
 def play(
@@ -309,6 +323,7 @@ def play(
     max_frames: int = FRAME_BUDGET,
     loop: bool = True,
     hold: float = 1.0,
+    host: str = LOOPBACK,
 ) -> Playback:
     """Play a trajectory in a live meshcat viewer.
 
@@ -326,6 +341,7 @@ def play(
         fps, max_frames: the frame rate [1/s] and the frame budget, as for :func:`export_html`.
         loop: repeat the animation (``"animation"`` mode).
         hold: seconds the final pose is held before the animation restarts [s].
+        host: where the server started for ``viewer=None`` listens (:func:`start_viewer`).
 
     Returns:
         A :class:`Playback` whose ``url`` is the viewer's address and ``viewer`` the
@@ -337,7 +353,7 @@ def play(
     if mode not in ("animation", "stream"):
         raise InputError("mode", "'animation' or 'stream'", describe(mode))
     if viewer is None:
-        viewer = start_viewer()
+        viewer = start_viewer(host)
     elif not hasattr(viewer, "window") or not callable(getattr(viewer, "set_object", None)):
         raise InputError("viewer", "a meshcat.Visualizer or None", describe(viewer))
     scene = _scene_for(viewer, robot, trajectory, speed, fps, max_frames, checked)

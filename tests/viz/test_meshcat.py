@@ -124,13 +124,12 @@ def test_errors_name_the_argument(tmp_path: Path, arm: pinarm.Robot, motion) -> 
 @pytest.fixture(scope="module")
 def live_viewer():
     """meshcat's server on 127.0.0.1 (a subprocess of this test), stopped afterwards."""
+    from pinarm.viz import server
     from pinarm.viz.meshcat import start_viewer
 
     viewer = start_viewer()
     yield viewer
-    process = viewer.window.server_proc
-    process.kill()
-    process.wait()
+    server.stop(viewer.window.server_proc)
 
 
 def test_play_in_a_live_server(live_viewer, arm: pinarm.Robot, motion) -> None:
