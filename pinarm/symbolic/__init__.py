@@ -2,9 +2,10 @@
 
 Three routes to the same dynamics, independent of one another:
 
-* :func:`derive` (:mod:`.derive`): the Lagrangian with sympy, from the Pinocchio model's
-  kinematic tree and inertias: M(q), the Christoffel symbols, C(q, q̇), g(q), T, V and the
-  Euler–Lagrange equations, exact (rational numbers or symbols ``m1, c1x, I1xx, d2x, g0``);
+* :func:`derive` (:mod:`.derive`; its result, a :class:`Derivation`, is in :mod:`.derivation`):
+  the Lagrangian with sympy, from the Pinocchio model's kinematic tree and inertias: M(q), the
+  Christoffel symbols, C(q, q̇), g(q), T, V and the Euler–Lagrange equations, exact (rational
+  numbers or symbols ``m1, c1x, I1xx, d2x, g0``);
 * :func:`compile_dynamics` (:mod:`.codegen`): the derived M, C, g and τ as generated Python
   functions (scalar ``math`` and numpy over batches), cached on disk;
 * :func:`poe_model` (:mod:`.poe`): M(q) and C(q, q̇) by the product-of-exponentials formulas of
@@ -18,7 +19,7 @@ Example::
     robot = pinarm.load("planar_2r_point_mass")
     d = symbolic.derive(robot, numeric=False)     # m1, c1x, m2, c2x, d2x, g0 as symbols
     d.M, d.C, d.g, d.christoffel, d.equations
-    print(d.latex())
+    print(symbolic.latex(d))
     dyn = symbolic.compile_dynamics(robot)        # generated closed form, cached
     dyn.tau([0.5, 0.2], [0.8, -0.3], [25.7, 8.3])
     symbolic.poe_model(robot).M([0.5, 0.2])       # MLS eq. (4.29)
@@ -35,15 +36,8 @@ from pinarm.symbolic.codegen import (
     generate,
     generate_source,
 )
-from pinarm.symbolic.derive import (
-    DEFAULT_MAX_JOINTS,
-    Derivation,
-    derive,
-    is_zero,
-    links,
-    nonzero_christoffel,
-    trig_polynomial,
-)
+from pinarm.symbolic.derivation import Derivation, nonzero_christoffel
+from pinarm.symbolic.derive import DEFAULT_MAX_JOINTS, derive, is_zero, links, trig_polynomial
 from pinarm.symbolic.poe import PoEModel, poe_mass_matrix, poe_model
 from pinarm.symbolic.printing import latex, text
 

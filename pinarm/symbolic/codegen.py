@@ -72,7 +72,8 @@ from sympy.printing.pycode import PythonCodePrinter
 from pinarm.errors import CacheWarning, InputError
 from pinarm.files import write_bytes
 from pinarm.robot import Robot
-from pinarm.symbolic.derive import DEFAULT_MAX_JOINTS, Derivation, derive, model_digest
+from pinarm.symbolic.derivation import Derivation
+from pinarm.symbolic.derive import DEFAULT_MAX_JOINTS, derive, model_digest
 
 FORMAT = 1
 """Version of the generated code; part of the cache key."""

@@ -10,7 +10,7 @@ import re
 
 import sympy as sp
 
-from pinarm.symbolic.derive import Derivation, nonzero_christoffel
+from pinarm.symbolic.derivation import Derivation, nonzero_christoffel
 
 _PATTERNS = (
     (re.compile(r"^qdd(\d+)$"), r"\\ddot{q}_{\1}"),

@@ -22,6 +22,7 @@ import pinarm
 from pinarm.symbolic import (
     derive,
     derive_command,
+    generate_source,
     is_zero,
     latex,
     nonzero_christoffel,
@@ -437,12 +438,11 @@ def test_latex_text_and_command_output():
     assert r"c_{2x}" in tex and r"\tau_{2}" in tex
     plain = text(d)
     assert "M11 = " in plain and "Gamma211 = " in plain and "= tau2" in plain
-    assert d.latex() == tex
     command = derive_command("planar_2r_point_mass", latex=False)
     assert command.startswith("planar_2r_point_mass: M(q)") and "parameters [SI]" in command
     assert r"\begin{align*}" in derive_command("planar_2r_point_mass", latex=True)
     with pytest.raises(pinarm.UnknownNameError):
         derive_command("no_such_robot", latex=False)
-    compile(d.python(), "<generated>", "exec")
+    compile(generate_source(d), "<generated>", "exec")
     with pytest.raises(dataclasses.FrozenInstanceError):
         d.M = None  # type: ignore[misc]
