@@ -8,7 +8,8 @@ matplotlib and playwright are imported when first used.
 - :mod:`pinarm.viz.plots`: tracking errors, efforts, tip paths, energy, eigenvalues, root loci,
   phase portraits as PNG files;
 - :mod:`pinarm.viz.site`: the tour's index page; :mod:`pinarm.viz.browser`: headless Chromium
-  screenshots.
+  and a local web server (the README's screenshots are :mod:`pinarm.screenshots`);
+- :mod:`pinarm.viz.server`: meshcat's server on 127.0.0.1, ending with its owner.
 """
 
 from pinarm.viz import plots
