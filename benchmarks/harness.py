@@ -64,6 +64,8 @@ from typing import Any
 
 import numpy as np
 
+from pinarm.files import write_text
+
 ROOT = Path(__file__).resolve().parent
 RESULTS_DIR = ROOT / "results"
 SCHEMA = 1
@@ -620,7 +622,7 @@ class Benchmark:
         directory.mkdir(parents=True, exist_ok=True)
         path = directory / f"{self.name}.json"
         text = json.dumps(_jsonable(self.payload()), indent=1, allow_nan=False, ensure_ascii=False)
-        path.write_text(_NUMBER_LIST.sub(_one_line, text) + "\n", encoding="utf-8")
+        write_text(path, _NUMBER_LIST.sub(_one_line, text) + "\n")
         return path
 
 

@@ -27,6 +27,7 @@ if __package__ in (None, ""):  # run as a file (python benchmarks/x.py): put the
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks import harness
+from pinarm.files import write_text
 
 #: Benchmark modules in the order they run and appear in RESULTS.md; any other module of
 #: benchmarks/ with a ``run`` function (see :func:`discover`) runs after them.
@@ -180,7 +181,7 @@ def write_report(results_dir: Path, path: Path = REPORT) -> Path:
     out = ["# pinarm benchmarks\n"]
     if not results:
         out.append("No results yet: run `python -m benchmarks.run`.\n")
-        path.write_text("\n".join(out), encoding="utf-8")
+        write_text(path, "\n".join(out))
         return path
     modes = {d["quick"] for _, d in results}
     mode = "quick" if modes == {True} else "full" if modes == {False} else "mixed quick/full"
@@ -231,7 +232,7 @@ def write_report(results_dir: Path, path: Path = REPORT) -> Path:
             section = f"## {name}\n\nreport failed: {type(exc).__name__}: {exc}\n"
         out.append(section.rstrip() + "\n")
     text = "\n".join(out).replace("\n\n\n", "\n\n")
-    path.write_text(text, encoding="utf-8")
+    write_text(path, text)
     return path
 
 

@@ -26,6 +26,7 @@ import pinocchio as pin
 import pinarm
 from benchmarks import harness
 from benchmarks.harness import Benchmark, Variant
+from pinarm.files import writer
 
 NAME = "scaling"
 ROBOTS = (
@@ -221,7 +222,8 @@ def plot(data: dict[str, Any], path: Path) -> Path:
     ax.legend(fontsize=8)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
+    with writer(path) as fh:
+        fig.savefig(fh, format=path.suffix.lstrip(".") or "png")
     plt.close(fig)
     return path
 

@@ -83,3 +83,46 @@ def test_wheel_carries_the_robots_and_loads_them(tmp_path: Path) -> None:
     assert Path(package).is_relative_to(site)
     assert Path(robots_dir) == Path(package) / "robots"
     assert abs(float(m11) - (3.5 + 0.96 + 2.4 * 0.9800665778412416)) < 1e-12
+
+
+def _pinarm_imports(path: Path) -> set[str]:
+    """The pinarm modules a source file imports (at any depth of the file)."""
+    import ast
+
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("pinarm"):
+            found.add(node.module)
+        elif isinstance(node, ast.Import):
+            found.update(a.name for a in node.names if a.name.startswith("pinarm"))
+    return found
+
+
+def test_imports_point_one_way() -> None:
+    """viz never imports the examples (the tour sits above it); the modules of symbolic import
+    each other without a cycle (the Derivation record has a module of its own)."""
+    package = Path(pinarm.__file__).parent
+    for path in (package / "viz").glob("*.py"):
+        upward = {
+            m for m in _pinarm_imports(path) if m.startswith(("pinarm.examples", "pinarm.cli"))
+        }
+        assert not upward, f"{path.name} imports {upward}"
+    graph = {
+        f"pinarm.symbolic.{p.stem}": {
+            m for m in _pinarm_imports(p) if m.startswith("pinarm.symbolic.")
+        }
+        for p in (package / "symbolic").glob("*.py")
+        if p.stem != "__init__"
+    }
+    done: set[str] = set()
+
+    def visit(module: str, path: tuple[str, ...]) -> None:
+        assert module not in path, f"import cycle: {' -> '.join((*path, module))}"
+        if module in done:
+            return
+        for target in graph.get(module, ()):
+            visit(target, (*path, module))
+        done.add(module)
+
+    for module in graph:
+        visit(module, ())

@@ -37,6 +37,7 @@ from pinarm.analysis import (
     region_of_attraction,
 )
 from pinarm.examples.report import Motion, Report, Row, compare, computed
+from pinarm.files import writer
 from pinarm.sim import Trajectory, simulate
 
 KEY = "pendubot"
@@ -109,7 +110,8 @@ def _figure(roa: object, out: Path) -> Path:
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=8)
     fig.tight_layout()
     path = out / "pendubot_roa.png"
-    fig.savefig(path, dpi=120)
+    with writer(path) as fh:
+        fig.savefig(fh, format="png", dpi=120)
     plt.close(fig)
     return path
 

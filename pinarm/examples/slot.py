@@ -34,6 +34,7 @@ from pinarm.sim.constrained import (
     simulate_constrained,
     simulate_reduced,
 )
+from pinarm.sim.trajectory import save_npz
 
 KEY = "slot"
 ROBOT = "planar_2r"
@@ -123,7 +124,8 @@ def run(out: Path | None = None) -> Report:
         perfect.save(folder / "perfect_model.npz")
         heavy.save(folder / "mass_error.npz")
         limited.save(folder / "torque_limited_qp.npz")
-        np.savez(folder / "reduced_model.npz", t=reduced.t, s=reduced.s, sdot=reduced.sdot)
+        arrays = {"t": reduced.t, "s": reduced.s, "sdot": reduced.sdot}
+        save_npz(folder / "reduced_model.npz", arrays)
 
     M_0 = robot.M(q_0)
     p = robot.parameters

@@ -29,7 +29,6 @@ import inspect
 import json
 import os
 import pkgutil
-import shutil
 import tempfile
 import time
 from collections.abc import Iterator, Sequence
@@ -48,6 +47,7 @@ import pinarm
 import pinarm.examples
 from pinarm.errors import InputError, PinarmError, UnknownNameError
 from pinarm.examples.report import Motion, Report
+from pinarm.files import make_folder, write_bytes, write_text
 from pinarm.sim import Trajectory
 
 # DESIGN.md's order; examples not listed here follow in alphabetical order.
@@ -90,10 +90,18 @@ def run_example(key: str, out: Path | None = None) -> Report:
         )
     module = available[key]
     if out is not None and "out" in inspect.signature(module.run).parameters:
-        folder = out / key
-        folder.mkdir(parents=True, exist_ok=True)
-        return module.run(out=folder)
+        return module.run(out=_folder(out / key))
     return module.run()
+
+
+def _folder(path: Path) -> Path:
+    """The output folder ``path``, created; a symbolic link or a file there is refused."""
+    try:
+        return make_folder(path)
+    except OSError as exc:
+        raise InputError(
+            "out", "a folder that can be created and written", str(path), str(exc)
+        ) from None
 
 
 def _format(value: object) -> str:
@@ -290,8 +298,7 @@ def write_media(report: Report, out_dir: Path, playbacks: bool = True) -> Media:
     """Playbacks and figures of one example in ``out_dir / report.key`` (see the module doc)."""
     from pinarm.viz import export_html
 
-    folder = out_dir / report.key
-    folder.mkdir(parents=True, exist_ok=True)
+    folder = _folder(out_dir / report.key)
     media = Media()
     for figure in report.figures:
         path = Path(figure)
@@ -300,9 +307,7 @@ def write_media(report: Report, out_dir: Path, playbacks: bool = True) -> Media:
             media.notes.append(f"figure {figure}: not found")
             continue
         if out_dir.resolve() not in path.resolve().parents:
-            copy = folder / path.name
-            shutil.copyfile(path, copy)
-            path = copy
+            path = write_bytes(folder / path.name, path.read_bytes())
         media.figures.append((_relative(path, out_dir), path.stem.replace("_", " ")))
     motions, notes = _declared(report, folder)
     media.notes.extend(notes)
@@ -394,12 +399,9 @@ def tour(
     console = console or Console()
     out_dir = None
     if out is not None:
-        out_dir = Path(out)
-        try:
-            out_dir.mkdir(parents=True, exist_ok=True)
-            probe = out_dir / ".pinarm-write-test"
-            probe.write_text("")
-            probe.unlink()
+        out_dir = _folder(Path(out))
+        try:  # a new file of a name no one can have planted, removed when closed
+            tempfile.TemporaryFile(dir=out_dir).close()
         except OSError as exc:
             raise InputError(
                 "out", "a folder that can be created and written", str(out), str(exc)
@@ -439,7 +441,7 @@ def tour(
     if out_dir is not None:
         for key, extra in extras.items():
             payload[key].update(extra)
-        (out_dir / "results.json").write_text(json.dumps(payload, indent=2, ensure_ascii=False))
+        write_text(out_dir / "results.json", json.dumps(payload, indent=2, ensure_ascii=False))
         from pinarm.viz.site import write_index
 
         write_index(

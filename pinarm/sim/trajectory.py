@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from pinarm.errors import InputError
+from pinarm.files import writer
 from pinarm.validation import array, describe
 
 FORMAT_VERSION = 1
@@ -26,7 +27,8 @@ def save_npz(path: str | os.PathLike[str], arrays: dict[str, np.ndarray]) -> Pat
     if path.suffix != ".npz":
         path = path.with_name(path.name + ".npz")
     try:
-        np.savez(path, **arrays)
+        with writer(path) as fh:
+            np.savez(fh, **arrays)
     except OSError as exc:
         raise InputError("path", "a writable file path", str(path), str(exc)) from None
     return path

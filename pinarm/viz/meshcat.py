@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from pinarm.errors import InputError, PinarmError
+from pinarm.files import write_text
 from pinarm.robot import Robot
 from pinarm.sim.trajectory import Trajectory
 from pinarm.validation import describe, scalar
@@ -282,7 +283,7 @@ def export_html(
         raise PinarmError(f"the exported page references the network: {references[:3]}")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(page, encoding="utf-8")
+        write_text(path, page)
     except OSError as exc:
         raise InputError("path", "a writable file path", str(path), str(exc)) from None
     size = path.stat().st_size

@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 
 from pinarm.errors import DependencyError, InputError
+from pinarm.files import writer
 from pinarm.robot import Robot
 from pinarm.sim.trajectory import Trajectory
 from pinarm.validation import array, describe
@@ -77,7 +78,8 @@ def _save(figure: Figure, path: str | Path) -> SavedFigure:
         raise InputError("path", "a file name ending in .png", str(path))
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        figure.savefig(path, dpi=DPI)
+        with writer(path) as fh:
+            figure.savefig(fh, format="png", dpi=DPI)
     except OSError as exc:
         raise InputError("path", "a writable file path", str(path), str(exc)) from None
     return SavedFigure(path, figure)

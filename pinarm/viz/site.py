@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from pinarm.errors import InputError
+from pinarm.files import write_text
 
 __all__ = ["Link", "Section", "TableRow", "write_index"]
 
@@ -214,7 +215,7 @@ def write_index(
     )
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(page, encoding="utf-8")
+        write_text(path, page)
     except OSError as exc:
         raise InputError("path", "a writable file path", str(path), str(exc)) from None
     return path
