@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from helpers import close
+from helpers import BUNDLED, close
 
 import pinarm
 from pinarm.errors import CacheWarning
@@ -38,6 +38,15 @@ def cached(tmp_path: Path, arm: pinarm.Robot):
     assert first.path is not None and not first.from_cache
     assert compile_dynamics(arm, cache_dir=folder).from_cache
     return folder, first
+
+
+@pytest.mark.parametrize("name", BUNDLED)
+def test_genuine_entries_are_served(name, tmp_path_factory) -> None:
+    """The checks accept what pinarm wrote: the second call of every bundled robot is a hit."""
+    folder = tmp_path_factory.getbasetemp() / "shared-cache"
+    robot = pinarm.load(name)
+    compile_dynamics(robot, cache_dir=folder)
+    assert compile_dynamics(robot, cache_dir=folder).from_cache
 
 
 def _right(dyn, arm: pinarm.Robot) -> None:
