@@ -262,32 +262,17 @@ def test_play_writes_a_playback_file(tmp_path, capsys):
 def test_play_serves_the_motion_on_localhost():
     """`pinarm play` starts meshcat on 127.0.0.1, prints its URL and serves the viewer there."""
     import os
-    import re
     import signal
-    import time
     import urllib.request
 
-    script = Path(sys.executable).with_name("pinarm")
-    process = subprocess.Popen(
-        [str(script), "play", "workspace_vs_joint"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        start_new_session=True,  # meshcat's server is a child: stop the whole group
-    )
+    from helpers import pinarm_process, read_until
+
+    process = pinarm_process("play", "workspace_vs_joint")
     try:
-        url, lines, deadline = None, [], time.monotonic() + 60
-        while url is None and time.monotonic() < deadline:
-            line = process.stdout.readline()
-            if not line:
-                break
-            lines.append(line)
-            match = re.search(r"meshcat viewer: (http://127\.0\.0\.1:\d+/static/)", line)
-            url = match.group(1) if match else None
-        assert url, "".join(lines)
+        url = read_until(process, r"meshcat viewer: (http://127\.0\.0\.1:\d+/static/)").group(1)
         with urllib.request.urlopen(url, timeout=10) as response:
             assert response.status == 200
             assert b"meshcat" in response.read().lower()
     finally:
-        os.killpg(process.pid, signal.SIGTERM)
+        os.killpg(process.pid, signal.SIGTERM)  # pinarm and its meshcat server
         process.wait(timeout=10)

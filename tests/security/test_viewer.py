@@ -15,10 +15,10 @@ import subprocess
 import sys
 import time
 import urllib.request
-from pathlib import Path
 
 import psutil
 import pytest
+from helpers import pinarm_process, read_until
 
 LOOPBACK = {"127.0.0.1", "::1"}
 
@@ -45,33 +45,13 @@ def _gone(processes: list[psutil.Process], timeout: float = 10.0) -> list[psutil
     return alive
 
 
-def _read_until(process: subprocess.Popen, pattern: str, timeout: float = 90.0) -> re.Match:
-    lines, deadline = [], time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        line = process.stdout.readline()
-        if not line:
-            break
-        lines.append(line)
-        match = re.search(pattern, line)
-        if match:
-            return match
-    raise AssertionError("".join(lines))
-
-
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
 def test_play_listens_on_loopback_and_stops_with_its_owner(signum) -> None:
-    script = Path(sys.executable).with_name("pinarm")
-    process = subprocess.Popen(
-        [str(script), "play", "planar_2r_tracking"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        start_new_session=True,  # the test's own Ctrl-C does not reach it
-    )
+    process = pinarm_process("play", "planar_2r_tracking")
     servers: list[psutil.Process] = []
     try:
-        url = _read_until(process, r"meshcat viewer: (http://127\.0\.0\.1:(\d+)/static/)")
-        _read_until(process, "Ctrl-C to stop")
+        url = read_until(process, r"meshcat viewer: (http://127\.0\.0\.1:(\d+)/static/)")
+        read_until(process, "Ctrl-C to stop")
         servers = _servers(psutil.Process(process.pid))
         assert servers, "no meshcat server process under `pinarm play`"
         sockets = [s for p in servers for s in _listening(p)]
@@ -106,7 +86,7 @@ def test_server_ends_when_its_owner_is_killed() -> None:
     )
     server = None
     try:
-        server = psutil.Process(int(_read_until(owner, r"^server (\d+)").group(1)))
+        server = psutil.Process(int(read_until(owner, r"^server (\d+)").group(1)))
         assert {ip for ip, _ in _listening(server)} <= LOOPBACK
         owner.kill()  # SIGKILL: no handler, no atexit runs in the owner
         owner.wait()
