@@ -34,6 +34,7 @@ import sys
 import threading
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from pinarm.errors import InputError, PinarmError
@@ -117,11 +118,15 @@ def start(host: str = LOOPBACK, timeout: float = START_TIMEOUT) -> ViewerServer:
         raise InputError("host", "an address such as '127.0.0.1' or '0.0.0.0'", describe(host))
     _hook()
     command = [sys.executable, "-u", "-m", "pinarm.viz.server", "--host", host]
+    env = dict(os.environ)  # the pinarm this process runs, also when it was put on sys.path
+    root = str(Path(__file__).resolve().parents[2])
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH")) if p)
     process = subprocess.Popen(
         [*command, "--owner", str(os.getpid())],
         stdin=subprocess.PIPE,  # its end of file tells the server that this process ended
         stdout=subprocess.PIPE,
         stderr=subprocess.DEVNULL,
+        env=env,
         bufsize=0,
     )
     _running.append(process)

@@ -107,12 +107,14 @@ def test_host_is_explicit_and_checked() -> None:
         server.start("")
     with pytest.raises(InputError, match="host"):
         server.start(7000)  # type: ignore[arg-type]
-    started = server.start("0.0.0.0")  # what a user asks for to reach it from elsewhere
+    # Another address of the loopback network: host= is applied, and nothing is exposed.
+    started = server.start("127.0.0.2")
     try:
+        assert started.web_url.startswith("http://127.0.0.2:")
         sockets = _listening(psutil.Process(started.process.pid))
         web = int(re.search(r":(\d+)/static/", started.web_url).group(1))
-        assert ("0.0.0.0", web) in sockets
-        assert {ip for ip, port in sockets if port != web} <= LOOPBACK  # ZMQ stays local
+        assert [ip for ip, port in sockets if port == web] == ["127.0.0.2"]
+        assert {ip for ip, port in sockets if port != web} == {"127.0.0.1"}  # ZMQ stays local
     finally:
         server.stop(started.process)
     assert started.process.poll() is not None
