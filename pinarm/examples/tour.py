@@ -94,10 +94,14 @@ def run_example(key: str, out: Path | None = None) -> Report:
     return module.run()
 
 
-def _folder(path: Path) -> Path:
-    """The output folder ``path``, created; a symbolic link or a file there is refused."""
+def _folder(path: Path, probe: bool = False) -> Path:
+    """The output folder ``path``, created; a symbolic link or a file there is refused. With
+    ``probe``, a file is written there first (a new temporary file, deleted when closed)."""
     try:
-        return make_folder(path)
+        make_folder(path)
+        if probe:
+            tempfile.TemporaryFile(dir=path).close()
+        return path
     except OSError as exc:
         raise InputError(
             "out", "a folder that can be created and written", str(path), str(exc)
@@ -399,13 +403,7 @@ def tour(
     console = console or Console()
     out_dir = None
     if out is not None:
-        out_dir = _folder(Path(out))
-        try:  # a new file of a name no one can have planted, removed when closed
-            tempfile.TemporaryFile(dir=out_dir).close()
-        except OSError as exc:
-            raise InputError(
-                "out", "a folder that can be created and written", str(out), str(exc)
-            ) from None
+        out_dir = _folder(Path(out), probe=True)
     keys = list(names) if names else list(examples())
     available = examples()
     for key in keys:

@@ -426,11 +426,13 @@ _MAX_ENTRY_BYTES = 64 * 2**20
 """Larger cache files are not read (generated modules of 6 joints take well under 1 MB)."""
 
 
-def _distrust(folder: Path, why: str) -> None:
+def _distrust(folder: Path, why: str, stacklevel: int = 3) -> None:
+    """Warn the caller of :func:`compile_dynamics` (``stacklevel`` frames up) that the cache at
+    ``folder`` is not used, and why."""
     warnings.warn(
         f"pinarm: the code cache {folder} {why}; working without the cache",
         CacheWarning,
-        stacklevel=3,
+        stacklevel=stacklevel,
     )
 
 
@@ -441,7 +443,7 @@ def _open_cache(folder: Path) -> int | None:
         folder.mkdir(mode=0o700, parents=True, exist_ok=True)
         fd = os.open(folder, os.O_RDONLY | os.O_CLOEXEC | getattr(os, "O_DIRECTORY", 0))
     except OSError as exc:
-        _distrust(folder, f"cannot be created or opened ({exc})")
+        _distrust(folder, f"cannot be created or opened ({exc})", stacklevel=4)
         return None
     info = os.fstat(fd)
     why = None
@@ -451,7 +453,7 @@ def _open_cache(folder: Path) -> int | None:
         why = f"is writable by others (mode {stat.filemode(info.st_mode)}; chmod 700 it)"
     if why is not None:
         os.close(fd)
-        _distrust(folder, why)
+        _distrust(folder, why, stacklevel=4)
         return None
     return fd
 
