@@ -38,7 +38,6 @@ from pinarm.sim.trajectory import Trajectory
 from pinarm.validation import describe, scalar
 from pinarm.viz import _scene, server
 from pinarm.viz.overlays import Overlays
-from pinarm.viz.server import LOOPBACK
 
 __all__ = ["FRAME_BUDGET", "Playback", "export_html", "network_references", "play"]
 
@@ -290,7 +289,7 @@ def export_html(
     return _playback(robot, trajectory, scene, speed, message, path.name, path=path, size=size)
 
 
-def start_viewer(host: str = LOOPBACK) -> Any:
+def start_viewer(host: str = server.LOOPBACK) -> Any:
     """Start a meshcat server (a subprocess that ends with this process, see
     :mod:`pinarm.viz.server`) and return its ``meshcat.Visualizer``.
 
@@ -324,7 +323,7 @@ def play(
     max_frames: int = FRAME_BUDGET,
     loop: bool = True,
     hold: float = 1.0,
-    host: str = LOOPBACK,
+    host: str = server.LOOPBACK,
 ) -> Playback:
     """Play a trajectory in a live meshcat viewer.
 
