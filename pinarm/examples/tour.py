@@ -29,7 +29,6 @@ import inspect
 import json
 import os
 import pkgutil
-import shutil
 import tempfile
 import time
 from collections.abc import Iterator, Sequence
@@ -48,6 +47,7 @@ import pinarm
 import pinarm.examples
 from pinarm.errors import InputError, PinarmError, UnknownNameError
 from pinarm.examples.report import Motion, Report
+from pinarm.files import make_folder, write_bytes, write_text
 from pinarm.sim import Trajectory
 
 # The sources' order (the notes, the exam, then MLS ch. 4); examples not listed here follow in
@@ -91,10 +91,22 @@ def run_example(key: str, out: Path | None = None) -> Report:
         )
     module = available[key]
     if out is not None and "out" in inspect.signature(module.run).parameters:
-        folder = out / key
-        folder.mkdir(parents=True, exist_ok=True)
-        return module.run(out=folder)
+        return module.run(out=_folder(out / key))
     return module.run()
+
+
+def _folder(path: Path, probe: bool = False) -> Path:
+    """The output folder ``path``, created; a symbolic link or a file there is refused. With
+    ``probe``, a file is written there first (a new temporary file, deleted when closed)."""
+    try:
+        make_folder(path)
+        if probe:
+            tempfile.TemporaryFile(dir=path).close()
+        return path
+    except OSError as exc:
+        raise InputError(
+            "out", "a folder that can be created and written", str(path), str(exc)
+        ) from None
 
 
 def _format(value: object) -> str:
@@ -291,8 +303,7 @@ def write_media(report: Report, out_dir: Path, playbacks: bool = True) -> Media:
     """Playbacks and figures of one example in ``out_dir / report.key`` (see the module doc)."""
     from pinarm.viz import export_html
 
-    folder = out_dir / report.key
-    folder.mkdir(parents=True, exist_ok=True)
+    folder = _folder(out_dir / report.key)
     media = Media()
     for figure in report.figures:
         path = Path(figure)
@@ -301,9 +312,7 @@ def write_media(report: Report, out_dir: Path, playbacks: bool = True) -> Media:
             media.notes.append(f"figure {figure}: not found")
             continue
         if out_dir.resolve() not in path.resolve().parents:
-            copy = folder / path.name
-            shutil.copyfile(path, copy)
-            path = copy
+            path = write_bytes(folder / path.name, path.read_bytes())
         media.figures.append((_relative(path, out_dir), path.stem.replace("_", " ")))
     motions, notes = _declared(report, folder)
     media.notes.extend(notes)
@@ -395,16 +404,7 @@ def tour(
     console = console or Console()
     out_dir = None
     if out is not None:
-        out_dir = Path(out)
-        try:
-            out_dir.mkdir(parents=True, exist_ok=True)
-            probe = out_dir / ".pinarm-write-test"
-            probe.write_text("")
-            probe.unlink()
-        except OSError as exc:
-            raise InputError(
-                "out", "a folder that can be created and written", str(out), str(exc)
-            ) from None
+        out_dir = _folder(Path(out), probe=True)
     keys = list(names) if names else list(examples())
     available = examples()
     for key in keys:
@@ -440,7 +440,7 @@ def tour(
     if out_dir is not None:
         for key, extra in extras.items():
             payload[key].update(extra)
-        (out_dir / "results.json").write_text(json.dumps(payload, indent=2, ensure_ascii=False))
+        write_text(out_dir / "results.json", json.dumps(payload, indent=2, ensure_ascii=False))
         from pinarm.viz.site import write_index
 
         write_index(
@@ -471,6 +471,7 @@ def play_command(
     open_browser: bool = False,
     html: str | Path | None = None,
     wait: bool = True,
+    host: str = "127.0.0.1",
     console: Console | None = None,
 ) -> int:
     """``pinarm play EXAMPLE``: run the example and play its motion in a live meshcat viewer.
@@ -482,6 +483,7 @@ def play_command(
         open_browser: open the viewer's URL in the default browser.
         html: write a self-contained HTML playback there instead of starting a viewer.
         wait: keep the viewer running until Ctrl-C (the server stops with the process).
+        host: the address the viewer listens on (``127.0.0.1``: this machine only).
 
     Returns:
         0 (errors raise a PinarmError).
@@ -519,7 +521,9 @@ def play_command(
         )
         console.print(escape(f"wrote {playback.path} ({playback.message})"))
         return 0
-    playback = play(item.robot, item.trajectory, speed=speed, overlays=_overlays(chosen))
+    playback = play(
+        item.robot, item.trajectory, speed=speed, overlays=_overlays(chosen), host=host
+    )
     console.print(escape(f"{title}: {playback.message}"))
     console.print(escape(f"meshcat viewer: {playback.url}"))
     if len(motions) > 1:
