@@ -19,6 +19,7 @@
 
 from __future__ import annotations
 
+import builtins
 import functools
 import html
 import html.parser
@@ -537,9 +538,12 @@ class RSTRoles(griffe.Extension):
 
 
 def _external(target: str, package: str) -> bool:
-    """A name of another package (``concurrent.futures.Executor``): shown, not linked."""
+    """A builtin (``OSError``) or a name of another package (``concurrent.futures.Executor``):
+    shown, not linked."""
     first = target.split(".", 1)[0]
-    return bool(first) and first != package and importlib.util.find_spec(first) is not None
+    if not first or first == package:
+        return False
+    return hasattr(builtins, first) or importlib.util.find_spec(first) is not None
 
 
 def _objects(obj: griffe.Object) -> Iterator[griffe.Object]:

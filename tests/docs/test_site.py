@@ -226,7 +226,7 @@ def test_docstring_roles_become_links(caplog: pytest.LogCaptureFixture) -> None:
             "import concurrent.futures\n"
             "def f():\n"
             '    """:class:`~demo.C` (re-exported), :class:`concurrent.futures.Executor`,'
-            ' :func:`_hidden`, :func:`nowhere`."""\n'
+            ' :exc:`OSError`, :func:`_hidden`, :func:`nowhere`."""\n'
             "def _hidden(): ...\n"
             "class C:\n"
             '    """:meth:`m` of the class."""\n'
@@ -250,7 +250,8 @@ def test_docstring_roles_become_links(caplog: pytest.LogCaptureFixture) -> None:
             "Module: [`f`][demo.a.f], [`C`][demo.a.C], [`C.m`][demo.a.C.m]."
         )
         assert a["f"].docstring.value == (
-            "[`C`][demo.a.C] (re-exported), `concurrent.futures.Executor`, `_hidden`, `nowhere`."
+            "[`C`][demo.a.C] (re-exported), `concurrent.futures.Executor`, `OSError`, "
+            "`_hidden`, `nowhere`."
         )
         assert a["C"].docstring.value == "[`m`][demo.a.C.m] of the class."
     unresolved = [r.getMessage() for r in caplog.records if "refers to no" in r.getMessage()]
