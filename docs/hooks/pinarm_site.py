@@ -247,7 +247,7 @@ def example_markdown(key: str, entry: dict[str, Any], folder: Path) -> str:
     titles = {m["name"]: m.get("title") or m["name"] for m in entry.get("motions", [])}
     errata = sum(1 for r in entry["rows"] if r["verdict"] == "erratum")
     lines = [
-        f"# {entry['title']}",
+        f"# {_cell(entry['title'])}",
         "",
         f"**Tour key** `{key}` · **source** {_cell(entry['source'])} · **errata** {errata} · "
         f"**checks** {sum(entry['checks'].values())}/{len(entry['checks'])} passed",

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import html
 import importlib
 import inspect
 import json
@@ -50,7 +51,8 @@ def test_pages_of_every_area_and_example(site: Path, tour_dir: Path) -> None:
     overview = _html(site, "examples")
     for key in results:
         page = _html(site, f"examples/{key}")
-        assert results[key]["title"] in page or key in page
+        title = re.search(r"<h1[^>]*>(.*?)<", page, re.S).group(1)
+        assert html.unescape(title).strip() == results[key]["title"]
         assert f'href="{key}/"' in overview
         for path in results[key]["playbacks"] + results[key]["shown_figures"]:
             assert (site / "examples" / key / Path(path).name).is_file(), path
