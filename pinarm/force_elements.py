@@ -144,25 +144,25 @@ def assemble(
     damping = np.zeros((n, n))
     coulomb = np.zeros(n)
     all_specs = list(specs)
-    for joint, (viscous, friction) in (urdf_dynamics or {}).items():
+    for name, (viscous, friction) in (urdf_dynamics or {}).items():
         if viscous:
-            all_specs.append(ForceElementSpec("viscous", (joint,), viscous))
+            all_specs.append(ForceElementSpec("viscous", (name,), viscous))
         if friction:
-            all_specs.append(ForceElementSpec("coulomb", (joint,), friction))
+            all_specs.append(ForceElementSpec("coulomb", (name,), friction))
     for spec in all_specs:
         idx = []
-        for joint in spec.joints:
-            if joint not in slots:
+        for name in spec.joints:
+            if name not in slots:
                 raise MetadataError(
-                    f"force element {spec.kind} names joint {joint!r}, which the model lacks "
+                    f"force element {spec.kind} names joint {name!r}, which the model lacks "
                     f"(joints: {', '.join(slots)})"
                 )
-            if not slots[joint].scalar:
+            if not slots[name].scalar:
                 raise MetadataError(
-                    f"force element {spec.kind} on joint {joint!r}: only joints with one "
+                    f"force element {spec.kind} on joint {name!r}: only joints with one "
                     f"coordinate (revolute, prismatic) can carry force elements"
                 )
-            idx.append(slots[joint].idx_v)
+            idx.append(slots[name].idx_v)
         if spec.kind in ("spring", "damper"):
             a, b = idx
             direction = np.zeros(n)

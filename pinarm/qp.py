@@ -429,20 +429,21 @@ def kkt_residuals(data: QPData, result: QPResult) -> KKTResiduals:
     stationarity = data.H @ x + data.g_vec
     primal = 0.0
     complementarity = 0.0
-    if data.n_eq:
-        stationarity = stationarity + data.A.T @ y
-        primal = float(np.max(np.abs(data.A @ x - data.b)))
-    if data.n_in:
-        stationarity = stationarity + data.C.T @ z
-        cx = data.C @ x
-        violation = np.maximum(np.maximum(cx - data.u, data.l - cx), 0.0)
+    A, b, C, l, u = data.A, data.b, data.C, data.l, data.u  # noqa: E741
+    if data.n_eq and A is not None and b is not None:
+        stationarity = stationarity + A.T @ y
+        primal = float(np.max(np.abs(A @ x - b)))
+    if data.n_in and C is not None and l is not None and u is not None:
+        stationarity = stationarity + C.T @ z
+        cx = C @ x
+        violation = np.maximum(np.maximum(cx - u, l - cx), 0.0)
         primal = max(primal, float(violation.max()))
         with np.errstate(invalid="ignore"):
-            upper_gap = np.where(np.isfinite(data.u), np.abs(data.u - cx), 0.0)
-            lower_gap = np.where(np.isfinite(data.l), np.abs(cx - data.l), 0.0)
+            upper_gap = np.where(np.isfinite(u), np.abs(u - cx), 0.0)
+            lower_gap = np.where(np.isfinite(l), np.abs(cx - l), 0.0)
         terms = np.where(z > 0, z * upper_gap, -z * lower_gap)
-        wrong_sign = np.where(np.isfinite(data.u), 0.0, np.maximum(z, 0.0)) + np.where(
-            np.isfinite(data.l), 0.0, np.maximum(-z, 0.0)
+        wrong_sign = np.where(np.isfinite(u), 0.0, np.maximum(z, 0.0)) + np.where(
+            np.isfinite(l), 0.0, np.maximum(-z, 0.0)
         )
         complementarity = float(np.max(np.abs(terms) + wrong_sign))
     return KKTResiduals(primal, float(np.max(np.abs(stationarity))), complementarity)

@@ -489,6 +489,7 @@ class Scene:
             self.viewer[f"{OVERLAYS}/trace/{j}"].set_property("visible", False)
 
     def _arrow(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        assert self.force is not None and self.poses.tip is not None  # only with a force
         f = self.force[k]
         norm = float(np.linalg.norm(f))
         length = self.force_scale * norm
@@ -510,13 +511,13 @@ class Scene:
         keys = [(k, float(self.frames.times[k]) * fps) for k in range(len(self.frames.times))]
         if hold > 0 and len(keys) > 1:
             keys.append((keys[-1][0], keys[-1][1] + hold * fps))
-        tip_on = self.poses.tip is not None and self.overlays.trace
+        tips = self.poses.tip if self.overlays.trace else None
         for k, time in keys:
             with anim.at_frame(self.viewer, time) as frame:
                 for g, name in enumerate(self.poses.names):
                     frame[f"{ROBOT}/visuals/{name}"].set_transform(self.poses.placements[k, g])
-                if tip_on:
-                    frame[f"{OVERLAYS}/tip"].set_transform(_matrix(p=self.poses.tip[k]))
+                if tips is not None:
+                    frame[f"{OVERLAYS}/tip"].set_transform(_matrix(p=tips[k]))
                 if self.force is not None:
                     shaft, head = self._arrow(k)
                     frame[f"{OVERLAYS}/force"].set_transform(_unscaled(shaft))

@@ -90,6 +90,7 @@ def launch() -> Iterator[Any]:
             if has_webgl or extra:
                 break
             browser.close()
+        assert browser is not None  # the loop runs at least once
         try:
             yield browser
         finally:

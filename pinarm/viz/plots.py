@@ -13,7 +13,7 @@ ratios [-].
 from __future__ import annotations
 
 import re
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NamedTuple
 
@@ -697,11 +697,13 @@ def root_locus(
             label="open-loop zeros",
         )
     marked = []
-    named = marks.items() if isinstance(marks, Mapping) else ((None, k) for k in marks)
+    named: Iterable[tuple[str | None, float]] = (
+        marks.items() if isinstance(marks, Mapping) else ((None, k) for k in marks)
+    )
     suffix = f" {unit}" if unit else ""
-    for name, k in named:
+    for mark, k in named:
         r = np.roots(den + float(k) * padded)
-        label = f"{gain} = {float(k):.4g}{suffix}" + (f" ({name})" if name else "")
+        label = f"{gain} = {float(k):.4g}{suffix}" + (f" ({mark})" if mark else "")
         ax.plot(r.real, r.imag, "D", ms=6, label=label)
         marked.append(r)
     # The window: the open-loop poles and zeros, the marked poles, and the branches as far
@@ -818,7 +820,9 @@ def phase_portrait(
             raise InputError("flow", "f(x) of shape (2,)", describe(value))
         U[idx], V[idx] = value
     paths = [_array(p, "trajectories", 2) for p in trajectories]
-    panels = list((levels or {None: None}).items())
+    panels: list[tuple[str | None, Callable[[np.ndarray], float] | None]] = (
+        list(levels.items()) if levels else [(None, None)]
+    )
     figure = _figure(1, len(panels), (4.6 * len(panels) + 0.6, 4.4))
     for ax, (name, lyapunov) in zip(figure.axes, panels, strict=True):
         ax.streamplot(X, Y, U, V, density=density, color="tab:blue", linewidth=0.7, arrowsize=0.9)

@@ -141,12 +141,14 @@ def start(host: str = LOOPBACK, timeout: float = START_TIMEOUT) -> ViewerServer:
 def _addresses(process: subprocess.Popen, timeout: float) -> dict[str, str]:
     found: dict[str, str] = {}
     deadline = time.monotonic() + timeout
+    stdout = process.stdout
+    assert stdout is not None, "the server is started with stdout=PIPE"
     with selectors.DefaultSelector() as selector:
-        selector.register(process.stdout, selectors.EVENT_READ)
+        selector.register(stdout, selectors.EVENT_READ)
         while "web_url" not in found:
             if not selector.select(max(0.0, deadline - time.monotonic())):
                 raise PinarmError(f"the meshcat server did not start within {timeout:g} s")
-            line = process.stdout.readline().decode("utf-8", "replace").strip()
+            line = stdout.readline().decode("utf-8", "replace").strip()
             if not line:
                 status = process.wait()
                 raise PinarmError(f"the meshcat server exited at start (status {status})")
@@ -154,7 +156,7 @@ def _addresses(process: subprocess.Popen, timeout: float) -> dict[str, str]:
             if name == "error":
                 raise PinarmError(f"cannot start the meshcat server: {value}")
             found[name] = value
-    process.stdout.close()
+    stdout.close()
     return found
 
 
