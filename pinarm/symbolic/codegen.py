@@ -178,10 +178,10 @@ def _function(
         lines.append(
             f"    out = numpy.zeros(({arguments[0]}.shape[0], {', '.join(map(str, shape))}))"
         )
-        for k, t in text.items():
-            lines.append(f"    out[:, {', '.join(map(str, k))}] = {t}")
-            if symmetric and k[0] != k[1]:
-                lines.append(f"    out[:, {k[1]}, {k[0]}] = out[:, {k[0]}, {k[1]}]")
+        for index, t in text.items():
+            lines.append(f"    out[:, {', '.join(map(str, index))}] = {t}")
+            if symmetric and index[0] != index[1]:
+                lines.append(f"    out[:, {index[1]}, {index[0]}] = out[:, {index[0]}, {index[1]}]")
         lines.append("    return out")
     elif len(shape) == 1:
         body = ", ".join(text.get((i,), "0.0") for i in range(shape[0]))
@@ -228,10 +228,11 @@ def generate_source(derivation: Derivation, *, parametric: bool = False, key: st
     tau = M * qdd + C * qd + g
     parameters = list(derivation.parameters) if parametric else []
     q, v, a = derivation.q, derivation.qd, derivation.qdd
-    m_entries = {(i, j): M[i, j] for i in range(n) for j in range(i, n)}
-    c_entries = {(i, j): C[i, j] for i in range(n) for j in range(n)}
-    g_entries = {(i,): g[i] for i in range(n)}
-    t_entries = {(i,): tau[i] for i in range(n)}
+    Entries = dict[tuple[int, ...], sp.Expr]
+    m_entries: Entries = {(i, j): M[i, j] for i in range(n) for j in range(i, n)}
+    c_entries: Entries = {(i, j): C[i, j] for i in range(n) for j in range(n)}
+    g_entries: Entries = {(i,): g[i] for i in range(n)}
+    t_entries: Entries = {(i,): tau[i] for i in range(n)}
     lines = _header(derivation, parametric, key)
     for batch in (False, True):
         suffix = "_batch" if batch else ""

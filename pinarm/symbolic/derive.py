@@ -160,8 +160,8 @@ def links(robot: Robot, max_joints: int | None = DEFAULT_MAX_JOINTS) -> tuple[Li
                 f"joint {name!r} ({kind_name}: {what}) in robot {robot.name!r}",
                 "symbolic derivation supports fixed-base trees of 1-DOF joints only",
             )
-        kind, axis = _AXES[kind_name]
-        axis = np.array(joint.extract().axis if axis is None else axis, dtype=float)
+        kind, fixed_axis = _AXES[kind_name]
+        axis = np.array(joint.extract().axis if fixed_axis is None else fixed_axis, dtype=float)
         placement = model.jointPlacements[jid]
         inertia = model.inertias[jid]
         out.append(
@@ -657,7 +657,7 @@ def _derive(
         equations=equations,
         parameters=dict(params.values),
         numeric=numeric,
-        gravity=tuple(float(x) for x in gravity),
+        gravity=(float(gravity[0]), float(gravity[1]), float(gravity[2])),
         seconds=time.perf_counter() - start,
         simplified=simplify and not tidy.ran_out,
     )
