@@ -108,8 +108,8 @@ class Slot:
         if not isinstance(robot, Robot):
             raise InputError("robot", "a pinarm.Robot (see pinarm.load)", describe(robot))
         p = robot.parameters
-        lengths = (p.get("l1", p.get("L1")), p.get("l2", p.get("L2")))
-        if robot.nv != 2 or robot.nq != 2 or None in lengths:
+        l1, l2 = p.get("l1", p.get("L1")), p.get("l2", p.get("L2"))
+        if robot.nv != 2 or robot.nq != 2 or l1 is None or l2 is None:
             raise InputError(
                 "robot",
                 "a planar two-link arm (nq = nv = 2, parameters l1, l2)",
@@ -118,7 +118,7 @@ class Slot:
         if elbow not in ("down", "up"):
             raise InputError("elbow", "'down' or 'up'", repr(elbow))
         self.robot = robot
-        self.l1, self.l2 = float(lengths[0]), float(lengths[1])
+        self.l1, self.l2 = float(l1), float(l2)
         self.point = frozen(vector(point, 2, "point"))
         self.angle = scalar(angle, "angle")
         self.elbow = elbow
