@@ -32,10 +32,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Protocol
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.errors import InputError, SingularityError, UnreachableError
 from pinarm.robot import Robot
@@ -49,13 +50,13 @@ class HolonomicConstraint(Protocol):
 
     dim: int
 
-    def value(self, q: np.ndarray) -> np.ndarray:
+    def value(self, q: np.ndarray) -> NDArray[np.float64]:
         """h(q) [m for the slot], shape (k,)."""
 
-    def gradient(self, q: np.ndarray) -> np.ndarray:
+    def gradient(self, q: np.ndarray) -> NDArray[np.float64]:
         """G(q) = ∂h/∂q, shape (k, nv)."""
 
-    def gradient_dot_v(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def gradient_dot_v(self, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
         """Ġ(q, v) v, the velocity product of ḧ = G a + Ġ v, shape (k,)."""
 
     def evaluate(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -101,7 +102,7 @@ class Slot:
     def __init__(
         self,
         robot: Robot,
-        point: Any = (1.2, 0.0),
+        point: ArrayLike = (1.2, 0.0),
         angle: float = math.pi / 3,
         elbow: str = "down",
     ) -> None:
@@ -144,26 +145,26 @@ class Slot:
         J = pin.getFrameJacobian(model, data, fid, _LWA)[:2]
         return placement.translation[:2], J
 
-    def _bias(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def _bias(self, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
         """J̇_xy v of the tip [m/s²], shape (2,)."""
         model, data, fid = self._model, self._data, self._fid
         pin.forwardKinematics(model, data, q, v, self._zero)
         return pin.getFrameClassicalAcceleration(model, data, fid, _LWA).linear[:2]
 
     # ------------------------------------------------------------------- constraint
-    def value(self, q: Any) -> np.ndarray:
+    def value(self, q: ArrayLike) -> NDArray[np.float64]:
         """h(q) = (p(q) − point) · n [m], shape (1,)."""
         q = vector(q, 2, "q")
         p = self.robot.frame_position(q)[:2]
         return np.array([(p - self.point) @ self.normal])
 
-    def gradient(self, q: Any) -> np.ndarray:
+    def gradient(self, q: ArrayLike) -> NDArray[np.float64]:
         """∂h/∂q = nᵀ J_p(q) [m/rad], shape (1, 2): its row is MLS's ∇h(θ)."""
         q = vector(q, 2, "q")
         _, J = self._tip(q)
         return (self.normal @ J)[None, :]
 
-    def gradient_dot_v(self, q: Any, v: Any) -> np.ndarray:
+    def gradient_dot_v(self, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """d/dt(∂h/∂q) q̇ = n · (J̇_p q̇) [m/s²], shape (1,)."""
         q = vector(q, 2, "q")
         v = vector(v, 2, "v")
@@ -180,19 +181,19 @@ class Slot:
         return np.array([(p - self.point) @ n]), (n @ J)[None, :], np.array([n @ bias])
 
     # --------------------------------------------------------- slot coordinate s
-    def coordinate(self, q: Any) -> float:
+    def coordinate(self, q: ArrayLike) -> float:
         """s = (p(q) − point) · t [m]: the tip's position along the slot."""
         q = vector(q, 2, "q")
         return float((self.robot.frame_position(q)[:2] - self.point) @ self.direction)
 
-    def coordinate_rate(self, q: Any, v: Any) -> float:
+    def coordinate_rate(self, q: ArrayLike, v: ArrayLike) -> float:
         """ṡ = t · J_p(q) q̇ [m/s]."""
         q = vector(q, 2, "q")
         v = vector(v, 2, "v")
         _, J = self._tip(q)
         return float(self.direction @ (J @ v))
 
-    def position(self, s: float) -> np.ndarray:
+    def position(self, s: float) -> NDArray[np.float64]:
         """(x(s), y(s)) = point + s t [m], shape (2,)."""
         return self.point + scalar(s, "s") * self.direction
 
@@ -206,7 +207,7 @@ class Slot:
         return x, y, R
 
     # ------------------------------------------------------ parameterization f(s)
-    def f(self, s: float) -> np.ndarray:
+    def f(self, s: float) -> NDArray[np.float64]:
         """θ = f(s) [rad], shape (2,): MLS's printed inverse kinematics (elbow down).
 
         θ1 = atan2(y, x) ± cos⁻¹((R² + l1² − l2²) / (2 l1 R)), θ2 = π ± cos⁻¹((l1² + l2² − R²) /
@@ -226,7 +227,7 @@ class Slot:
             return np.array([phi + beta, math.pi + gamma])
         return np.array([phi - beta, math.pi - gamma])
 
-    def jacobian(self, s: float) -> np.ndarray:
+    def jacobian(self, s: float) -> NDArray[np.float64]:
         """J = ∂f/∂s [rad/m], shape (2,): MLS's J with the square restored (module docstring).
 
         Raises:
@@ -238,7 +239,7 @@ class Slot:
         x, y, R = self._distance(s)
         return self._jacobian(s, x, y, R)
 
-    def _jacobian(self, s: float, x: float, y: float, R: float) -> np.ndarray:
+    def _jacobian(self, s: float, x: float, y: float, R: float) -> NDArray[np.float64]:
         l1, l2 = self.l1, self.l2
         ca, sa = self.direction
         R2 = R * R
@@ -278,7 +279,7 @@ class Slot:
         d2f = -np.linalg.solve(Jp, bias)
         return SlotPoint(float(s), q, J, d2f)
 
-    def jacobian_dot(self, s: float, sdot: float) -> np.ndarray:
+    def jacobian_dot(self, s: float, sdot: float) -> NDArray[np.float64]:
         """J̇ = d/dt (∂f/∂s) = ∂²f/∂s² ṡ [rad/(m s)], shape (2,)."""
         return self.at(s).d2f * scalar(sdot, "sdot")
 
@@ -292,7 +293,7 @@ def _clip(x: float) -> float:
     return -1.0 if x < -1.0 else (1.0 if x > 1.0 else x)
 
 
-def printed_jacobian(slot: Slot, s: float) -> np.ndarray:
+def printed_jacobian(slot: Slot, s: float) -> NDArray[np.float64]:
     """MLS §6.3's J(s) exactly as printed (its first entry lacks a square; for comparison).
 
     Written for MLS's point (l, 0) and elbow down; ``slot.point`` must lie on the x axis.
@@ -310,7 +311,7 @@ def printed_jacobian(slot: Slot, s: float) -> np.ndarray:
     return np.array([first, second])
 
 
-def printed_h(slot: Slot, q: Any) -> float:
+def printed_h(slot: Slot, q: ArrayLike) -> float:
     """MLS's closed form h(θ) = −l1 sin(θ1 − α) − l2 sin(θ1 + θ2 − α) − l sin α [m]."""
     q = vector(q, 2, "q")
     l0, a = float(slot.point[0]), slot.angle
@@ -319,7 +320,7 @@ def printed_h(slot: Slot, q: Any) -> float:
     ) + slot.point[1] * math.cos(a)
 
 
-def printed_gradient(slot: Slot, q: Any) -> np.ndarray:
+def printed_gradient(slot: Slot, q: ArrayLike) -> NDArray[np.float64]:
     """MLS's ∇h(θ) = (−l1 cos(θ1 − α) − l2 cos(θ12 − α), −l2 cos(θ12 − α)) [m/rad]."""
     q = vector(q, 2, "q")
     a = slot.angle

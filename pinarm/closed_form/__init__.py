@@ -51,6 +51,7 @@ from types import MappingProxyType, ModuleType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.errors import InputError, MetadataError, UnknownNameError
 from pinarm.validation import describe
@@ -82,7 +83,7 @@ class Erratum:
 # Helpers shared by the robot modules (defined before the modules are imported below).
 
 
-def state(x: Any, n: int, name: str) -> np.ndarray:
+def state(x: ArrayLike, n: int, name: str) -> NDArray[np.float64]:
     """``x`` as a finite float64 array of shape (..., n); raise InputError naming ``name``."""
     if isinstance(x, str | bytes) or x is None:
         raise InputError(name, f"an array of shape (..., {n})", describe(x))
@@ -115,7 +116,7 @@ def require(p: Mapping[str, float], names: Sequence[str], robot: str) -> tuple[f
     return values
 
 
-def _gravity(gravity: Any) -> np.ndarray:
+def _gravity(gravity: ArrayLike) -> NDArray[np.float64]:
     if isinstance(gravity, str | bytes) or gravity is None:
         raise InputError("gravity", "a vector of 3 numbers [m/s²]", describe(gravity))
     try:
@@ -133,7 +134,7 @@ def _gravity(gravity: Any) -> np.ndarray:
 GRAVITY_TOLERANCE = 1e-12
 
 
-def g0_along(gravity: Any, axis: int, ignored: Iterable[int], robot: str) -> float:
+def g0_along(gravity: ArrayLike, axis: int, ignored: Iterable[int], robot: str) -> float:
     """The source's g0 = −``gravity[axis]`` [m/s²] (gravity along −axis).
 
     Components listed in ``ignored`` do no work on this robot (they are represented exactly, as
@@ -154,25 +155,25 @@ def g0_along(gravity: Any, axis: int, ignored: Iterable[int], robot: str) -> flo
     return float(-g[axis])
 
 
-def matrix(rows: Sequence[Sequence[Any]]) -> np.ndarray:
+def matrix(rows: Sequence[Sequence[Any]]) -> NDArray[np.float64]:
     """Stack broadcastable entries into an array of shape (..., len(rows), len(rows[0]))."""
     entries = np.broadcast_arrays(*[np.asarray(e, dtype=np.float64) for r in rows for e in r])
     batch = entries[0].shape
     return np.stack(entries, axis=-1).reshape((*batch, len(rows), len(rows[0])))
 
 
-def vector(entries: Sequence[Any]) -> np.ndarray:
+def vector(entries: Sequence[Any]) -> NDArray[np.float64]:
     """Stack broadcastable entries into an array of shape (..., len(entries))."""
     arrays = np.broadcast_arrays(*[np.asarray(e, dtype=np.float64) for e in entries])
     return np.stack(arrays, axis=-1)
 
 
-def contract(gamma: np.ndarray, v: np.ndarray) -> np.ndarray:
+def contract(gamma: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
     """C_ij = Σ_k Γ_ijk v_k (MLS eq. (4.23)): (..., n, n, n), (..., n) -> (..., n, n)."""
     return np.einsum("...ijk,...k->...ij", gamma, v)
 
 
-def matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
+def matvec(A: np.ndarray, x: np.ndarray) -> NDArray[np.float64]:
     """A x over leading batch axes: (..., n, m), (..., m) -> (..., n)."""
     return np.einsum("...ij,...j->...i", A, x)
 
@@ -229,7 +230,11 @@ class ClosedForm:
     """
 
     def __init__(
-        self, module: ModuleType, parameters: Mapping[str, float], gravity: Any, name: str = ""
+        self,
+        module: ModuleType,
+        parameters: Mapping[str, float],
+        gravity: ArrayLike,
+        name: str = "",
     ) -> None:
         self.module = module
         self.name = name or module.NAME
@@ -247,23 +252,23 @@ class ClosedForm:
     def __repr__(self) -> str:
         return f"ClosedForm({self.name!r}, n={self.n}, gravity={self.gravity.tolist()})"
 
-    def M(self, q: Any) -> np.ndarray:
+    def M(self, q: ArrayLike) -> NDArray[np.float64]:
         """Inertia matrix M(q), shape (..., n, n) [kg, kg m, kg m²]."""
         return self.module.M(q, self.parameters)
 
-    def C(self, q: Any, v: Any) -> np.ndarray:
+    def C(self, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """Coriolis matrix of MLS eq. (4.23), shape (..., n, n)."""
         return self.module.C(q, v, self.parameters)
 
-    def christoffel(self, q: Any) -> np.ndarray:
+    def christoffel(self, q: ArrayLike) -> NDArray[np.float64]:
         """Christoffel symbols Γ[..., i, j, k] = Γ_ijk of MLS eq. (4.22), shape (..., n, n, n)."""
         return self.module.christoffel(q, self.parameters)
 
-    def g(self, q: Any) -> np.ndarray:
+    def g(self, q: ArrayLike) -> NDArray[np.float64]:
         """Generalized gravity g(q), shape (..., n) [N, N m]."""
         return self.module.g(q, self.parameters, self.gravity)
 
-    def f_e(self, q: Any, v: Any) -> np.ndarray:
+    def f_e(self, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """Force elements f_e(q, v), shape (..., n) [N, N m] (zeros where the robot has none)."""
         f_e = getattr(self.module, "f_e", None)
         if f_e is not None:
@@ -272,12 +277,12 @@ class ClosedForm:
         v = state(v, self.n, "v")
         return np.zeros(np.broadcast_shapes(q.shape, v.shape))
 
-    def rnea(self, q: Any, v: Any, a: Any) -> np.ndarray:
+    def rnea(self, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> NDArray[np.float64]:
         """Inverse dynamics M a + C v + g (+ f_e), shape (..., n) [N, N m]."""
         return self.module.rnea(q, v, a, self.parameters, self.gravity)
 
 
-def _check_point(n: int) -> np.ndarray:
+def _check_point(n: int) -> NDArray[np.float64]:
     # A configuration away from singularities (θ = 0 of the spherical pendulum) and inside
     # every bundled robot's joint limits.
     return np.array([0.3, -0.2, 0.25, 0.1][:n] + [0.1] * max(0, n - 4))

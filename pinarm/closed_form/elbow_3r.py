@@ -19,9 +19,9 @@ the Christoffel symbols listed there (with Γ312 = 0, see ERRATA) and eq. (4.25)
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.closed_form import (
     Erratum,
@@ -93,7 +93,7 @@ def _p(p: Mapping[str, float]) -> tuple[float, ...]:
     return require(p, PARAMETERS, NAME)
 
 
-def M(q: Any, p: Mapping[str, float]) -> np.ndarray:
+def M(q: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Inertia matrix of MLS Example 4.3 [kg m²]: q (..., 3) -> (..., 3, 3)."""
     l1, r1, r2, m2, m3, iz1, ix2, iy2, iz2, ix3, iy3, iz3 = _p(p)
     q = state(q, _N, "q")
@@ -117,7 +117,7 @@ def M(q: Any, p: Mapping[str, float]) -> np.ndarray:
     return matrix([[m11, zero, zero], [zero, m22, m23], [zero, m23, m33]])
 
 
-def christoffel(q: Any, p: Mapping[str, float]) -> np.ndarray:
+def christoffel(q: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Christoffel symbols Γ_ijk (MLS eq. (4.22)) as listed in Example 4.3: -> (..., 3, 3, 3).
 
     1-based, with A = l1 c2 + r2 c23 and B = l1 s2 + r2 s23 [kg m²]:
@@ -151,13 +151,13 @@ def christoffel(q: Any, p: Mapping[str, float]) -> np.ndarray:
     return gamma
 
 
-def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
+def C(q: ArrayLike, v: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Coriolis matrix C_ij = Σ_k Γ_ijk θ̇_k (MLS eq. (4.23)) [kg m²/s]: -> (..., 3, 3)."""
     v = state(v, _N, "v")
     return contract(christoffel(q, p), v)
 
 
-def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
+def g(q: ArrayLike, p: Mapping[str, float], gravity: ArrayLike) -> NDArray[np.float64]:
     """N = ∂V/∂θ of MLS eq. (4.25), corrected [N m]: q (..., 3) -> (..., 3).
 
     N = (0, −(m2 r1 + m3 l1) g0 c2 − m3 g0 r2 c23, −m3 g0 r2 c23), g0 = −``gravity[2]`` [m/s²];
@@ -171,7 +171,9 @@ def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
     return vector([np.zeros_like(c2), -(m2 * r1 + m3 * l1) * g0 * c2 + g3, g3])
 
 
-def rnea(q: Any, v: Any, a: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
+def rnea(
+    q: ArrayLike, v: ArrayLike, a: ArrayLike, p: Mapping[str, float], gravity: ArrayLike
+) -> NDArray[np.float64]:
     """τ = M θ̈ + C θ̇ + N of MLS eq. (4.24) [N m]: -> (..., 3)."""
     a = state(a, _N, "a")
     v = state(v, _N, "v")

@@ -18,9 +18,9 @@ Exam eq. (20), with the dynamic coefficients (the exam leaves them symbolic; a4 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.closed_form import Erratum, g0_along, matrix, matvec, require, state, vector
 
@@ -52,7 +52,7 @@ def coefficients(p: Mapping[str, float], g0: float = 0.0) -> tuple[float, ...]:
     return a1, a2, a3, a4, a5
 
 
-def M(q: Any, p: Mapping[str, float]) -> np.ndarray:
+def M(q: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Inertia matrix of exam eq. (20) [kg m²]: q (..., 2) -> (..., 2, 2)."""
     a1, a2, a3, _, _ = coefficients(p)
     q = state(q, _N, "q")
@@ -60,7 +60,7 @@ def M(q: Any, p: Mapping[str, float]) -> np.ndarray:
     return matrix([[a1 + 2.0 * a2 * c2, a3 + a2 * c2], [a3 + a2 * c2, a3]])
 
 
-def christoffel(q: Any, p: Mapping[str, float]) -> np.ndarray:
+def christoffel(q: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Christoffel symbols (MLS eq. (4.22)) of the M of eq. (20): -> (..., 2, 2, 2) [kg m²].
 
     Γ112 = Γ121 = Γ122 = −a2 s2, Γ211 = a2 s2, all others 0 (1-based indices).
@@ -74,7 +74,7 @@ def christoffel(q: Any, p: Mapping[str, float]) -> np.ndarray:
     return gamma
 
 
-def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
+def C(q: ArrayLike, v: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Christoffel Coriolis matrix (MLS eq. (4.23)) whose C q̇ is eq. (20)'s vector: (..., 2, 2).
 
     C = ``[[−a2 s2 q̇2, −a2 s2 (q̇1 + q̇2)], [a2 s2 q̇1, 0]]`` [kg m²/s].
@@ -87,7 +87,7 @@ def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
     return matrix([[-h * v2, -h * (v1 + v2)], [h * v1, 0.0]])
 
 
-def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
+def g(q: ArrayLike, p: Mapping[str, float], gravity: ArrayLike) -> NDArray[np.float64]:
     """Gravity vector of exam eq. (20): (a4 c1 + a5 c12, a5 c12) [N m], -> (..., 2).
 
     g0 = −``gravity[1]`` [m/s²]; an x component of gravity raises InputError naming ``gravity``.
@@ -99,7 +99,9 @@ def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
     return vector([a4 * np.cos(q[..., 0]) + a5 * c12, a5 * c12])
 
 
-def rnea(q: Any, v: Any, a: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
+def rnea(
+    q: ArrayLike, v: ArrayLike, a: ArrayLike, p: Mapping[str, float], gravity: ArrayLike
+) -> NDArray[np.float64]:
     """Left-hand side of exam eq. (20), M q̈ + c + g [N m]: -> (..., 2) (equals (τ, 0))."""
     a = state(a, _N, "a")
     v = state(v, _N, "v")

@@ -20,9 +20,9 @@ the plane and is ignored; an x component raises InputError naming ``gravity``.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.closed_form import Erratum, g0_along, matrix, matvec, require, state, vector
 
@@ -46,7 +46,7 @@ def coefficients(p: Mapping[str, float]) -> tuple[float, float, float]:
     return alpha, beta, delta
 
 
-def M(q: Any, p: Mapping[str, float]) -> np.ndarray:
+def M(q: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Inertia matrix of MLS eq. (4.10) [kg m²]: q (..., 2) -> (..., 2, 2)."""
     alpha, beta, delta = coefficients(p)
     q = state(q, _N, "q")
@@ -54,7 +54,7 @@ def M(q: Any, p: Mapping[str, float]) -> np.ndarray:
     return matrix([[alpha + 2.0 * beta * c2, delta + beta * c2], [delta + beta * c2, delta]])
 
 
-def christoffel(q: Any, p: Mapping[str, float]) -> np.ndarray:
+def christoffel(q: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Christoffel symbols of MLS eq. (4.22) for eq. (4.10): -> (..., 2, 2, 2) [kg m²].
 
     Γ112 = Γ121 = Γ122 = −β s2, Γ211 = β s2, all others 0 (1-based indices).
@@ -68,7 +68,7 @@ def christoffel(q: Any, p: Mapping[str, float]) -> np.ndarray:
     return gamma
 
 
-def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
+def C(q: ArrayLike, v: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Coriolis matrix of MLS eq. (4.11) [kg m²/s]: -> (..., 2, 2)."""
     _, beta, _ = coefficients(p)
     q = state(q, _N, "q")
@@ -78,7 +78,7 @@ def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
     return matrix([[-b * v2, -b * (v1 + v2)], [b * v1, 0.0]])
 
 
-def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
+def g(q: ArrayLike, p: Mapping[str, float], gravity: ArrayLike) -> NDArray[np.float64]:
     """Generalized gravity for gravity along −y (not in eq. (4.11)) [N m]: -> (..., 2).
 
     g1 = (m1 r1 + m2 l1) g0 c1 + m2 r2 g0 c12, g2 = m2 r2 g0 c12, g0 = −``gravity[1]`` [m/s²].
@@ -92,7 +92,9 @@ def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
     return vector([(m1 * r1 + m2 * l1) * g0 * c1 + g2, g2])
 
 
-def rnea(q: Any, v: Any, a: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
+def rnea(
+    q: ArrayLike, v: ArrayLike, a: ArrayLike, p: Mapping[str, float], gravity: ArrayLike
+) -> NDArray[np.float64]:
     """τ = M θ̈ + C θ̇ (+ g) of MLS eq. (4.11) [N m]: -> (..., 2)."""
     a = state(a, _N, "a")
     v = state(v, _N, "v")

@@ -17,9 +17,9 @@ With c2 = cos θ2, h = m2 L1 L2 sin θ2 (notes §7.3):
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.closed_form import Erratum, g0_along, matrix, matvec, require, state, vector
 
@@ -62,7 +62,7 @@ def _p(p: Mapping[str, float]) -> tuple[float, ...]:
     return require(p, PARAMETERS, NAME)
 
 
-def M(q: Any, p: Mapping[str, float]) -> np.ndarray:
+def M(q: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Inertia matrix of notes §7.3 (and §22.1) [kg m²]: q (..., 2) -> (..., 2, 2)."""
     L1, L2, m1, m2 = _p(p)
     q = state(q, _N, "q")
@@ -72,7 +72,7 @@ def M(q: Any, p: Mapping[str, float]) -> np.ndarray:
     return matrix([[m11, m12], [m12, m2 * L2**2]])
 
 
-def christoffel(q: Any, p: Mapping[str, float]) -> np.ndarray:
+def christoffel(q: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Christoffel symbols of MLS eq. (4.22) for the M of notes §7.3 [kg m²]: -> (..., 2, 2, 2).
 
     With h = m2 L1 L2 sin θ2 (∂M11/∂θ2 = −2h, ∂M12/∂θ2 = −h): Γ112 = Γ121 = Γ122 = −h,
@@ -87,7 +87,7 @@ def christoffel(q: Any, p: Mapping[str, float]) -> np.ndarray:
     return gamma
 
 
-def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
+def C(q: ArrayLike, v: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Coriolis matrix (Christoffel form, MLS eq. (4.23)) of notes §7.3 [kg m²/s]: -> (..., 2, 2).
 
     C = [[−h θ̇2, −h (θ̇1 + θ̇2)], [h θ̇1, 0]], h = m2 L1 L2 sin θ2. C θ̇ equals the notes'
@@ -102,7 +102,7 @@ def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
     return matrix([[-h * v2, -h * (v1 + v2)], [h * v1, 0.0]])
 
 
-def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
+def g(q: ArrayLike, p: Mapping[str, float], gravity: ArrayLike) -> NDArray[np.float64]:
     """Gravity vector G(θ) of notes §7.3 / §22.3 [N m]: q (..., 2) -> (..., 2).
 
     G = ((m1 + m2) g0 L1 c1 + m2 g0 L2 c12, m2 g0 L2 c12), g0 = −``gravity[1]`` [m/s²]. Raises
@@ -117,7 +117,9 @@ def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
     return vector([(m1 + m2) * g0 * L1 * c1 + g2, g2])
 
 
-def rnea(q: Any, v: Any, a: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
+def rnea(
+    q: ArrayLike, v: ArrayLike, a: ArrayLike, p: Mapping[str, float], gravity: ArrayLike
+) -> NDArray[np.float64]:
     """τ = M(θ) θ̈ + C(θ, θ̇) θ̇ + G(θ) of notes eq. (1) / §7.3 [N m]: -> (..., 2)."""
     a = state(a, _N, "a")
     v = state(v, _N, "v")

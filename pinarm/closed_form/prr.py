@@ -25,9 +25,9 @@ only shifts the potential by a constant.)
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.closed_form import Erratum, g0_along, matrix, matvec, require, state, vector
 
@@ -83,13 +83,13 @@ def coefficients(p: Mapping[str, float]) -> tuple[float, float, float, float, fl
     return a1, a2, a3, a4, a5
 
 
-def _angles(q: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _angles(q: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(q, s2, c2, s3, c3): q checked, shape (..., 3), and the sines and cosines of q2, q3."""
     q = state(q, _N, "q")
     return q, np.sin(q[..., 1]), np.cos(q[..., 1]), np.sin(q[..., 2]), np.cos(q[..., 2])
 
 
-def M(q: Any, p: Mapping[str, float]) -> np.ndarray:
+def M(q: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Inertia matrix M(q) of exam Ex. 1 in the coefficients of eq. (1): -> (..., 3, 3)."""
     a1, a2, a3, a4, a5 = coefficients(p)
     _, s2, c2, s3, c3 = _angles(q)
@@ -105,7 +105,7 @@ def M(q: Any, p: Mapping[str, float]) -> np.ndarray:
     )
 
 
-def christoffel(q: Any, p: Mapping[str, float]) -> np.ndarray:
+def christoffel(q: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Christoffel symbols (MLS eq. (4.22)) of exam Ex. 1's M: -> (..., 3, 3, 3) [kg m, kg m²].
 
     Nonzero (1-based): Γ122 = Γ133 = a4 s2 c3, Γ123 = Γ132 = a4 c2 s3,
@@ -121,7 +121,7 @@ def christoffel(q: Any, p: Mapping[str, float]) -> np.ndarray:
     return gamma
 
 
-def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
+def C(q: ArrayLike, v: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Christoffel Coriolis matrix (MLS eq. (4.23)) with C q̇ = the exam's c(q, q̇): (..., 3, 3)."""
     _, _, a3, a4, _ = coefficients(p)
     _, s2, c2, s3, c3 = _angles(q)
@@ -138,7 +138,7 @@ def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
     )
 
 
-def c(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
+def c(q: ArrayLike, v: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """The exam's Coriolis and centrifugal vector c(q, q̇) [N, N m]: -> (..., 3)."""
     _, _, a3, a4, _ = coefficients(p)
     _, s2, c2, s3, c3 = _angles(q)
@@ -153,7 +153,7 @@ def c(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
     )
 
 
-def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
+def g(q: ArrayLike, p: Mapping[str, float], gravity: ArrayLike) -> NDArray[np.float64]:
     """g(q) of exam eq. (2): (a1 g0, −a4 g0 c2 c3, a4 g0 s2 s3) [N, N m], -> (..., 3).
 
     g0 = −``gravity[2]`` [m/s²]; an x or y component raises InputError naming ``gravity``.
@@ -164,7 +164,7 @@ def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
     return vector([np.zeros_like(s2) + a1 * g0, -a4 * g0 * c2 * c3, a4 * g0 * s2 * s3])
 
 
-def regressor(q: Any, v: Any, a: Any, gravity: Any) -> np.ndarray:
+def regressor(q: ArrayLike, v: ArrayLike, a: ArrayLike, gravity: ArrayLike) -> NDArray[np.float64]:
     """Y(q, q̇, q̈) of exam eq. (3) (row 2 corrected), with Y a = τ: -> (..., 3, 5).
 
     a = (a1, ..., a5) of eq. (1) (:func:`coefficients`); g0 = −``gravity[2]`` [m/s²].
@@ -187,7 +187,9 @@ def regressor(q: Any, v: Any, a: Any, gravity: Any) -> np.ndarray:
     )
 
 
-def rnea(q: Any, v: Any, a: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
+def rnea(
+    q: ArrayLike, v: ArrayLike, a: ArrayLike, p: Mapping[str, float], gravity: ArrayLike
+) -> NDArray[np.float64]:
     """τ = M(q) q̈ + c(q, q̇) + g(q) of exam Ex. 1 [N, N m]: -> (..., 3)."""
     a = state(a, _N, "a")
     v = state(v, _N, "v")

@@ -25,9 +25,9 @@ C11 = −γ s2 θ̇2, C12 = −γ s2 (θ̇1 + θ̇2), C21 = γ s2 θ̇1, all oth
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.closed_form import Erratum, g0_along, matrix, matvec, require, state, vector
 
@@ -94,7 +94,7 @@ def coefficients(p: Mapping[str, float]) -> tuple[float, float, float, float]:
     return alpha, beta, gamma, delta
 
 
-def M(q: Any, p: Mapping[str, float]) -> np.ndarray:
+def M(q: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Inertia matrix of MLS Example 4.4 (third row corrected) [kg, kg m²]: -> (..., 4, 4)."""
     alpha, beta, gamma, delta = coefficients(p)
     m4 = require(p, ("m4",), NAME)[0]
@@ -111,7 +111,7 @@ def M(q: Any, p: Mapping[str, float]) -> np.ndarray:
     )
 
 
-def christoffel(q: Any, p: Mapping[str, float]) -> np.ndarray:
+def christoffel(q: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Christoffel symbols (MLS eq. (4.22)) of Example 4.4's M: -> (..., 4, 4, 4) [kg m²].
 
     Γ112 = Γ121 = Γ122 = −γ s2, Γ211 = γ s2, all others 0 (1-based indices).
@@ -125,7 +125,7 @@ def christoffel(q: Any, p: Mapping[str, float]) -> np.ndarray:
     return gamma
 
 
-def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
+def C(q: ArrayLike, v: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Coriolis matrix (MLS eq. (4.23)), derived: Example 4.4 does not print it: (..., 4, 4)."""
     _, _, gamma, _ = coefficients(p)
     q = state(q, _N, "q")
@@ -143,7 +143,7 @@ def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
     )
 
 
-def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
+def g(q: ArrayLike, p: Mapping[str, float], gravity: ArrayLike) -> NDArray[np.float64]:
     """N = (0, 0, 0, m4 g0) of MLS Example 4.4 [N m, N]: q (..., 4) -> (..., 4).
 
     g0 = −``gravity[2]`` [m/s²]; an x or y component raises InputError naming ``gravity``.
@@ -155,7 +155,9 @@ def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
     return vector([z, z, z, z + m4 * g0])
 
 
-def rnea(q: Any, v: Any, a: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
+def rnea(
+    q: ArrayLike, v: ArrayLike, a: ArrayLike, p: Mapping[str, float], gravity: ArrayLike
+) -> NDArray[np.float64]:
     """τ = M θ̈ + C θ̇ + N of MLS eq. (4.24) [N m, N]: -> (..., 4)."""
     a = state(a, _N, "a")
     v = state(v, _N, "v")

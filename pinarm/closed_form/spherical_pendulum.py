@@ -22,9 +22,9 @@ M is singular at θ = 0 (the rod along −z, where φ is undefined).
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.closed_form import Erratum, g0_along, matrix, matvec, require, state, vector
 
@@ -52,18 +52,18 @@ ERRATA = (
 )
 
 
-def to_book(x: Any) -> np.ndarray:
+def to_book(x: ArrayLike) -> NDArray[np.float64]:
     """A vector in Pinocchio's order (φ, θ) -> the book's (θ, φ), shape (..., 2) (an involution)."""
     x = np.asarray(x, dtype=np.float64)
     return x[..., list(PERMUTATION)]
 
 
-def _angles(q: Any) -> tuple[np.ndarray, np.ndarray]:
+def _angles(q: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     q = state(q, _N, "q")
     return q[..., 1], q[..., 0]  # (θ, φ) from Pinocchio's (φ, θ)
 
 
-def M(q: Any, p: Mapping[str, float]) -> np.ndarray:
+def M(q: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Inertia matrix of MLS eq. (4.7), in Pinocchio's order (φ, θ) [kg m²]: -> (..., 2, 2).
 
     M = diag(m l² sin²θ, m l²) (the book's diag(m l², m l² sin²θ) with rows/columns swapped).
@@ -74,7 +74,7 @@ def M(q: Any, p: Mapping[str, float]) -> np.ndarray:
     return matrix([[m * length**2 * np.sin(theta) ** 2, z], [z, z + m * length**2]])
 
 
-def christoffel(q: Any, p: Mapping[str, float]) -> np.ndarray:
+def christoffel(q: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Christoffel symbols (MLS eq. (4.22)), Pinocchio's order (φ, θ): -> (..., 2, 2, 2) [kg m²].
 
     Book order (θ, φ): Γ_θφφ = −m l² sθ cθ, Γ_φθφ = Γ_φφθ = m l² sθ cθ; in Pinocchio's order
@@ -89,7 +89,7 @@ def christoffel(q: Any, p: Mapping[str, float]) -> np.ndarray:
     return gamma
 
 
-def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
+def C(q: ArrayLike, v: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Christoffel Coriolis matrix whose C v is eq. (4.7)'s vector, order (φ, θ): (..., 2, 2).
 
     C = m l² sθ cθ ``[[θ̇, φ̇], [−φ̇, 0]]`` [kg m²/s]; C v = (2 m l² sθ cθ θ̇ φ̇, −m l² sθ cθ φ̇²).
@@ -102,7 +102,7 @@ def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
     return matrix([[k * theta_dot, k * phi_dot], [-k * phi_dot, 0.0 * k * phi_dot]])
 
 
-def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
+def g(q: ArrayLike, p: Mapping[str, float], gravity: ArrayLike) -> NDArray[np.float64]:
     """Gravity term of eq. (4.7), order (φ, θ): (0, m g0 l sin θ) [N m], -> (..., 2).
 
     From V = −m g0 l cos θ, g0 = −``gravity[2]`` [m/s²]; an x or y component raises InputError
@@ -114,7 +114,9 @@ def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
     return vector([np.zeros_like(theta), m * g0 * length * np.sin(theta)])
 
 
-def rnea(q: Any, v: Any, a: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
+def rnea(
+    q: ArrayLike, v: ArrayLike, a: ArrayLike, p: Mapping[str, float], gravity: ArrayLike
+) -> NDArray[np.float64]:
     """τ = M a + C v + g, the left-hand side of eq. (4.7) in the order (φ, θ) [N m]: (..., 2)."""
     a = state(a, _N, "a")
     v = state(v, _N, "v")

@@ -18,9 +18,9 @@ f_e = (K (θ − q) + D (θ̇ − q̇) + F_θ θ̇, K (q − θ) + D (q̇ − θ
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.closed_form import Erratum, g0_along, matrix, matvec, require, state, vector
 from pinarm.errors import InputError
@@ -75,7 +75,7 @@ def _p(p: Mapping[str, float]) -> tuple[float, ...]:
     return require(p, PARAMETERS, NAME)
 
 
-def M(q: Any, p: Mapping[str, float]) -> np.ndarray:
+def M(q: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """M = diag(B, M) of exam eqs. (7)–(8) [kg]: q (..., 2) -> (..., 2, 2)."""
     b, m = _p(p)[:2]
     q = state(q, _N, "q")
@@ -83,14 +83,14 @@ def M(q: Any, p: Mapping[str, float]) -> np.ndarray:
     return matrix([[z + b, z], [z, z + m]])
 
 
-def christoffel(q: Any, p: Mapping[str, float]) -> np.ndarray:
+def christoffel(q: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Christoffel symbols: all zero (M is constant): -> (..., 2, 2, 2)."""
     _p(p)
     q = state(q, _N, "q")
     return np.zeros((*q.shape[:-1], 2, 2, 2))
 
 
-def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
+def C(q: ArrayLike, v: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Coriolis matrix: zero (eqs. (7)–(8) are linear in the velocities): -> (..., 2, 2)."""
     _p(p)
     q = state(q, _N, "q")
@@ -98,7 +98,7 @@ def C(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
     return np.zeros((*np.broadcast_shapes(q.shape, v.shape), 2))
 
 
-def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
+def g(q: ArrayLike, p: Mapping[str, float], gravity: ArrayLike) -> NDArray[np.float64]:
     """g = ∂U_g/∂(θ, q) = (0, −M g0), U_g = −M g0 q (exam Ex. 3) [N]: -> (..., 2).
 
     g0 = −``gravity[2]`` [m/s²]; an x component (acting on B) raises InputError naming ``gravity``.
@@ -110,7 +110,7 @@ def g(q: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
     return vector([z, z - m * g0])
 
 
-def f_e(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
+def f_e(q: ArrayLike, v: ArrayLike, p: Mapping[str, float]) -> NDArray[np.float64]:
     """Spring, damper and viscous friction of exam eqs. (7)–(8) [N]: -> (..., 2).
 
     f_e = (K (θ − q) + D (θ̇ − q̇) + F_θ θ̇, K (q − θ) + D (q̇ − θ̇) + F_q q̇).
@@ -123,13 +123,17 @@ def f_e(q: Any, v: Any, p: Mapping[str, float]) -> np.ndarray:
     return vector([spring + damper + f_theta * v[..., 0], -spring - damper + f_q * v[..., 1]])
 
 
-def rnea(q: Any, v: Any, a: Any, p: Mapping[str, float], gravity: Any) -> np.ndarray:
+def rnea(
+    q: ArrayLike, v: ArrayLike, a: ArrayLike, p: Mapping[str, float], gravity: ArrayLike
+) -> NDArray[np.float64]:
     """Left-hand sides of exam eqs. (7)–(8), M a + g + f_e [N] (= (τ, 0)): -> (..., 2)."""
     a = state(a, _N, "a")
     return matvec(M(q, p), a) + g(q, p, gravity) + f_e(q, v, p)
 
 
-def inverse_dynamics(qd: Any, p: Mapping[str, float], gravity: Any) -> tuple[np.ndarray, ...]:
+def inverse_dynamics(
+    qd: ArrayLike, p: Mapping[str, float], gravity: ArrayLike
+) -> tuple[np.ndarray, ...]:
     """Exam Ex. 3 c) (D = 0): θ_d and τ_d from q_d and its first four time derivatives.
 
     Args:
