@@ -5,20 +5,21 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.errors import InputError
 from pinarm.robot import Robot
 from pinarm.validation import describe, floats
 
 
-def finite(arr: np.ndarray, name: str) -> np.ndarray:
+def finite(arr: np.ndarray, name: str) -> NDArray[np.float64]:
     """``arr`` if every entry is finite, else InputError naming ``name``."""
     if not np.isfinite(arr).all():
         raise InputError(name, "finite values", "an array with NaN or inf")
     return arr
 
 
-def square(x: Any, name: str) -> np.ndarray:
+def square(x: ArrayLike, name: str) -> NDArray[np.float64]:
     """``x`` as a finite float64 square matrix of shape (n, n), n >= 1."""
     arr = floats(x, name, "a square matrix of shape (n, n)")
     if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:

@@ -25,9 +25,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from itertools import product
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 from scipy import optimize
 
 from pinarm.analysis._arrays import vector_space_robot
@@ -64,7 +64,7 @@ class Equilibria:
         return self.q.shape[0]
 
 
-def static_force(robot: Robot, q: Any) -> np.ndarray:
+def static_force(robot: Robot, q: ArrayLike) -> NDArray[np.float64]:
     """g(q) + K x(q): the joint force an equilibrium at q must balance [N or N m], shape (nv,)."""
     q = vector(q, robot.nq, "q")
     return robot.g(q) + robot.force_element_force(q, np.zeros(robot.nv))
@@ -76,13 +76,15 @@ def _split(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
     return actuated, unactuated
 
 
-def unactuated_residual(robot: Robot, q: Any) -> np.ndarray:
+def unactuated_residual(robot: Robot, q: ArrayLike) -> NDArray[np.float64]:
     """The unactuated rows of g(q) + K x(q), shape (nv − nu,): zero exactly at equilibria."""
     _, unactuated = _split(robot)
     return static_force(robot, q)[unactuated]
 
 
-def forced_equilibrium(robot: Robot, q: Any, tol: float = RESIDUAL_TOL) -> np.ndarray:
+def forced_equilibrium(
+    robot: Robot, q: ArrayLike, tol: float = RESIDUAL_TOL
+) -> NDArray[np.float64]:
     """tau̅ holding q̄ = q at rest: the solution of S tau̅ = g(q̄) + K x(q̄), shape (nu,).
 
     For fully actuated robots this is g(q̄) + K x(q̄) (notes eq. (13)).
@@ -115,7 +117,7 @@ def _is_revolute(robot: Robot, index: int) -> bool:
 
 
 def _ranges(
-    robot: Robot, indices: Sequence[int], bounds: dict[int, tuple[float, float]] | None
+    robot: Robot, indices: Sequence[int] | np.ndarray, bounds: dict[int, tuple[float, float]] | None
 ) -> list[tuple[float, float, bool]]:
     out = []
     for i in indices:
@@ -160,7 +162,7 @@ def _solve_unactuated(
 ) -> list[np.ndarray]:
     periodic = np.array([r[2] for r in ranges])
 
-    def residual(z: np.ndarray) -> np.ndarray:
+    def residual(z: np.ndarray) -> NDArray[np.float64]:
         trial = q.copy()
         trial[unactuated] = z
         return unactuated_residual(robot, trial)
@@ -209,7 +211,7 @@ def _solve_unactuated(
 
 def forced_equilibria(
     robot: Robot,
-    free_values: Any,
+    free_values: ArrayLike,
     *,
     n_grid: int = 72,
     bounds: dict[int, tuple[float, float]] | None = None,
@@ -316,14 +318,14 @@ def unforced_equilibria(
             z[periodic] = [_wrap(s) for s in z[periodic]]
             found.append(z)
     points = _dedupe(found, periodic, 1e-6)
-    points.sort(key=lambda p: tuple(np.round(p, 9)))
+    points.sort(key=lambda p: tuple(p.round(9).tolist()))
     k = len(points)
     q = np.array(points).reshape(k, n)
     residual = np.array([float(np.max(np.abs(static_force(robot, p)))) for p in q])
     return Equilibria(q, np.zeros((k, robot.nu)), np.zeros((k, 0)), residual, ())
 
 
-def is_equilibrium(robot: Robot, q: Any, tau: Any, tol: float = 1e-8) -> bool:
+def is_equilibrium(robot: Robot, q: ArrayLike, tau: ArrayLike, tol: float = 1e-8) -> bool:
     """Whether (q, v = 0) stays at rest under tau: ‖aba(q, 0, tau)‖∞ ≤ tol [m/s², rad/s²]."""
     q = vector(q, robot.nq, "q")
     a = robot.aba(q, np.zeros(robot.nv), tau)

@@ -28,10 +28,10 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.analysis._arrays import vector_space_robot
 from pinarm.errors import InputError, NotAnEquilibriumError, NotAnEquilibriumWarning
@@ -73,26 +73,26 @@ class Linearization:
     M: np.ndarray
 
     @property
-    def q0(self) -> np.ndarray:
+    def q0(self) -> NDArray[np.float64]:
         """Configuration part of x0, shape (nq,)."""
         return self.x0[: self.nq]
 
     @property
-    def v0(self) -> np.ndarray:
+    def v0(self) -> NDArray[np.float64]:
         """Velocity part of x0, shape (nv,)."""
         return self.x0[self.nq :]
 
     @property
-    def A_q(self) -> np.ndarray:
+    def A_q(self) -> NDArray[np.float64]:
         """Lower-left block ∂a/∂q, shape (nv, nv) (the notes' A_θ)."""
         return self.A[self.nq :, : self.nq]
 
     @property
-    def A_v(self) -> np.ndarray:
+    def A_v(self) -> NDArray[np.float64]:
         """Lower-right block ∂a/∂v, shape (nv, nv) (the notes' A_θ̇)."""
         return self.A[self.nq :, self.nq :]
 
-    def f(self, x: Any, u: Any) -> np.ndarray:
+    def f(self, x: ArrayLike, u: ArrayLike) -> NDArray[np.float64]:
         """The affine model f0 + A (x − x0) + B (u − u0), shape (2 nv,)."""
         x = vector(x, self.A.shape[0], "x")
         u = vector(u, self.B.shape[1], "u")
@@ -127,9 +127,9 @@ def _force_element_jacobians(robot: Robot) -> tuple[np.ndarray, np.ndarray] | No
 
 def linearize(
     robot: Robot,
-    q: Any,
-    v: Any | None = None,
-    tau: Any | None = None,
+    q: ArrayLike,
+    v: ArrayLike | None = None,
+    tau: ArrayLike | None = None,
     *,
     on_non_equilibrium: str = "warn",
     tol: float = EQUILIBRIUM_TOL,
@@ -161,17 +161,18 @@ def linearize(
     q = np.array(vector(q, robot.nq, "q"))
     n = robot.nv
     v = np.zeros(n) if v is None else np.array(vector(v, n, "v"))
+    u0: np.ndarray
     if tau is None:
         static = robot.g(q) + robot.force_element_force(q, np.zeros(n))
-        tau = np.linalg.lstsq(robot.S, static, rcond=None)[0]
+        u0 = np.linalg.lstsq(robot.S, static, rcond=None)[0]
     else:
-        tau = np.array(vector(tau, robot.nu, "tau"))
-    force = robot.S @ tau - robot.force_element_force(q, v)
+        u0 = np.array(vector(tau, robot.nu, "tau"))
+    force = robot.S @ u0 - robot.force_element_force(q, v)
     da_dq, da_dv, minv = pin.computeABADerivatives(robot.model, robot.data, q, v, force)
     da_dq = np.array(da_dq)
     da_dv = np.array(da_dv)
     minv = np.triu(minv) + np.triu(minv, 1).T
-    a0 = robot.aba(q, v, tau)
+    a0 = robot.aba(q, v, u0)
     jac = _force_element_jacobians(robot)
     if jac is not None:
         dfe_dq, dfe_dv = jac
@@ -202,7 +203,7 @@ def linearize(
         A=A,
         B=B,
         x0=np.concatenate([q, v]),
-        u0=tau,
+        u0=u0,
         f0=f0,
         equilibrium=equilibrium,
         residual=residual,
@@ -212,7 +213,7 @@ def linearize(
     )
 
 
-def state_derivative(robot: Robot, x: Any, u: Any) -> np.ndarray:
+def state_derivative(robot: Robot, x: ArrayLike, u: ArrayLike) -> NDArray[np.float64]:
     """The nonlinear state equation f(x, u) = (v, aba(q, v, u)), shape (2 nv,) (notes §26)."""
     n = robot.nv
     x = vector(x, robot.nq + n, "x")
@@ -221,7 +222,7 @@ def state_derivative(robot: Robot, x: Any, u: Any) -> np.ndarray:
 
 
 def finite_difference_linearization(
-    robot: Robot, q: Any, v: Any, tau: Any, step: float = 1e-6
+    robot: Robot, q: ArrayLike, v: ArrayLike, tau: ArrayLike, step: float = 1e-6
 ) -> tuple[np.ndarray, np.ndarray]:
     """Central finite differences of :func:`state_derivative`: (A, B), a check for linearize.
 

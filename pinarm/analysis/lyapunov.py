@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 import scipy.linalg
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.analysis._arrays import square
 from pinarm.errors import InputError
@@ -45,7 +46,7 @@ class EnergyFunction:
     q_ref: np.ndarray
     extra: Callable[[np.ndarray], float] | None = None
 
-    def __call__(self, q: Any, v: Any) -> float:
+    def __call__(self, q: ArrayLike, v: ArrayLike) -> float:
         value = self.robot.energy(q, v) - self.robot.potential_energy(self.q_ref)
         if self.extra is not None:
             value += float(self.extra(np.asarray(q, dtype=float)))
@@ -53,13 +54,13 @@ class EnergyFunction:
 
 
 def energy_function(
-    robot: Robot, q_ref: Any, extra: Callable[[np.ndarray], float] | None = None
+    robot: Robot, q_ref: ArrayLike, extra: Callable[[np.ndarray], float] | None = None
 ) -> EnergyFunction:
     """The notes' §37 candidate V = T + U − U(q_ref) (plus an optional potential ``extra``)."""
     return EnergyFunction(robot, np.array(vector(q_ref, robot.nq, "q_ref")), extra)
 
 
-def power(robot: Robot, q: Any, v: Any, tau: Any) -> float:
+def power(robot: Robot, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> float:
     """d/dt (T + U) along the dynamics: vᵀ S tau − vᵀ D v − F_c·|v| [W].
 
     With tau = 0 and no friction this is the notes' §38 result V̇ = 0.
@@ -110,7 +111,7 @@ def lyapunov_trace(
     trajectory: Any,
     V: Callable[[np.ndarray, np.ndarray], float] | None = None,
     Vdot: Callable[[np.ndarray, np.ndarray, np.ndarray], float] | None = None,
-    q_ref: Any | None = None,
+    q_ref: ArrayLike | None = None,
 ) -> LyapunovTrace:
     """Evaluate V and V̇ along ``trajectory`` (a :class:`pinarm.sim.Trajectory`).
 
@@ -168,24 +169,24 @@ class SkewedLyapunov:
     rate: float
 
     @property
-    def A(self) -> np.ndarray:
+    def A(self) -> NDArray[np.float64]:
         """The system matrix [[0, I], [−M⁻¹K, −M⁻¹B]], shape (2n, 2n)."""
         n = self.M.shape[0]
         minv = np.linalg.inv(self.M)
         return np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ self.K, -minv @ self.B]])
 
-    def value(self, x: Any) -> float:
+    def value(self, x: ArrayLike) -> float:
         """V(x) = xᵀ P x [J]."""
         x = vector(x, self.P.shape[0], "x")
         return float(x @ self.P @ x)
 
-    def derivative(self, x: Any) -> float:
+    def derivative(self, x: ArrayLike) -> float:
         """V̇(x) = −xᵀ Q x [W]."""
         x = vector(x, self.Q.shape[0], "x")
         return float(-x @ self.Q @ x)
 
 
-def _square(x: Any, name: str) -> np.ndarray:
+def _square(x: ArrayLike, name: str) -> NDArray[np.float64]:
     arr = floats(x, name, "a number or a square matrix")
     if arr.ndim == 0:
         arr = arr.reshape(1, 1)
@@ -197,7 +198,9 @@ def _square(x: Any, name: str) -> np.ndarray:
     return 0.5 * (arr + arr.T)
 
 
-def skewed_lyapunov(M: Any, B: Any, K: Any, epsilon: float | None = None) -> SkewedLyapunov:
+def skewed_lyapunov(
+    M: Any, B: ArrayLike, K: ArrayLike, epsilon: float | None = None
+) -> SkewedLyapunov:
     """The skewed energy of MLS Example 4.5 for M q̈ + B q̇ + K q = 0 (scalars or matrices).
 
     Args:

@@ -43,6 +43,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 import scipy.linalg
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.errors import InputError
 from pinarm.robot import Robot
@@ -85,7 +86,7 @@ def parameter_names(robot: Robot, force_elements: bool = True) -> tuple[str, ...
     return tuple(names)
 
 
-def standard_parameters(robot: Robot, force_elements: bool = True) -> np.ndarray:
+def standard_parameters(robot: Robot, force_elements: bool = True) -> NDArray[np.float64]:
     """π: the model's standard parameters (joint-frame inertias), then the force coefficients.
 
     Shape (10 (njoints − 1) [+ number of force elements],) [kg, kg m, kg m², N/m, N s/m, N].
@@ -98,7 +99,7 @@ def standard_parameters(robot: Robot, force_elements: bool = True) -> np.ndarray
     return np.concatenate([*pi, np.array(extra, dtype=float)])
 
 
-def to_barycentric(pi_body: Any) -> np.ndarray:
+def to_barycentric(pi_body: Any) -> NDArray[np.float64]:
     """One body's Pinocchio parameters (m, m c, I about the joint origin) -> (m, c, I_C).
 
     Returns (m, c_x, c_y, c_z, I_C,xx, I_C,xy, I_C,yy, I_C,xz, I_C,yz, I_C,zz) [kg, m, kg m²]:
@@ -116,7 +117,7 @@ def to_barycentric(pi_body: Any) -> np.ndarray:
     )
 
 
-def from_barycentric(bary: Any) -> np.ndarray:
+def from_barycentric(bary: Any) -> NDArray[np.float64]:
     """Inverse of :func:`to_barycentric`: (m, c, I_C) -> Pinocchio's (m, m c, I), shape (10,)."""
     bary = vector(bary, 10, "bary")
     m, c = bary[0], bary[1:4]
@@ -126,7 +127,7 @@ def from_barycentric(bary: Any) -> np.ndarray:
     return np.array(pin.Inertia(m, c, I_c).toDynamicParameters())
 
 
-def _force_columns(robot: Robot, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+def _force_columns(robot: Robot, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
     specs = robot.force_elements.specs
     cols = np.zeros((robot.nv, len(specs)))
     slots = {robot.model.names[j]: robot.model.idx_vs[j] for j in range(1, robot.model.njoints)}
@@ -148,7 +149,9 @@ def _force_columns(robot: Robot, q: np.ndarray, v: np.ndarray) -> np.ndarray:
     return cols
 
 
-def regressor(robot: Robot, q: Any, v: Any, a: Any, force_elements: bool = True) -> np.ndarray:
+def regressor(
+    robot: Robot, q: ArrayLike, v: ArrayLike, a: ArrayLike, force_elements: bool = True
+) -> NDArray[np.float64]:
     """Y(q, v, a) with Y π = robot.rnea(q, v, a), shape (nv, 10 (njoints − 1) [+ n_elements]).
 
     Pinocchio's ``computeJointTorqueRegressor`` (joint-frame inertias, see the module
@@ -169,7 +172,7 @@ def stacked_regressor(
     rng: np.random.Generator | None = None,
     force_elements: bool = True,
     velocity_scale: float = 2.0,
-) -> np.ndarray:
+) -> NDArray[np.float64]:
     """W: Y stacked over random states, shape (n_samples nv, p).
 
     q uniform within the joint limits (``robot.random_configuration``), v and a normal with
@@ -346,8 +349,13 @@ def base_parameters(
 
 
 def base_regressor(
-    robot: Robot, base: BaseParameters, q: Any, v: Any, a: Any, force_elements: bool = True
-) -> np.ndarray:
+    robot: Robot,
+    base: BaseParameters,
+    q: ArrayLike,
+    v: ArrayLike,
+    a: ArrayLike,
+    force_elements: bool = True,
+) -> NDArray[np.float64]:
     """Y_b(q, v, a): the columns of Y of the independent parameters, shape (nv, r).
 
     Y_b β = Y π for every π that satisfies the assumptions the base was computed under.

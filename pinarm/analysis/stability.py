@@ -21,9 +21,9 @@ a matrix built from Pinocchio's dynamics is exact to about 1e-13 ρ, and physica
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.analysis._arrays import square
 from pinarm.validation import scalar
@@ -61,7 +61,7 @@ class Stability:
     tol: float
 
     @property
-    def on_axis(self) -> np.ndarray:
+    def on_axis(self) -> NDArray[np.float64]:
         """The eigenvalues on the imaginary axis, shape (k,)."""
         return self.eigenvalues[np.abs(self.eigenvalues.real) <= self.tol]
 
@@ -82,7 +82,7 @@ def _semisimple(A: np.ndarray, eigenvalues: np.ndarray, tol: float) -> bool:
     return True
 
 
-def classify(A: Any, rtol: float = RTOL) -> Stability:
+def classify(A: ArrayLike, rtol: float = RTOL) -> Stability:
     """Classify the equilibrium whose linearization has state matrix ``A``.
 
     Args:

@@ -24,11 +24,10 @@ Pinocchio's rather than repeating it.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.robot import Robot
 from pinarm.symbolic.derive import links
@@ -36,12 +35,12 @@ from pinarm.validation import vector
 
 
 # ------------------------------------------------------------------------- SE(3) helpers
-def hat(w: np.ndarray) -> np.ndarray:
+def hat(w: np.ndarray) -> NDArray[np.float64]:
     """ŵ, the 3 × 3 skew matrix with ŵ x = w × x."""
     return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
 
 
-def twist_exp(xi: np.ndarray, theta: float) -> np.ndarray:
+def twist_exp(xi: np.ndarray, theta: float) -> NDArray[np.float64]:
     """e^{ξ̂ θ} as a 4 × 4 homogeneous matrix, ξ = (v, ω) with |ω| = 1 or ω = 0 (MLS eq. 2.36)."""
     v, w = xi[:3], xi[3:]
     g = np.eye(4)
@@ -55,7 +54,7 @@ def twist_exp(xi: np.ndarray, theta: float) -> np.ndarray:
     return g
 
 
-def inverse(g: np.ndarray) -> np.ndarray:
+def inverse(g: np.ndarray) -> NDArray[np.float64]:
     """g⁻¹ of a homogeneous matrix: (Rᵀ, −Rᵀ p)."""
     out = np.eye(4)
     R = g[:3, :3]
@@ -64,7 +63,7 @@ def inverse(g: np.ndarray) -> np.ndarray:
     return out
 
 
-def adjoint(g: np.ndarray) -> np.ndarray:
+def adjoint(g: np.ndarray) -> NDArray[np.float64]:
     """Ad_g = [[R, p̂ R], [0, R]] (6 × 6), acting on twists (v, ω)."""
     R, p = g[:3, :3], g[:3, 3]
     out = np.zeros((6, 6))
@@ -74,7 +73,7 @@ def adjoint(g: np.ndarray) -> np.ndarray:
     return out
 
 
-def bracket(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def bracket(a: np.ndarray, b: np.ndarray) -> NDArray[np.float64]:
     """The Lie bracket [a, b] = (ξ̂_a ξ̂_b − ξ̂_b ξ̂_a)^∨ of two twists (MLS eq. (4.26))."""
     va, wa, vb, wb = a[:3], a[3:], b[:3], b[3:]
     return np.concatenate((np.cross(wa, vb) - np.cross(wb, va), np.cross(wa, wb)))
@@ -105,7 +104,7 @@ class PoEModel:
         return len(self.joints)
 
     @property
-    def transformed_inertias(self) -> np.ndarray:
+    def transformed_inertias(self) -> NDArray[np.float64]:
         """ℳ'_i = Ad_{g_sl_i(0)⁻¹}ᵀ ℳ_i Ad_{g_sl_i(0)⁻¹} (eq. (4.28)), shape (n, 6, 6)."""
         out = np.empty_like(self.link_inertias)
         for i in range(self.n):
@@ -125,7 +124,7 @@ class PoEModel:
                 out[(b, path[pos - 1])] = adjoint(inverse(g))
         return out
 
-    def M(self, q: Sequence[float] | np.ndarray) -> np.ndarray:
+    def M(self, q: ArrayLike) -> NDArray[np.float64]:
         """M(q) by eq. (4.29), shape (n, n)."""
         q = vector(q, self.n, "q")
         A = self._adjoints(q)
@@ -138,7 +137,7 @@ class PoEModel:
                     out[i, j] += cols[i] @ Mp[b] @ cols[j]
         return out
 
-    def dM(self, q: Sequence[float] | np.ndarray) -> np.ndarray:
+    def dM(self, q: ArrayLike) -> NDArray[np.float64]:
         """∂M_ij/∂θ_k by eq. (4.30), shape (n, n, n) indexed [k, i, j]."""
         q = vector(q, self.n, "q")
         A = self._adjoints(q)
@@ -164,7 +163,7 @@ class PoEModel:
                         out[k, i, j] += value
         return out
 
-    def C(self, q: Sequence[float] | np.ndarray, v: Sequence[float] | np.ndarray) -> np.ndarray:
+    def C(self, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """C(q, v) of eq. (4.23) from the derivatives (4.30), shape (n, n)."""
         v = vector(v, self.n, "v")
         dM = self.dM(q)
@@ -218,6 +217,6 @@ def poe_model(robot: Robot) -> PoEModel:
     )
 
 
-def poe_mass_matrix(robot: Robot, q: Any) -> np.ndarray:
+def poe_mass_matrix(robot: Robot, q: ArrayLike) -> NDArray[np.float64]:
     """M(q) of ``robot`` by MLS Proposition 4.3 (eq. (4.29)), shape (nv, nv)."""
     return poe_model(robot).M(q)

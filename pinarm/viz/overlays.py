@@ -7,15 +7,15 @@ the viewer applies the same view transform to them as to the robot.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.errors import InputError
 from pinarm.validation import describe, scalar
 
 
-def points(x: Any, name: str, rows: int | None = None) -> np.ndarray:
+def points(x: ArrayLike, name: str, rows: int | None = None) -> NDArray[np.float64]:
     """``x`` as a finite float64 array of shape (rows, 3) (any number of rows when None)."""
     try:
         arr = np.array(x, dtype=np.float64)

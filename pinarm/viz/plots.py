@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.errors import DependencyError, InputError
 from pinarm.files import writer
@@ -85,7 +86,7 @@ def _save(figure: Figure, path: str | Path) -> SavedFigure:
     return SavedFigure(path, figure)
 
 
-def _array(x: Any, name: str, ndim: int) -> np.ndarray:
+def _array(x: ArrayLike, name: str, ndim: int) -> NDArray[np.float64]:
     arr = array(x, ndim, name)
     if arr.size == 0:
         raise InputError(name, "a non-empty array", describe(x))
@@ -149,7 +150,7 @@ def _log_norm(ax: Axes, t: np.ndarray, values: np.ndarray, label: str) -> None:
 # ------------------------------------------------------------------------- motions
 def joint_tracking(
     trajectory: Trajectory,
-    q_desired: Any,
+    q_desired: ArrayLike,
     path: str | Path,
     *,
     robot: Robot | None = None,
@@ -190,7 +191,7 @@ def joint_positions(
     trajectories: Trajectory | Mapping[str, Trajectory],
     path: str | Path,
     *,
-    desired: Any = None,
+    desired: ArrayLike | None = None,
     robot: Robot | None = None,
     joints: Sequence[int] | None = None,
     ylim: tuple[float, float] | None = None,
@@ -367,8 +368,8 @@ def lyapunov(
 
 def task_tracking(
     t: Any,
-    tip: Any,
-    tip_desired: Any,
+    tip: ArrayLike,
+    tip_desired: ArrayLike,
     path: str | Path,
     *,
     title: str | None = "Task (tip) tracking error",
@@ -465,10 +466,10 @@ def _plane(points: np.ndarray) -> tuple[int, int]:
 
 
 def tip_path(
-    tip: Any,
+    tip: ArrayLike,
     path: str | Path,
     *,
-    desired: Any = None,
+    desired: ArrayLike | None = None,
     slot: Any = None,
     plane: str | None = None,
     title: str | None = "Tip path",
@@ -521,7 +522,7 @@ def tip_path(
 
 
 # ------------------------------------------------------------------------ analysis
-def _complex(x: Any, name: str) -> np.ndarray:
+def _complex(x: ArrayLike, name: str) -> NDArray[np.complex128]:
     try:
         arr = np.atleast_1d(np.array(x, dtype=np.complex128)).ravel()
     except (TypeError, ValueError):
@@ -559,7 +560,7 @@ def _complex_plane(
 
 
 def eigenvalues(
-    values: Any,
+    values: ArrayLike,
     path: str | Path,
     *,
     labels: Mapping[str, Any] | None = None,
@@ -598,7 +599,7 @@ def eigenvalues(
     return _save(figure, path)
 
 
-def _polynomial(x: Any, name: str) -> np.ndarray:
+def _polynomial(x: ArrayLike, name: str) -> NDArray[np.float64]:
     arr = _array(x, name, 1)
     nonzero = np.flatnonzero(arr)
     if nonzero.size == 0:
@@ -606,7 +607,7 @@ def _polynomial(x: Any, name: str) -> np.ndarray:
     return arr[nonzero[0] :]
 
 
-def _branches(roots: list[np.ndarray]) -> np.ndarray:
+def _branches(roots: list[np.ndarray]) -> NDArray[np.float64]:
     """Order the roots of successive gains so that each column follows one branch."""
     out = [np.sort_complex(roots[0])]
     for r in roots[1:]:
@@ -621,11 +622,11 @@ def _branches(roots: list[np.ndarray]) -> np.ndarray:
 
 
 def root_locus(
-    numerator: Any,
-    denominator: Any,
+    numerator: ArrayLike,
+    denominator: ArrayLike,
     path: str | Path,
     *,
-    gains: Any = None,
+    gains: ArrayLike | None = None,
     gain: str = "K",
     unit: str = "",
     marks: Sequence[float] | Mapping[str, float] = (),
