@@ -10,13 +10,13 @@ read it. It imports none of them, so the imports of :mod:`pinarm.symbolic` point
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
 import numpy as np
 import sympy as sp
+from numpy.typing import ArrayLike
 
 from pinarm.errors import InputError, UnknownNameError
 
@@ -134,9 +134,9 @@ class Derivation:
     def evaluate(
         self,
         expr: Any,
-        q: Sequence[float],
-        qd: Sequence[float] | None = None,
-        qdd: Sequence[float] | None = None,
+        q: ArrayLike,
+        qd: ArrayLike | None = None,
+        qdd: ArrayLike | None = None,
     ) -> Any:
         """``expr`` evaluated in floats at (q, qd, qdd) with the robot's parameter values.
 
@@ -146,7 +146,8 @@ class Derivation:
         values: dict[sp.Symbol, Any] = {s: float(v) for s, v in self.parameters.items()}
         for symbols, numbers in ((self.q, q), (self.qd, qd), (self.qdd, qdd)):
             if numbers is not None:
-                values.update({s: float(x) for s, x in zip(symbols, numbers, strict=True)})
+                entries = np.asarray(numbers, dtype=float).ravel()
+                values.update({s: float(x) for s, x in zip(symbols, entries, strict=True)})
         if isinstance(expr, sp.MatrixBase | sp.NDimArray):
             flat = sp.flatten(expr.tolist())
             numbers = [float(sp.N(sp.sympify(e).xreplace(values))) for e in flat]
