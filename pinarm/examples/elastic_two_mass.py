@@ -23,6 +23,7 @@ critical gain and q(t) against q_d(t) for the open-loop replays; the collocated 
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +32,7 @@ from scipy.integrate import cumulative_trapezoid
 
 import pinarm
 from pinarm.analysis import (
+    LyapunovTrace,
     classify,
     forced_equilibria,
     forced_equilibrium,
@@ -192,7 +194,7 @@ def _figures(
     robot: pinarm.Robot,
     p: dict[str, float],
     kp_critical: float,
-    traces: dict[str, object],
+    traces: dict[str, LyapunovTrace],
     v_eq: float,
     nc_runs: dict[str, Trajectory],
     replays: dict[str, Trajectory],
@@ -265,11 +267,12 @@ def until_bound(traj: Trajectory, x_d: np.ndarray, bound: float) -> Trajectory:
     beyond = np.abs(traj.q - x_d).max(axis=1) > bound
     k = int(np.argmax(beyond)) + 1 if beyond.any() else len(traj)
     tip = None if traj.tip is None else traj.tip[:k]
-    fields = (traj.t, traj.q, traj.v, traj.a, traj.tau)
-    return Trajectory(*(x[:k] for x in fields), tip, traj.energy[:k])
+    return Trajectory(
+        traj.t[:k], traj.q[:k], traj.v[:k], traj.a[:k], traj.tau[:k], tip, traj.energy[:k]
+    )
 
 
-def growth_rate(traj: object, q_d: float) -> float:
+def growth_rate(traj: Trajectory, q_d: float) -> float:
     """Envelope growth rate of q − q_d [1/s]: ln(peak over the last quarter / peak over the
     third quarter) / (T/4); > 0 unstable."""
     t = traj.t
@@ -307,7 +310,7 @@ def run(out: Path | None = None) -> Report:
         trace = lyapunov_trace(
             robot,
             traj,
-            V=lambda q, v, kp=kp: exam_V(p, kp, theta_d, q, v),
+            V=functools.partial(exam_V, p, kp, theta_d),
             Vdot=lambda q, v, u: exam_Vdot(p, v),
         )
         traces[f"K_P = {kp:g} N/m"] = trace
@@ -491,7 +494,7 @@ def run(out: Path | None = None) -> Report:
         "inverse dynamics: open-loop replay tracks q_d to 1e-6": tracking < 1e-6,
         "inverse dynamics: τ_d equals Pinocchio's rnea": rnea_error < 1e-9,
     }
-    figures = ()
+    figures: tuple[str, ...] = ()
     if out is not None:
         figures = _figures(
             out,

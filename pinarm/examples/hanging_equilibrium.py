@@ -343,7 +343,7 @@ def run(out: Path | None = None) -> Report:
             0 < guaranteed <= rate
         ),
     }
-    figures = ()
+    figures: tuple[str, ...] = ()
     if out is not None:
         figures = _figures(
             out,

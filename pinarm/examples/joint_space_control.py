@@ -185,7 +185,7 @@ def run(out: Path | None = None) -> Report:
         computed("naive u = −K x: predicted lag −arg H(j)/ω [s]", naive_lag),
         computed("computed torque: max ‖e‖ over t >= 3 s [rad]", ct_after, "beside the naive lag"),
     ]
-    checks = {
+    checks: dict[str, bool] = {
         "computed torque: rate within 2 % of 5 1/s": abs(rate_ct - rate_ct_predicted)
         < 0.02 * rate_ct_predicted,
         "computed torque: final error < 1e-8 rad": ct_final < 1e-8,
@@ -202,7 +202,9 @@ def run(out: Path | None = None) -> Report:
         and apd_final < 1e-6,
         "naive law: steady error as predicted (2 %)": abs(naive_measured - naive_amplitude)
         < 0.02 * naive_amplitude,
-        "naive law: lag as predicted (2 %)": abs(naive_lag_measured - naive_lag) < 0.02 * naive_lag,
+        "naive law: lag as predicted (2 %)": bool(
+            abs(naive_lag_measured - naive_lag) < 0.02 * naive_lag
+        ),
     }
     save_trajectories(out, **runs)
     # What each run should follow: the notes' reference θ_d(t), or the set-point. The copy

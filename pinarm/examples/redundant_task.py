@@ -22,7 +22,14 @@ import numpy as np
 import pinarm
 from pinarm.control.redundancy import RedundancyController, TaskAccelerationQP, TipTask
 from pinarm.control.references import Sinusoid
-from pinarm.examples.report import Motion, Report, compare, computed, save_trajectories
+from pinarm.examples.report import (
+    Motion,
+    Report,
+    compare,
+    computed,
+    save_trajectories,
+    tip_positions,
+)
 from pinarm.qp import QPData, kkt_residuals
 from pinarm.sim import simulate
 
@@ -88,6 +95,7 @@ def run(out: Path | None = None) -> Report:
         H=np.eye(2), g_vec=-qdd0, A=kin.J, b=RDD - kin.Jdot_v, C=np.eye(2),
         l=BOUND_FEASIBLE[0], u=BOUND_FEASIBLE[1],
     )  # fmt: skip
+    assert feasible.qp is not None  # the QP route answered
     kkt = kkt_residuals(data_feasible, feasible.qp).max()
 
     # Tracking simulation with eq. (6), by the QP and by the closed form.
@@ -98,7 +106,7 @@ def run(out: Path | None = None) -> Report:
         runs[method] = simulate(robot, controller, Q, QDOT, T_FINAL, DT)
     traj = runs["qp"]
     r_d = OFFSET + AMPLITUDE * np.sin(OMEGA * traj.t)
-    error = traj.tip[:, 0] - r_d
+    error = tip_positions(traj)[:, 0] - r_d
     after = traj.t >= 2.0
     route_gap = float(np.max(np.abs(runs["qp"].q - runs["closed_form"].q)))
     save_trajectories(out, tracking_qp=traj, tracking_closed_form=runs["closed_form"])
@@ -113,8 +121,8 @@ def run(out: Path | None = None) -> Report:
             desired_tip=np.column_stack(
                 [
                     OFFSET + AMPLITUDE * np.sin(OMEGA * trajectory.t),
-                    trajectory.tip[:, 1],
-                    trajectory.tip[:, 2],
+                    tip_positions(trajectory)[:, 1],
+                    tip_positions(trajectory)[:, 2],
                 ]
             ),
         )
@@ -171,9 +179,8 @@ def run(out: Path | None = None) -> Report:
         "infeasible task: bounds met, shortfall reported": within(infeasible.qdd, BOUND_INFEASIBLE)
         and not infeasible.task_met
         and float(infeasible.slack[0]) > 0.1,
-        "torque-bounded QP: |τ| <= limit and task met": bool(
-            np.max(np.abs(torque.torque)) <= TORQUE_LIMIT + 1e-8
-        )
+        "torque-bounded QP: |τ| <= limit and task met": torque.torque is not None
+        and bool(np.max(np.abs(torque.torque)) <= TORQUE_LIMIT + 1e-8)
         and torque.task_met,
         "the unbounded τ violates the torque limit": bool(
             np.max(np.abs(tau_unbounded)) > TORQUE_LIMIT

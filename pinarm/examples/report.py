@@ -12,9 +12,14 @@ import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+from pinarm.errors import InputError
+
+if TYPE_CHECKING:
+    from pinarm.sim import Trajectory
 
 
 @dataclass(frozen=True)
@@ -141,6 +146,14 @@ def save_trajectories(out: str | os.PathLike[str] | None, **trajectories: Any) -
     folder = Path(out)
     for name, trajectory in trajectories.items():
         trajectory.save(folder / f"{name}.npz")
+
+
+def tip_positions(trajectory: Trajectory) -> np.ndarray:
+    """The trajectory's tip positions [m], shape (N, 3), for the examples' arms (which have a
+    tip frame): a robot without one is a mistake of the example, not of its user."""
+    if trajectory.tip is None:
+        raise InputError("trajectory", "a motion of a robot with a tip frame", "no tip positions")
+    return trajectory.tip
 
 
 def _plain(value: Any) -> Any:

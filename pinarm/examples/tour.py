@@ -36,6 +36,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import ModuleType
+from typing import TYPE_CHECKING
 
 import numpy as np
 from rich.console import Console
@@ -49,6 +50,9 @@ from pinarm.errors import InputError, PinarmError, UnknownNameError
 from pinarm.examples.report import Motion, Report
 from pinarm.files import make_folder, write_bytes, write_text
 from pinarm.sim import Trajectory
+
+if TYPE_CHECKING:
+    from pinarm.viz.site import Section
 
 # The sources' order (the notes, the exam, then MLS ch. 4); examples not listed here follow in
 # alphabetical order.
@@ -330,6 +334,7 @@ def write_media(report: Report, out_dir: Path, playbacks: bool = True) -> Media:
                     overlays=_overlays(motion),
                     title=title,
                 )
+                assert playback.path is not None  # export_html writes a file
                 size = f"{playback.bytes / 1e6:.1f} MB"
                 media.playbacks.append(
                     (_relative(playback.path, out_dir), title, f"{playback.message}; {size}")
@@ -342,7 +347,7 @@ def write_media(report: Report, out_dir: Path, playbacks: bool = True) -> Media:
     return media
 
 
-def _section(report: Report, media: Media, seconds: float) -> object:
+def _section(report: Report, media: Media, seconds: float) -> Section:
     from pinarm.viz.site import Link, Section, TableRow
 
     rows = [
@@ -418,13 +423,13 @@ def tour(
     with _progress(progress) as bar:
         task = bar.add_task("tour", total=len(keys)) if bar is not None else None
         for key in keys:
-            if bar is not None:
+            if bar is not None and task is not None:
                 bar.update(task, description=f"running {key}")
             start = time.perf_counter()
             report = run_example(key, out_dir)
             seconds = time.perf_counter() - start
             if out_dir is not None:
-                if bar is not None:
+                if bar is not None and task is not None:
                     bar.update(task, description=f"{key}: playbacks and figures")
                 media = write_media(report, out_dir, playbacks=playbacks)
                 sections.append(_section(report, media, seconds))
@@ -434,7 +439,7 @@ def tour(
                     "notes": media.notes,
                 }
             reports.append(report)
-            if bar is not None:
+            if bar is not None and task is not None:
                 bar.advance(task)
     payload = {r.key: r.to_json() for r in reports}
     if out_dir is not None:
@@ -528,7 +533,7 @@ def play_command(
     console.print(escape(f"meshcat viewer: {playback.url}"))
     if len(motions) > 1:
         console.print(escape(f"other motions (--motion): {', '.join(names)}"))
-    if open_browser:
+    if open_browser and playback.url:
         import webbrowser
 
         webbrowser.open(playback.url)

@@ -26,7 +26,7 @@ import numpy as np
 
 import pinarm
 from pinarm.control import ComputedTorque, Step, WorkspaceComputedTorque
-from pinarm.examples.report import Motion, Report, computed, save_trajectories
+from pinarm.examples.report import Motion, Report, computed, save_trajectories, tip_positions
 from pinarm.sim import simulate
 
 KEY = "workspace_vs_joint"
@@ -57,14 +57,15 @@ def run(out: Path | None = None) -> Report:
     v0 = np.zeros(2)
     tj = simulate(robot, joint, THETA0, v0, T_FINAL, DT)
     tw = simulate(robot, workspace, THETA0, v0, T_FINAL, DT)
+    joint_tips, work_tips = tip_positions(tj), tip_positions(tw)
 
-    joint_tip, _ = line_deviation(tj.tip[:, :2], x0, x1)
+    joint_tip, _ = line_deviation(joint_tips[:, :2], x0, x1)
     joint_theta, joint_theta_progress = line_deviation(tj.q, THETA0, THETA1)
-    work_tip, work_tip_progress = line_deviation(tw.tip[:, :2], x0, x1)
+    work_tip, work_tip_progress = line_deviation(work_tips[:, :2], x0, x1)
     work_theta, _ = line_deviation(tw.q, THETA0, THETA1)
     zeta = KV / (2 * math.sqrt(KP))
     overshoot = math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2))
-    reach = float(np.linalg.norm(tw.tip[:, :2], axis=1).max())
+    reach = float(np.linalg.norm(work_tips[:, :2], axis=1).max())
 
     rows = [
         computed("start tip x0 = f(θ0) [m]", x0),
@@ -94,8 +95,12 @@ def run(out: Path | None = None) -> Report:
         computed("workspace CT: overshoot along x0 → x1 [-]", work_tip_progress - 1.0),
         computed("overshoot of ë + Kv ė + Kp e = 0, e^(−πζ/√(1−ζ²)) [-]", overshoot),
         computed("workspace CT: largest tip radius reached [m]", reach, "reach l1 + l2 = 1.8 m"),
-        computed("joint-space CT: final tip error [m]", float(np.linalg.norm(tj.tip[-1, :2] - x1))),
-        computed("workspace CT: final tip error [m]", float(np.linalg.norm(tw.tip[-1, :2] - x1))),
+        computed(
+            "joint-space CT: final tip error [m]", float(np.linalg.norm(joint_tips[-1, :2] - x1))
+        ),
+        computed(
+            "workspace CT: final tip error [m]", float(np.linalg.norm(work_tips[-1, :2] - x1))
+        ),
     ]
     checks = {
         "workspace tip path straight (< 1e-6 m from the line)": work_tip < 1e-6,

@@ -560,7 +560,7 @@ def _complex_plane(
 
 
 def eigenvalues(
-    values: ArrayLike,
+    values: ArrayLike | None,
     path: str | Path,
     *,
     labels: Mapping[str, Any] | None = None,
