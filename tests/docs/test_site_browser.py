@@ -62,9 +62,15 @@ def test_home_api_and_example_pages_render(chromium, site: Path) -> None:
 
         search = page.locator("input.md-search__input")
         assert search.count() == 1
-        page.locator("label.md-search__icon, .md-search__input").first.click()
-        search.fill("aba")
-        page.wait_for_selector(".md-search-result__item", timeout=20_000)
+        search.click()  # opens the search panel (Material's search toggle)
+        # The search worker builds its index first ("Initializing search"); then a query.
+        page.wait_for_function(
+            "() => { const m = document.querySelector('.md-search-result__meta');"
+            " return m && m.textContent.trim() && !/initializing/i.test(m.textContent); }",
+            timeout=60_000,
+        )
+        search.press_sequentially("aba", delay=50)  # key events: the search listens to keys
+        page.wait_for_selector(".md-search-result__item", timeout=30_000)
         found = page.locator(".md-search-result__item").all_inner_texts()
         assert any("aba" in text for text in found), found[:3]
 
