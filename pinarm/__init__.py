@@ -11,6 +11,7 @@ from pinarm.check import check_urdf
 from pinarm.errors import (
     DependencyError,
     InputError,
+    LimitWarning,
     MetadataError,
     PinarmError,
     QPError,
@@ -27,6 +28,7 @@ __version__ = "0.1.0"
 __all__ = [
     "DependencyError",
     "InputError",
+    "LimitWarning",
     "MetadataError",
     "PinarmError",
     "QPError",

@@ -149,6 +149,22 @@ class NotAnEquilibriumWarning(UserWarning):
         self.residual = residual
 
 
+class LimitWarning(UserWarning):
+    """A simulated motion exceeded a joint limit its URDF declares (position, velocity or
+    effort); emitted once per kind of limit, naming each joint, when it first happened and the
+    worst value.
+
+    Attributes:
+        kind: ``"position"``, ``"velocity"`` or ``"effort"``.
+        violations: the :class:`pinarm.sim.LimitViolation` records of that kind.
+    """
+
+    def __init__(self, message: str, kind: str = "", violations: tuple[Any, ...] = ()) -> None:
+        super().__init__(message)
+        self.kind = kind
+        self.violations = violations
+
+
 class UnreachableError(PinarmError, ValueError):
     """A point of a constraint surface that the arm cannot reach.
 

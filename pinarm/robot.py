@@ -16,6 +16,7 @@ A Robot owns one ``pin.Data``: its methods are not thread-safe; use one Robot pe
 from __future__ import annotations
 
 import difflib
+import functools
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -35,6 +36,7 @@ from pinarm.errors import (
     URDFError,
 )
 from pinarm.force_elements import ForceElements, assemble, joint_slots
+from pinarm.limits import JointLimits, joint_limits
 from pinarm.validation import describe, fast_path, vector
 
 _REFERENCES = {
@@ -151,6 +153,12 @@ class Robot:
     def parameters(self) -> dict[str, float]:
         """The closed-form parameters from robots.toml [SI units] (a copy)."""
         return dict(self.info.parameters)
+
+    @functools.cached_property
+    def limits(self) -> JointLimits:
+        """The URDF's position, velocity and effort limits and which of them it declares
+        (:class:`pinarm.limits.JointLimits`)."""
+        return joint_limits(self.model)
 
     @property
     def masses(self) -> np.ndarray:

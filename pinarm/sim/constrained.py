@@ -261,7 +261,7 @@ def simulate_constrained(
             first.append(lam)
         return tau, a
 
-    times = time_grid(t_final, dt)
+    times = time_grid(t_final, dt, 8 * (nq + 2 * nv + nu + 3 * k + 4))
     n = len(times)
     Q, V = np.empty((n, nq)), np.empty((n, nv))
     A, TAU = np.full((n, nv), np.nan), np.full((n, nu), np.nan)
@@ -354,7 +354,7 @@ def simulate_reduced(
         tau = np.asarray(controller(t, reduced.q, reduced.v), dtype=float)
         return tau, np.array([reduced.acceleration(float(sdot[0]), tau)])
 
-    times = time_grid(t_final, dt)
+    times = time_grid(t_final, dt, 8 * (plant.nu + 3))
     n = len(times)
     S, SD = np.empty(n), np.empty(n)
     TAU = np.full((n, plant.nu), np.nan)

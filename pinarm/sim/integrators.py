@@ -100,13 +100,41 @@ def integrator_named(integrator: Any) -> Callable[[pin.Model, float], Step]:
     return INTEGRATORS[name]
 
 
-def time_grid(t_final: float, dt: float) -> list[float]:
+MAX_MEMORY = 2**30
+"""Default memory budget of a simulation's sample arrays [bytes] (1 GiB; ``max_memory=``)."""
+
+
+def time_grid(
+    t_final: float, dt: float, bytes_per_sample: int, max_memory: float = MAX_MEMORY
+) -> list[float]:
     """Sample times 0, dt, 2 dt, ..., t_final [s] (the last step shortened to land on t_final).
 
     Every step of the simulators but the last has length dt; the last, ``times[-1] - times[-2]``,
     ends exactly at t_final. t_final = 0 gives [0.0] (the initial sample only).
+
+    Args:
+        t_final: duration [s], >= 0, finite.
+        dt: step [s], > 0, finite.
+        bytes_per_sample: what the caller stores per sample [bytes] (the times list adds 32).
+        max_memory: the budget of all samples [bytes].
+
+    Raises:
+        InputError: naming ``dt``, with the estimate and the budget, when the samples would
+            not fit in ``max_memory`` (also when t_final / dt overflows), before any is made.
     """
-    n_steps = math.ceil(t_final / dt - 1e-9) if t_final > 0 else 0
+    ratio = t_final / dt
+    per_sample = bytes_per_sample + 32
+    if not ratio + 2 <= max_memory / per_sample:
+        raise InputError(
+            "dt",
+            f"a step giving at most {max_memory / per_sample:.4g} samples "
+            f"({per_sample} bytes each within the memory budget max_memory = "
+            f"{max_memory:.4g} bytes)",
+            f"dt = {dt:.6g} s for t_final = {t_final:.6g} s: {ratio + 1:.4g} samples, "
+            f"about {(ratio + 1) * per_sample:.4g} bytes",
+            "use a longer dt, a shorter t_final, or raise max_memory",
+        )
+    n_steps = math.ceil(ratio - 1e-9) if t_final > 0 else 0
     times = [k * dt for k in range(n_steps)]
     times.append(t_final)
     return times

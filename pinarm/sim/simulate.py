@@ -13,6 +13,7 @@ dot product of the acceleration per evaluation.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
@@ -22,15 +23,13 @@ import pinocchio as pin
 from pinarm.errors import InputError, SimulationError, SingularityError
 from pinarm.force_elements import force_function
 from pinarm.robot import Robot
-from pinarm.sim.integrators import integrator_named, time_grid
+from pinarm.sim.integrators import MAX_MEMORY, integrator_named, time_grid
+from pinarm.sim.limits import PlantLimits, effort_bounds, policy_named, warn
 from pinarm.sim.trajectory import Trajectory
-from pinarm.validation import FLOAT64, describe, scalar, vector
+from pinarm.validation import FLOAT64, MAGNITUDE, describe, scalar, vector
 
 if TYPE_CHECKING:
     from pinarm.control.base import Controller
-
-# ‖a‖² beyond this (or NaN) counts as divergence: |a| > 1e100 is no physical acceleration.
-_DIVERGED = 1e200
 
 
 class _DivergedError(Exception):
@@ -90,43 +89,6 @@ def _effort(tau: Any, nu: int, t: float, joints: tuple[str, ...]) -> np.ndarray:
     return arr
 
 
-def _limits(torque_limits: Any, nu: int) -> np.ndarray | None:
-    if torque_limits is None:
-        return None
-    if isinstance(torque_limits, int | float | np.integer | np.floating) and not isinstance(
-        torque_limits, bool
-    ):
-        limits = np.full(nu, scalar(torque_limits, "torque_limits", positive=True))
-    else:
-        limits = vector(torque_limits, nu, "torque_limits")
-    if not (limits > 0).all():
-        raise InputError("torque_limits", "limits > 0 [N m, N]", describe(torque_limits))
-    return limits
-
-
-def _records(robot: Robot, Q: np.ndarray, V: np.ndarray) -> tuple[np.ndarray | None, np.ndarray]:
-    """Tip positions (N, 3) or None and energies T + V (N,) of the sampled states."""
-    model, data = robot.model, robot.data
-    n = Q.shape[0]
-    energy = np.empty(n)
-    fid = None if robot.tip is None else robot.frame_id()
-    tip = None if fid is None else np.empty((n, 3))
-    mechanical = pin.computeMechanicalEnergy  # forward kinematics, then T + V (gravity)
-    place = pin.updateFramePlacement
-    if tip is None:
-        for k, (q, v) in enumerate(zip(Q, V, strict=True)):
-            energy[k] = mechanical(model, data, q, v)
-    else:
-        for k, (q, v) in enumerate(zip(Q, V, strict=True)):
-            energy[k] = mechanical(model, data, q, v)
-            tip[k] = place(model, data, fid).translation
-    fe = robot.force_elements
-    if not fe.empty and fe.stiffness.any():
-        X = Q if fe.q_index.shape[0] == Q.shape[1] else Q[:, fe.q_index]
-        energy += 0.5 * np.einsum("ij,jk,ik->i", X, fe.stiffness, X)
-    return tip, energy
-
-
 def simulate(
     robot: Robot,
     controller: Controller | Callable[[float, np.ndarray, np.ndarray], Any] | None,
@@ -135,16 +97,19 @@ def simulate(
     t_final: float,
     dt: float,
     integrator: str = "rk4",
-    torque_limits: float | Any | None = None,
+    limits: str = "warn",
+    torque_limits: float | str | Any | None = None,
     disturbance: Callable[[float, np.ndarray, np.ndarray], Any] | None = None,
     plant: Robot | None = None,
     progress: bool = False,
+    max_memory: float = MAX_MEMORY,
 ) -> Trajectory:
     """Simulate ``robot`` (or ``plant``) under ``controller`` from (q0, v0) over [0, t_final].
 
     Args:
         robot: the robot; the controller's model when ``plant`` is given.
         controller: ``controller(t, q, v) -> tau`` [N m, N], shape (nu,); None for zero torque.
+            It receives read-only q and v.
         q0: initial configuration [rad, m], shape (nq,).
         v0: initial velocity [rad/s, m/s], shape (nv,).
         t_final: duration [s], >= 0 (t_final = 0 gives the initial sample only).
@@ -152,30 +117,40 @@ def simulate(
         integrator: ``"rk4"`` (controller evaluated at every stage) or
             ``"semi_implicit_euler"`` (alias ``"symplectic_euler"``); see
             :mod:`pinarm.sim.integrators`.
-        torque_limits: symmetric saturation |tau_i| <= limit_i [N m, N]: a scalar or shape
-            (nu,); the recorded tau is the saturated one.
+        limits: what to do about the plant's URDF position, velocity and effort limits
+            (:mod:`pinarm.sim.limits`): ``"warn"`` (one :class:`pinarm.LimitWarning` per kind
+            of violation), ``"saturate"`` (efforts clipped to the URDF effort limits; positions
+            and velocities warned about), ``"stop"`` (SimulationError at the first violation)
+            or ``"ignore"``. Undeclared limits are never checked; the trajectory's
+            ``limit_violations`` lists what was exceeded whatever the policy.
+        torque_limits: symmetric saturation |tau_i| <= limit_i [N m, N]: a scalar, shape
+            (nu,), or ``"urdf"`` (the URDF effort limits); the recorded tau is the saturated one.
         disturbance: ``disturbance(t, q, v)`` -> external generalized force [N m, N], shape
             (nv,), added to S tau.
         plant: the robot that is integrated (for instance ``robot.with_scaled_inertias(1.1)``,
             a model error); default ``robot``. Same nq, nv and nu as ``robot``.
         progress: show a progress bar (rich); the library is silent otherwise.
+        max_memory: budget of the sample arrays [bytes] (default 1 GiB): a t_final / dt whose
+            samples would not fit is refused before anything is allocated.
 
     Returns:
         The :class:`Trajectory` of the samples at 0, dt, 2 dt, ..., t_final; its tip and
-        energy are those of the plant.
+        energy (those of the plant) are computed when first read.
 
     Raises:
-        InputError: a wrong argument, or a controller (disturbance) returning a wrong shape,
-            naming ``controller`` (``disturbance``).
-        UnknownNameError: an unknown integrator.
+        InputError: a wrong argument (also a t_final / dt beyond the memory budget, naming
+            ``dt``), or a controller (disturbance) returning a wrong shape, naming
+            ``controller`` (``disturbance``).
+        UnknownNameError: an unknown integrator or limits policy.
         SimulationError: the motion diverged (non-finite acceleration or efforts, singular
-            M(q), then chained to a SingularityError) or the controller raised SingularityError
-            (chained); it says when (t) and where (q, v) — an RK4 stage state if it happened
+            M(q), then chained to a SingularityError), the controller or the disturbance
+            raised an exception (chained to it), or with ``limits="stop"`` a limit was
+            exceeded; it says when (t) and where (q, v) — an RK4 stage state if it happened
             inside a step — and carries the partial trajectory up to the last sample reached.
     """
     plant = plant_of(robot, plant)
     nq, nv, nu = plant.nq, plant.nv, plant.nu
-    model, data = plant.model, plant.data
+    model = plant.model
     q = np.array(vector(q0, nq, "q0"))
     v = np.array(vector(v0, nv, "v0"))
     if nq != nv and not pin.isNormalized(model, q, 1e-9):
@@ -188,8 +163,9 @@ def simulate(
     t_final = scalar(t_final, "t_final", nonnegative=True)
     dt = scalar(dt, "dt", positive=True)
     make_step = integrator_named(integrator)
-    limits = _limits(torque_limits, nu)
-    control = control_of(controller, nu)
+    policy = policy_named(limits)
+    bounds = effort_bounds(torque_limits, policy, plant)
+    control = None if controller is None else control_of(controller, nu)
     if disturbance is not None and not callable(disturbance):
         raise InputError(
             "disturbance",
@@ -198,62 +174,19 @@ def simulate(
         )
     if not isinstance(progress, bool):
         raise InputError("progress", "True or False", describe(progress))
+    max_memory = scalar(max_memory, "max_memory", positive=True)
+    times = time_grid(t_final, dt, 8 * (nq + 2 * nv + nu + 5), max_memory)
+    dynamics = closed_loop(plant, control, bounds, disturbance)
+    checks = PlantLimits(plant)
+    monitor = checks.exceeded if policy == "stop" else None
 
-    aba = pin.aba
-    S = np.array(plant.S)
-    fully_actuated = plant.fully_actuated
-    fe = force_function(plant.force_elements)
-    shape_u = (nu,)
-    shape_v = (nv,)
-    joints = plant.actuated_joints
-    lower = None if limits is None else -limits
-
-    def general(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The closed loop at (t, q, v): the controller's tau and the plant's acceleration."""
-        try:
-            tau = control(t, q, v)
-        except SingularityError as exc:
-            raise _DivergedError(t, q, v, None, f"the controller failed: {exc}") from exc
-        if type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u:
-            tau = _effort(tau, nu, t, joints)
-        if limits is not None:
-            tau = np.minimum(np.maximum(tau, lower), limits)
-        force = tau if fully_actuated else S @ tau
-        if fe is not None:
-            force = force - fe(q, v)
-        if disturbance is not None:
-            d = disturbance(t, q, v)
-            if type(d) is not np.ndarray or d.dtype is not FLOAT64 or d.shape != shape_v:
-                d = vector(d, nv, "disturbance")
-            force = force + d
-        a = aba(model, data, q, v, force)
-        if not a.dot(a) <= _DIVERGED:
-            raise _diagnose(t, q, v, tau, force)
-        return tau, a
-
-    def lean(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``general`` without saturation and disturbance, fully actuated (the common case)."""
-        try:
-            tau = control(t, q, v)
-        except SingularityError as exc:
-            raise _DivergedError(t, q, v, None, f"the controller failed: {exc}") from exc
-        if type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u:
-            tau = _effort(tau, nu, t, joints)
-        force = tau if fe is None else tau - fe(q, v)
-        a = aba(model, data, q, v, force)
-        if not a.dot(a) <= _DIVERGED:
-            raise _diagnose(t, q, v, tau, force)
-        return tau, a
-
-    lean_case = limits is None and disturbance is None and fully_actuated
-    dynamics = lean if lean_case else general
-
-    times = time_grid(t_final, dt)
     n = len(times)
     Q = np.empty((n, nq))
     V = np.empty((n, nv))
     A = np.full((n, nv), np.nan)
     TAU = np.full((n, nu), np.nan)
+    q.flags.writeable = False
+    v.flags.writeable = False
     Q[0] = q
     V[0] = v
     n_steps = n - 1
@@ -263,30 +196,157 @@ def simulate(
     step = make_step(model, dt)
     final = n_steps - 1
     k = 0
+    stopped = -1  # with limits="stop": the sample at which a limit was exceeded
     try:
-        for start in range(0, n_steps, chunk):
-            stop = min(start + chunk, n_steps)
-            for k in range(start, stop):
-                if k == final:
-                    step = make_step(model, times[-1] - times[-2])
-                q, v, tau, a = step(dynamics, times[k], q, v)
-                TAU[k] = tau
-                A[k] = a
-                Q[k + 1] = q
-                V[k + 1] = v
-            if bar is not None:
-                bar.advance(stop - start)
-        k = n_steps
-        TAU[k], A[k] = dynamics(times[k], q, v)
+        if monitor is not None and monitor(q, v, TAU[0]):
+            stopped = 0
+        else:
+            for start in range(0, n_steps, chunk):
+                stop = min(start + chunk, n_steps)
+                for k in range(start, stop):
+                    if k == final:
+                        step = make_step(model, times[-1] - times[-2])
+                    q, v, tau, a = step(dynamics, times[k], q, v)
+                    TAU[k] = tau
+                    A[k] = a
+                    Q[k + 1] = q
+                    V[k + 1] = v
+                    if monitor is not None and monitor(q, v, tau):
+                        stopped = k + 1
+                        break
+                if bar is not None:
+                    bar.advance(stop - start)
+                if stopped >= 0:
+                    break
+            if stopped < 0:
+                k = n_steps
+                TAU[k], A[k] = dynamics(times[k], q, v)
+                if monitor is not None and monitor(q, v, TAU[k]):
+                    stopped = k
     except _DivergedError as exc:
         if exc.tau is not None and exc.t == times[k]:
             TAU[k] = exc.tau
-        partial = record_trajectory(plant, times[: k + 1], Q, V, A, TAU)
+        partial = record_trajectory(plant, times[: k + 1], Q, V, A, TAU, checks)
         raise SimulationError(exc.reason, exc.t, exc.q, exc.v, partial) from exc.__cause__
     finally:
         if bar is not None:
             bar.stop()
-    return record_trajectory(plant, times, Q, V, A, TAU)
+    if stopped >= 0:
+        partial = record_trajectory(plant, times[: stopped + 1], Q, V, A, TAU, checks)
+        first = partial.limit_violations[0]
+        j = int(np.searchsorted(partial.t, first.time))
+        raise SimulationError(
+            f"limits='stop': the URDF {first.kind} limit was exceeded by {first}",
+            first.time,
+            partial.q[j].copy(),
+            partial.v[j].copy(),
+            partial,
+        )
+    trajectory = record_trajectory(plant, times, Q, V, A, TAU, checks)
+    if policy != "ignore":
+        warn(trajectory.limit_violations, stacklevel=2)
+    return trajectory
+
+
+def closed_loop(
+    plant: Robot,
+    control: Callable[[float, np.ndarray, np.ndarray], Any] | None,
+    bounds: np.ndarray | None,
+    disturbance: Callable[[float, np.ndarray, np.ndarray], Any] | None,
+) -> Callable[[float, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    """``dynamics(t, q, v) -> (tau, a)``: the controller's (saturated) efforts and the plant's
+    acceleration, the function the integrators step (:mod:`pinarm.sim.integrators`).
+
+    The controller receives q and v made read-only; any exception it (or the disturbance)
+    raises, and a non-finite acceleration, stop the loop with a ``_DivergedError`` that
+    :func:`simulate` turns into a SimulationError. The variant returned does only the work
+    its arguments need: without a controller, saturation or disturbance it is one
+    articulated-body call.
+    """
+    nv, nu = plant.nv, plant.nu
+    model, data = plant.model, plant.data
+    aba = pin.aba
+    S = np.array(plant.S)
+    fully_actuated = plant.fully_actuated
+    fe = force_function(plant.force_elements)
+    shape_u = (nu,)
+    shape_v = (nv,)
+    joints = plant.actuated_joints
+    lower = None if bounds is None else -bounds
+    hypot, bound = math.hypot, MAGNITUDE
+    zero = np.zeros(nu)
+    zero.flags.writeable = False
+    rest = np.zeros(nv)
+    rest.flags.writeable = False
+
+    def passive(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Zero efforts: the plant's own motion."""
+        a = aba(model, data, q, v, rest if fe is None else -fe(q, v))
+        if not hypot(*a.tolist()) <= bound:
+            raise _diagnose(t, q, v, zero, rest if fe is None else -fe(q, v))
+        return zero, a
+
+    def efforts(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        q.flags.writeable = False
+        v.flags.writeable = False
+        try:
+            tau = control(t, q, v)  # type: ignore[misc]
+        except Exception as exc:
+            raise _DivergedError(
+                t, q, v, None, f"the controller raised {type(exc).__name__}: {exc}"
+            ) from exc
+        if type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u:
+            tau = _effort(tau, nu, t, joints)
+        return tau
+
+    def general(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The closed loop at (t, q, v): the controller's tau and the plant's acceleration."""
+        tau = zero if control is None else efforts(t, q, v)
+        if bounds is not None:
+            tau = np.minimum(np.maximum(tau, lower), bounds)
+        force = tau if fully_actuated else S @ tau
+        if fe is not None:
+            force = force - fe(q, v)
+        if disturbance is not None:
+            q.flags.writeable = False
+            v.flags.writeable = False
+            try:
+                d = disturbance(t, q, v)
+            except Exception as exc:
+                raise _DivergedError(
+                    t, q, v, tau, f"the disturbance raised {type(exc).__name__}: {exc}"
+                ) from exc
+            if type(d) is not np.ndarray or d.dtype is not FLOAT64 or d.shape != shape_v:
+                d = vector(d, nv, "disturbance")
+            force = force + d
+        a = aba(model, data, q, v, force)
+        if not hypot(*a.tolist()) <= bound:
+            raise _diagnose(t, q, v, tau, force)
+        return tau, a
+
+    def lean(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``general`` without saturation and disturbance, fully actuated (the common case)."""
+        q.flags.writeable = False
+        v.flags.writeable = False
+        try:
+            tau = control(t, q, v)  # type: ignore[misc]
+        except Exception as exc:
+            raise _DivergedError(
+                t, q, v, None, f"the controller raised {type(exc).__name__}: {exc}"
+            ) from exc
+        if type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u:
+            tau = _effort(tau, nu, t, joints)
+        a = aba(model, data, q, v, tau if fe is None else tau - fe(q, v))
+        if not hypot(*a.tolist()) <= bound:
+            raise _diagnose(t, q, v, tau, tau if fe is None else tau - fe(q, v))
+        return tau, a
+
+    if bounds is None and disturbance is None:
+        if control is None:
+            return passive
+        if fully_actuated:
+            return lean
+    return general
 
 
 def plant_of(robot: Any, plant: Any) -> Robot:
@@ -326,13 +386,22 @@ def control_of(controller: Any, nu: int) -> Callable[[float, np.ndarray, np.ndar
 
 
 def record_trajectory(
-    robot: Robot, times: list[float], Q: np.ndarray, V: np.ndarray, A: np.ndarray, TAU: np.ndarray
+    robot: Robot,
+    times: list[float],
+    Q: np.ndarray,
+    V: np.ndarray,
+    A: np.ndarray,
+    TAU: np.ndarray,
+    checks: PlantLimits | None = None,
 ) -> Trajectory:
-    """The :class:`Trajectory` of the first len(times) rows of the sample arrays, with the tip
-    positions and energies T + V of ``robot`` (the plant) at those states."""
+    """The :class:`Trajectory` of the first len(times) rows of the sample arrays; its tip
+    positions and energies T + V are those of ``robot`` (the plant), computed when first read,
+    and its limit violations those of ``checks`` (default: the plant's limits)."""
     n = len(times)
-    tip, energy = _records(robot, Q[:n], V[:n])
-    return Trajectory(np.array(times), Q[:n], V[:n], A[:n], TAU[:n], tip, energy)
+    t = np.array(times)
+    checks = PlantLimits(robot) if checks is None else checks
+    violations = checks.violations(t, Q[:n], V[:n], TAU[:n])
+    return Trajectory(t, Q[:n], V[:n], A[:n], TAU[:n], robot=robot, limit_violations=violations)
 
 
 class _Bar:

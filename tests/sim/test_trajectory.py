@@ -27,13 +27,16 @@ def sample(n: int = 5, tip: bool = True) -> Trajectory:
     )
 
 
+ARRAYS = ("t", "q", "v", "a", "tau", "tip", "energy")
+
+
 def assert_same(a: Trajectory, b: Trajectory) -> None:
-    for field in dataclasses.fields(Trajectory):
-        x, y = getattr(a, field.name), getattr(b, field.name)
+    for name in ARRAYS:
+        x, y = getattr(a, name), getattr(b, name)
         if x is None or y is None:
-            assert x is None and y is None, field.name
+            assert x is None and y is None, name
         else:
-            assert np.array_equal(x, y), field.name
+            assert np.array_equal(x, y, equal_nan=True), name
             assert y.dtype == np.float64
 
 
