@@ -366,3 +366,94 @@ def test_unknown_integrator_lists_the_valid_ones() -> None:
     with pytest.raises(UnknownNameError) as info:
         simulate(robot("planar_2r"), None, [0.0, 0.0], [0.0, 0.0], 0.1, 1e-3, integrator="rk5")
     assert "rk4" in str(info.value)
+
+
+# ------------------------------------------------------------------ errors in user code
+@pytest.mark.parametrize("integrator", ["rk4", "semi_implicit_euler"])
+def test_any_controller_exception_stops_with_a_chained_simulation_error(integrator: str) -> None:
+    r = robot("planar_2r_point_mass")
+
+    def broken(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        if t >= 0.0299:
+            raise KeyError("gain table")
+        return np.zeros(2)
+
+    with pytest.raises(SimulationError) as info:
+        simulate(r, broken, [0.1, 0.2], [0.0, 0.0], 1.0, 1e-3, integrator=integrator)
+    error = info.value
+    assert isinstance(error.__cause__, KeyError)
+    assert "KeyError" in str(error) and "gain table" in str(error)
+    assert error.t == pytest.approx(0.03)  # RK4: the last stage of the step from 0.029
+    assert len(error.trajectory) == (31 if integrator == "semi_implicit_euler" else 30)
+    assert np.isfinite(error.trajectory.q).all()
+
+
+def test_a_controller_input_error_is_chained_too() -> None:
+    """An InputError raised inside the controller is the controller's failure, not simulate's
+    argument check: it is chained, while a wrong output shape stays an InputError."""
+    r = robot("planar_2r_point_mass")
+
+    def picky(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        raise InputError("q", "something else", "q")
+
+    with pytest.raises(SimulationError) as info:
+        simulate(r, picky, [0.1, 0.2], [0.0, 0.0], 0.1, 1e-3)
+    assert isinstance(info.value.__cause__, InputError)
+
+
+def test_the_controller_receives_read_only_states() -> None:
+    r = robot("planar_2r_point_mass")
+    seen = []
+
+    def looking(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        seen.append((q.flags.writeable, v.flags.writeable))
+        return np.zeros(2)
+
+    simulate(r, looking, [0.1, 0.2], [0.0, 0.0], 0.01, 1e-3)
+    assert len(seen) == 41 and not any(w for pair in seen for w in pair)
+
+    def meddling(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        q[0] = 3.0  # today's bug: this moved the simulated arm
+        return np.zeros(2)
+
+    with pytest.raises(SimulationError) as info:
+        simulate(r, meddling, [0.1, 0.2], [0.0, 0.0], 0.01, 1e-3)
+    assert isinstance(info.value.__cause__, ValueError)
+    assert np.array_equal(info.value.trajectory.q[0], [0.1, 0.2])
+
+
+def test_a_failing_disturbance_is_chained() -> None:
+    r = robot("planar_2r_point_mass")
+
+    def gust(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        raise RuntimeError("sensor offline")
+
+    with pytest.raises(SimulationError) as info:
+        simulate(r, None, [0.1, 0.2], [0.0, 0.0], 0.1, 1e-3, disturbance=gust)
+    assert isinstance(info.value.__cause__, RuntimeError)
+
+
+# ------------------------------------------------------------------------- resources
+@pytest.mark.parametrize(
+    ("t_final", "dt"), [(1.0, 5e-324), (1e9, 1e-3), (1.0, 1e-12), (1e308, 1e-308)]
+)
+def test_sample_counts_beyond_the_memory_budget_are_refused_first(
+    t_final: float, dt: float
+) -> None:
+    r = robot("planar_2r_point_mass")
+    with pytest.raises(InputError) as info:
+        simulate(r, None, [0.0, 0.0], [0.0, 0.0], t_final, dt)
+    error = info.value
+    assert error.argument == "dt"
+    assert "max_memory = 1.074e+09 bytes" in str(error) and "samples" in str(error)
+
+
+def test_the_memory_budget_is_an_argument() -> None:
+    r = robot("planar_2r_point_mass")
+    args = (r, None, [0.0, 0.0], [0.0, 0.0], 1.0, 1e-3)
+    with pytest.raises(InputError, match="1001 samples"):
+        simulate(*args, max_memory=10_000)
+    assert len(simulate(*args, max_memory=1e6)) == 1001
+    with pytest.raises(InputError) as info:
+        simulate(*args, max_memory=-1.0)
+    assert info.value.argument == "max_memory"
