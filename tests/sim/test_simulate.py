@@ -3,8 +3,6 @@ underactuated robots, manifolds (nq != nv), divergence and the errors of its arg
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -21,24 +19,6 @@ from pinarm.errors import (
     UnknownNameError,
 )
 from pinarm.sim import Trajectory, simulate
-
-CONTINUOUS_URDF = """<?xml version="1.0"?>
-<robot name="wheel_pendulum">
-  <link name="base"/>
-  <link name="arm">
-    <inertial>
-      <origin xyz="0.5 0 0"/>
-      <mass value="1.0"/>
-      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>
-    </inertial>
-  </link>
-  <joint name="spin" type="continuous">
-    <parent link="base"/>
-    <child link="arm"/>
-    <axis xyz="0 1 0"/>
-  </joint>
-</robot>
-"""
 
 
 def hanging_state(r: pinarm.Robot) -> tuple[np.ndarray, np.ndarray]:
@@ -234,11 +214,9 @@ def test_controller_output_is_converted() -> None:
     assert np.array_equal(trajectory.tau[0], [1.0, 2.0])
 
 
-def test_configuration_on_a_manifold(tmp_path: Path) -> None:
+def test_configuration_on_a_manifold(wheel: pinarm.Robot) -> None:
     """A continuous joint (q = (cos, sin), nq = 2, nv = 1) is integrated with pin.integrate."""
-    path = tmp_path / "wheel_pendulum.urdf"
-    path.write_text(CONTINUOUS_URDF)
-    r = pinarm.load(path)
+    r = wheel
     assert (r.nq, r.nv) == (2, 1)
     passive = simulate(r, None, r.neutral(), [3.0], 5.0, 1e-3)
     assert np.allclose(np.linalg.norm(passive.q, axis=1), 1.0, atol=1e-12)
