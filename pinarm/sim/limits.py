@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import difflib
 import warnings
+import weakref
 from dataclasses import dataclass
 from typing import Any
 
@@ -97,8 +98,8 @@ class PlantLimits:
         actuated = np.argmax(np.asarray(robot.S), axis=0) if robot.nu else np.zeros(0, int)
         prismatic_v = np.zeros(robot.nv, dtype=bool)
         prismatic_q = np.zeros(robot.nq, dtype=bool)
-        for jid in range(1, model.njoints):
-            if model.joints[jid].shortname().startswith(("JointModelP", "JointModelTranslation")):
+        for jid, joint in enumerate(model.joints):
+            if joint.shortname().startswith(("JointModelP", "JointModelTranslation")):
                 prismatic_v[model.idx_vs[jid] : model.idx_vs[jid] + model.nvs[jid]] = True
                 prismatic_q[model.idx_qs[jid] : model.idx_qs[jid] + model.nqs[jid]] = True
         self.effort = np.array(limits.effort[actuated])
@@ -158,18 +159,24 @@ class PlantLimits:
                 bound = self._velocity if kind == "velocity" else self._effort
                 excess = np.abs(x) - bound
             hit = excess > 0
-            for j in np.flatnonzero(hit.any(axis=0)):
-                worst = int(np.nanargmax(excess[:, j]))
-                value = float(x[worst, j])
+            columns_hit = np.flatnonzero(hit.any(axis=0))
+            if not columns_hit.size:
+                continue
+            first = np.argmax(hit[:, columns_hit], axis=0)
+            worst = np.nanargmax(excess[:, columns_hit], axis=0)
+            for j, k_first, k_worst in zip(
+                columns_hit.tolist(), first.tolist(), worst.tolist(), strict=True
+            ):
+                value = float(x[k_worst, j])
                 if kind == "position":
-                    limit = float(self._upper[j] if above[worst, j] > 0 else self._lower[j])
+                    limit = float(self._upper[j] if above[k_worst, j] > 0 else self._lower[j])
                 else:
                     limit = float(np.copysign(bound[j], value))
                 found.append(
                     LimitViolation(
                         joint=self._names[kind][j],
                         kind=kind,
-                        time=float(t[int(np.argmax(hit[:, j]))]),
+                        time=float(t[k_first]),
                         value=value,
                         limit=limit,
                         index=int(columns[j]),
@@ -178,6 +185,17 @@ class PlantLimits:
                 )
         found.sort(key=lambda r: (r.time, KINDS.index(r.kind), r.index))
         return tuple(found)
+
+
+_PLANTS: weakref.WeakKeyDictionary[Robot, PlantLimits] = weakref.WeakKeyDictionary()
+
+
+def plant_limits(robot: Robot) -> PlantLimits:
+    """The :class:`PlantLimits` of ``robot``, built once per robot."""
+    limits = _PLANTS.get(robot)
+    if limits is None:
+        limits = _PLANTS[robot] = PlantLimits(robot)
+    return limits
 
 
 def warn(violations: tuple[LimitViolation, ...], stacklevel: int = 2) -> None:
@@ -212,7 +230,7 @@ def effort_bounds(torque_limits: Any, policy: str, plant: Robot) -> np.ndarray |
             raise InputError(
                 "torque_limits", 'None, a number, a vector or "urdf"', repr(torque_limits)
             )
-        bounds = PlantLimits(plant).effort
+        bounds = plant_limits(plant).effort
     elif isinstance(torque_limits, int | float | np.integer | np.floating) and not isinstance(
         torque_limits, bool
     ):
@@ -222,7 +240,7 @@ def effort_bounds(torque_limits: Any, policy: str, plant: Robot) -> np.ndarray |
         if not (bounds > 0).all():
             raise InputError("torque_limits", "limits > 0 [N m, N]", describe(torque_limits))
     if policy == "saturate":
-        urdf = PlantLimits(plant).effort
+        urdf = plant_limits(plant).effort
         bounds = urdf if bounds is None else np.minimum(bounds, urdf)
     if bounds is None or not np.isfinite(bounds).any():
         return None

@@ -24,7 +24,7 @@ from pinarm.errors import InputError, SimulationError, SingularityError
 from pinarm.force_elements import force_function
 from pinarm.robot import Robot
 from pinarm.sim.integrators import MAX_MEMORY, integrator_named, time_grid
-from pinarm.sim.limits import PlantLimits, effort_bounds, policy_named, warn
+from pinarm.sim.limits import PlantLimits, effort_bounds, plant_limits, policy_named, warn
 from pinarm.sim.trajectory import Trajectory
 from pinarm.validation import FLOAT64, MAGNITUDE, describe, scalar, vector
 
@@ -177,7 +177,7 @@ def simulate(
     max_memory = scalar(max_memory, "max_memory", positive=True)
     times = time_grid(t_final, dt, 8 * (nq + 2 * nv + nu + 5), max_memory)
     dynamics = closed_loop(plant, control, bounds, disturbance)
-    checks = PlantLimits(plant)
+    checks = plant_limits(plant)
     monitor = checks.exceeded if policy == "stop" else None
 
     n = len(times)
@@ -279,16 +279,44 @@ def closed_loop(
     rest = np.zeros(nv)
     rest.flags.writeable = False
 
+    # −f_e(q, v); as one elementwise product when the force elements are a diagonal damping
+    # (the URDF's <dynamics damping>): bitwise −(D v), without the general call.
+    minus_damping = None
+    minus_fe = None
+    if fe is not None:
+        elements = plant.force_elements
+        diagonal = np.diag(elements.damping)
+        if (
+            not elements.stiffness.any()
+            and not elements.coulomb.any()
+            and np.array_equal(elements.damping, np.diag(diagonal))
+        ):
+            minus_damping = (-diagonal).__mul__
+
+            def minus_fe(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+                return minus_damping(v)
+        else:
+
+            def minus_fe(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+                return -fe(q, v)
+
     def passive(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Zero efforts: the plant's own motion."""
-        a = aba(model, data, q, v, rest if fe is None else -fe(q, v))
+        a = aba(model, data, q, v, rest if minus_fe is None else minus_fe(q, v))
         if not hypot(*a.tolist()) <= bound:
-            raise _diagnose(t, q, v, zero, rest if fe is None else -fe(q, v))
+            raise _diagnose(t, q, v, zero, rest if minus_fe is None else minus_fe(q, v))
+        return zero, a
+
+    def damped(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``passive`` for a diagonal damping only (one product, no call)."""
+        a = aba(model, data, q, v, minus_damping(v))  # type: ignore[misc]
+        if not hypot(*a.tolist()) <= bound:
+            raise _diagnose(t, q, v, zero, minus_damping(v))  # type: ignore[misc]
         return zero, a
 
     def efforts(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        q.flags.writeable = False
-        v.flags.writeable = False
+        q.setflags(write=False)
+        v.setflags(write=False)
         try:
             tau = control(t, q, v)  # type: ignore[misc]
         except Exception as exc:
@@ -308,8 +336,8 @@ def closed_loop(
         if fe is not None:
             force = force - fe(q, v)
         if disturbance is not None:
-            q.flags.writeable = False
-            v.flags.writeable = False
+            q.setflags(write=False)
+            v.setflags(write=False)
             try:
                 d = disturbance(t, q, v)
             except Exception as exc:
@@ -326,8 +354,8 @@ def closed_loop(
 
     def lean(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``general`` without saturation and disturbance, fully actuated (the common case)."""
-        q.flags.writeable = False
-        v.flags.writeable = False
+        q.setflags(write=False)
+        v.setflags(write=False)
         try:
             tau = control(t, q, v)  # type: ignore[misc]
         except Exception as exc:
@@ -336,14 +364,14 @@ def closed_loop(
             ) from exc
         if type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u:
             tau = _effort(tau, nu, t, joints)
-        a = aba(model, data, q, v, tau if fe is None else tau - fe(q, v))
+        a = aba(model, data, q, v, tau if minus_fe is None else tau + minus_fe(q, v))
         if not hypot(*a.tolist()) <= bound:
-            raise _diagnose(t, q, v, tau, tau if fe is None else tau - fe(q, v))
+            raise _diagnose(t, q, v, tau, tau if minus_fe is None else tau + minus_fe(q, v))
         return tau, a
 
     if bounds is None and disturbance is None:
         if control is None:
-            return passive
+            return passive if minus_damping is None else damped
         if fully_actuated:
             return lean
     return general
@@ -399,7 +427,10 @@ def record_trajectory(
     and its limit violations those of ``checks`` (default: the plant's limits)."""
     n = len(times)
     t = np.array(times)
-    checks = PlantLimits(robot) if checks is None else checks
+    t.flags.writeable = False
+    for samples in (Q, V, A, TAU):
+        samples.flags.writeable = False
+    checks = plant_limits(robot) if checks is None else checks
     violations = checks.violations(t, Q[:n], V[:n], TAU[:n])
     return Trajectory(t, Q[:n], V[:n], A[:n], TAU[:n], robot=robot, limit_violations=violations)
 

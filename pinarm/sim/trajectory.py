@@ -18,7 +18,7 @@ import pinocchio as pin
 from pinarm.errors import InputError
 from pinarm.robot import Robot
 from pinarm.sim.integrators import MAX_MEMORY
-from pinarm.sim.limits import LimitViolation, PlantLimits
+from pinarm.sim.limits import LimitViolation, plant_limits
 from pinarm.validation import array, describe, frozen
 
 FORMAT_VERSION = 1
@@ -153,7 +153,8 @@ class Trajectory:
     a[k] and tau[k] are the acceleration and the applied (saturated) actuator efforts at the
     state (t[k], q[k], v[k]). The arrays are float64 and read-only. In the partial trajectory of
     a :class:`~pinarm.errors.SimulationError`, the last sample's a (and tau) are NaN when the
-    failure happened at that state or in the step that followed it.
+    failure happened at that state or in the step that followed it. Arrays given read-only
+    are kept as they are; any other is copied.
 
     Attributes:
         t: sample times [s], shape (N,), increasing, N >= 1.
@@ -183,7 +184,7 @@ class Trajectory:
     def __post_init__(self) -> None:
         set_ = object.__setattr__
         for name, ndim in (("t", 1), ("q", 2), ("v", 2), ("a", 2), ("tau", 2)):
-            set_(self, name, array(getattr(self, name), ndim, name, read_only=True))
+            set_(self, name, _read_only(getattr(self, name), ndim, name))
         robot = self.robot
         if robot is not None and not isinstance(robot, Robot):
             raise InputError("robot", "a pinarm.Robot or None", describe(robot))
@@ -198,7 +199,7 @@ class Trajectory:
                 else:
                     object.__delattr__(self, name)
             elif value is not None:
-                set_(self, name, array(value, ndim, name, read_only=True))
+                set_(self, name, _read_only(value, ndim, name))
         for name in ("q", "v", "a", "tau", "tip", "energy"):
             arr = self.__dict__.get(name)
             if arr is not None and arr.shape[0] != n:
@@ -324,7 +325,7 @@ class Trajectory:
             tau = np.full((n, nv), np.nan)
         violations: tuple[LimitViolation, ...] = ()
         if robot is not None:
-            violations = PlantLimits(robot).violations(t, q, v, tau)
+            violations = plant_limits(robot).violations(t, q, v, tau)
         return cls(t, q, v, a, tau, limit_violations=violations, robot=robot)
 
     # ------------------------------------------------------------------------------ .npz
@@ -377,7 +378,7 @@ class Trajectory:
         )
         if robot is None:
             return trajectory
-        violations = PlantLimits(robot).violations(
+        violations = plant_limits(robot).violations(
             trajectory.t, trajectory.q, trajectory.v, trajectory.tau
         )
         object.__setattr__(trajectory, "limit_violations", violations)
@@ -518,6 +519,15 @@ class Trajectory:
         if robot is None and "energy" in index:
             object.__setattr__(trajectory, "energy", frozen(rows[:, index["energy"]]))
         return trajectory
+
+
+def _read_only(x: Any, ndim: int, name: str) -> np.ndarray:
+    """``x`` itself when it is a read-only float64 array of ``ndim`` dimensions (the
+    simulators' own samples: no copy), else a read-only float64 copy (InputError naming
+    ``name`` for values that are not numbers or have another number of dimensions)."""
+    if type(x) is np.ndarray and x.dtype == np.float64 and x.ndim == ndim and not x.flags.writeable:
+        return x
+    return array(x, ndim, name, read_only=True)
 
 
 def _names(
