@@ -151,25 +151,28 @@ class PlantLimits:
             columns = self._columns[kind]
             if not columns.size:
                 continue
-            x = X[:, columns]
+            x = X if columns.size == X.shape[1] else X[:, columns]
             if kind == "position":
-                above, below = x - self._upper, self._lower - x
-                excess = np.fmax(above, below)
+                lower, upper = self._lower, self._upper
+                hit_columns = np.flatnonzero(((x > upper) | (x < lower)).any(axis=0))
             else:
                 bound = self._velocity if kind == "velocity" else self._effort
-                excess = np.abs(x) - bound
-            hit = excess > 0
-            columns_hit = np.flatnonzero(hit.any(axis=0))
-            if not columns_hit.size:
+                hit_columns = np.flatnonzero((np.abs(x) > bound).any(axis=0))
+            if not hit_columns.size:
                 continue
-            first = np.argmax(hit[:, columns_hit], axis=0)
-            worst = np.nanargmax(excess[:, columns_hit], axis=0)
-            for j, k_first, k_worst in zip(
-                columns_hit.tolist(), first.tolist(), worst.tolist(), strict=True
-            ):
-                value = float(x[k_worst, j])
+            x = x[:, hit_columns]  # the details of the columns at fault only
+            if kind == "position":
+                above = x - upper[hit_columns]
+                excess = np.fmax(above, lower[hit_columns] - x)
+            else:
+                excess = np.abs(x) - bound[hit_columns]
+            first = np.argmax(excess > 0, axis=0)
+            worst = np.nanargmax(excess, axis=0)
+            for i, j in enumerate(hit_columns.tolist()):
+                k_first, k_worst = int(first[i]), int(worst[i])
+                value = float(x[k_worst, i])
                 if kind == "position":
-                    limit = float(self._upper[j] if above[k_worst, j] > 0 else self._lower[j])
+                    limit = float(upper[j] if above[k_worst, i] > 0 else lower[j])
                 else:
                     limit = float(np.copysign(bound[j], value))
                 found.append(
