@@ -13,7 +13,7 @@ import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rich.console import Console
 from rich.markup import escape
@@ -24,7 +24,10 @@ from pinarm import catalog
 from pinarm import urdf as urdf_module
 from pinarm.certify import certify
 from pinarm.check import check_urdf
-from pinarm.errors import PinarmError
+from pinarm.errors import InputError, PinarmError
+
+if TYPE_CHECKING:
+    from pinarm.sim import Trajectory
 
 _UNITS = {
     "spring": "N/m or N m/rad",
@@ -250,8 +253,22 @@ def _tour(args: argparse.Namespace, console: Console) -> int:
 
 # ------------------------------------------------------------------------------ play
 def _play(args: argparse.Namespace, console: Console) -> int:
-    from pinarm.examples.tour import play_command
+    from pinarm.examples.tour import play_command, show_motion
 
+    if args.file is not None:
+        if args.motion is not None:
+            raise InputError("--motion", "no --motion with --file", repr(args.motion))
+        robot = pinarm.load(args.example)
+        trajectory = _motion_file(Path(args.file), robot)
+        return show_motion(
+            robot,
+            trajectory,
+            f"{args.file} on {robot.name}",
+            speed=args.speed,
+            open_browser=args.open,
+            html=args.html,
+            console=console,
+        )
     return play_command(
         args.example,
         motion=args.motion,
@@ -260,6 +277,18 @@ def _play(args: argparse.Namespace, console: Console) -> int:
         html=args.html,
         console=console,
     )
+
+
+def _motion_file(path: Path, robot: pinarm.Robot) -> Trajectory:
+    """The motion of a ``.npz`` (:meth:`Trajectory.save`) or ``.csv`` (:meth:`Trajectory.to_csv`,
+    or logged samples with a header) file, for ``robot``."""
+    from pinarm.sim import Trajectory
+
+    if path.suffix == ".npz":
+        return Trajectory.load(path, robot=robot)
+    if path.suffix == ".csv":
+        return Trajectory.read_csv(path, robot=robot)
+    raise InputError("--file", "a .npz or .csv motion file", str(path))
 
 
 # ------------------------------------------------------------------------------ bench
@@ -342,7 +371,14 @@ def _parser() -> argparse.ArgumentParser:
         "play",
         help="play a worked example's motion in meshcat (prints the viewer's URL)",
     )
-    play.add_argument("example", help="an example key (see `pinarm tour`)")
+    play.add_argument(
+        "example",
+        metavar="EXAMPLE|ROBOT",
+        help="an example key (see `pinarm tour`); with --file, the robot (a name or a URDF)",
+    )
+    play.add_argument(
+        "--file", metavar="FILE", help="play a saved motion (.npz or .csv) of ROBOT instead"
+    )
     play.add_argument("--motion", help="which of the example's motions (default: the first)")
     play.add_argument("--speed", type=float, default=1.0, help="playback speed factor")
     play.add_argument("--open", action="store_true", help="open the viewer in a browser")

@@ -291,3 +291,77 @@ def test_play_serves_the_motion_on_localhost():
     finally:
         os.killpg(process.pid, signal.SIGTERM)
         process.wait(timeout=10)
+
+
+@pytest.fixture(scope="module")
+def saved_motion(tmp_path_factory):
+    """A short planar_2r motion saved as .npz and as .csv."""
+    from pinarm.sim import simulate
+
+    folder = tmp_path_factory.mktemp("motion")
+    r = pinarm.load("planar_2r")
+    trajectory = simulate(r, None, [0.3, 0.2], [1.0, -1.0], 0.5, 1e-2)
+    return trajectory.save(folder / "run.npz"), trajectory.to_csv(folder / "run.csv")
+
+
+def test_play_file_writes_a_playback_of_a_saved_motion(tmp_path, capsys, saved_motion):
+    for source in saved_motion:
+        target = tmp_path / f"{source.suffix[1:]}.html"
+        assert main(["play", "--file", str(source), "planar_2r", "--html", str(target)]) == 0
+        assert target.stat().st_size > 10_000
+        assert "wrote" in capsys.readouterr().out
+    npz, _ = saved_motion
+    assert main(["play", "--file", str(npz), "elbow_3r", "--html", str(tmp_path / "x.html")]) == 2
+    assert "nq, nv, nu" in capsys.readouterr().err
+    wrong = tmp_path / "run.txt"
+    wrong.write_text("t,q_joint1\n0,0\n")
+    assert (
+        main(["play", "--file", str(wrong), "planar_2r", "--html", str(tmp_path / "y.html")]) == 2
+    )
+    assert ".npz or .csv" in capsys.readouterr().err
+    assert main(["play", "--file", str(npz), "planar_2r", "--motion", "x"]) == 2
+
+
+def test_play_file_serves_the_motion_and_leaves_no_process(saved_motion):
+    """`pinarm play --file FILE ROBOT` serves on 127.0.0.1; after SIGTERM nothing remains."""
+    import os
+    import re
+    import signal
+    import time
+    import urllib.request
+
+    _, csv_file = saved_motion
+    script = Path(sys.executable).with_name("pinarm")
+    process = subprocess.Popen(
+        [str(script), "play", "--file", str(csv_file), "planar_2r"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        url, lines, deadline = None, [], time.monotonic() + 60
+        while url is None and time.monotonic() < deadline:
+            line = process.stdout.readline()
+            if not line:
+                break
+            lines.append(line)
+            match = re.search(r"meshcat viewer: (http://127\.0\.0\.1:\d+/static/)", line)
+            url = match.group(1) if match else None
+        assert url, "".join(lines)
+        with urllib.request.urlopen(url, timeout=10) as response:
+            assert response.status == 200
+    finally:
+        os.killpg(process.pid, signal.SIGTERM)
+        process.wait(timeout=10)
+        process.stdout.close()
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(process.pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.1)
+    else:
+        os.killpg(process.pid, signal.SIGKILL)
+        pytest.fail("a process of `pinarm play --file` outlived SIGTERM")

@@ -485,9 +485,6 @@ def play_command(
     Returns:
         0 (errors raise a PinarmError).
     """
-    from pinarm.viz import export_html, play
-
-    console = console or Console()
     with tempfile.TemporaryDirectory(prefix="pinarm-play-") as tmp:
         report = run_example(example, Path(tmp))
         folder = Path(tmp) / example
@@ -507,22 +504,49 @@ def play_command(
             )
         item = _resolve(chosen, folder)
     title = chosen.title or f"{example}: {chosen.name}"
+    others = f"other motions (--motion): {', '.join(names)}" if len(motions) > 1 else None
+    return show_motion(
+        item.robot,
+        item.trajectory,
+        title,
+        overlays=_overlays(chosen),
+        speed=speed,
+        open_browser=open_browser,
+        html=html,
+        wait=wait,
+        console=console,
+        note=others,
+    )
+
+
+def show_motion(
+    robot: pinarm.Robot,
+    trajectory: Trajectory,
+    title: str,
+    *,
+    overlays: dict | None = None,
+    speed: float = 1.0,
+    open_browser: bool = False,
+    html: str | Path | None = None,
+    wait: bool = True,
+    console: Console | None = None,
+    note: str | None = None,
+) -> int:
+    """Play ``trajectory`` in a live meshcat viewer (printing its URL, then waiting for
+    Ctrl-C when ``wait``), or with ``html`` write a self-contained HTML playback there; the
+    shared end of ``pinarm play EXAMPLE`` and ``pinarm play --file FILE ROBOT``. Returns 0."""
+    from pinarm.viz import export_html, play
+
+    console = console or Console()
     if html is not None:
-        playback = export_html(
-            item.robot,
-            item.trajectory,
-            html,
-            overlays=_overlays(chosen),
-            title=title,
-            speed=speed,
-        )
+        playback = export_html(robot, trajectory, html, overlays=overlays, title=title, speed=speed)
         console.print(escape(f"wrote {playback.path} ({playback.message})"))
         return 0
-    playback = play(item.robot, item.trajectory, speed=speed, overlays=_overlays(chosen))
+    playback = play(robot, trajectory, speed=speed, overlays=overlays)
     console.print(escape(f"{title}: {playback.message}"))
     console.print(escape(f"meshcat viewer: {playback.url}"))
-    if len(motions) > 1:
-        console.print(escape(f"other motions (--motion): {', '.join(names)}"))
+    if note:
+        console.print(escape(note))
     if open_browser:
         import webbrowser
 
