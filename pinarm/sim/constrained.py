@@ -36,12 +36,12 @@ import numpy as np
 import pinocchio as pin
 
 from pinarm.constraints import HolonomicConstraint, Slot, reduced_dynamics
-from pinarm.errors import InputError, SimulationError, SingularityError
+from pinarm.errors import InputError, SimulationError
 from pinarm.force_elements import force_function
 from pinarm.qp import DenseQP, raise_for_status
 from pinarm.robot import Robot
 from pinarm.sim.integrators import integrator_named, time_grid
-from pinarm.sim.simulate import control_of, plant_of, record_trajectory
+from pinarm.sim.simulate import control_of, plant_of, raised, record_trajectory
 from pinarm.sim.trajectory import Trajectory, save_npz
 from pinarm.validation import FLOAT64, describe, scalar, vector
 
@@ -218,8 +218,8 @@ def simulate_constrained(
 
     Raises:
         InputError: bad arguments, an initial state off the constraint.
-        SimulationError: the motion diverged or the controller hit a singularity (carries the
-            partial trajectory, without the constraint arrays).
+        SimulationError: the motion diverged or the controller raised an exception (chained
+            to it); carries the partial trajectory, without the constraint arrays.
     """
     plant = plant_of(robot, plant)
     dynamics_qp = ConstrainedDynamics(plant, constraint, baumgarte, eps_abs)
@@ -248,10 +248,12 @@ def simulate_constrained(
     first: list[np.ndarray] = []
 
     def dynamics(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        q.setflags(write=False)
+        v.setflags(write=False)
         try:
             tau = control(t, q, v)
-        except SingularityError as exc:
-            raise _StopError(t, q, v, f"the controller failed: {exc}") from exc
+        except Exception as exc:
+            raise _StopError(t, q, v, raised("controller", exc)) from exc
         if type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != (nu,):
             tau = vector(tau, nu, "controller")
         a, lam, _ = dynamics_qp(q, v, tau)

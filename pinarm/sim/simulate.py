@@ -320,9 +320,7 @@ def closed_loop(
         try:
             tau = control(t, q, v)  # type: ignore[misc]
         except Exception as exc:
-            raise _DivergedError(
-                t, q, v, None, f"the controller raised {type(exc).__name__}: {exc}"
-            ) from exc
+            raise _DivergedError(t, q, v, None, raised("controller", exc)) from exc
         if type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u:
             tau = _effort(tau, nu, t, joints)
         return tau
@@ -341,9 +339,7 @@ def closed_loop(
             try:
                 d = disturbance(t, q, v)
             except Exception as exc:
-                raise _DivergedError(
-                    t, q, v, tau, f"the disturbance raised {type(exc).__name__}: {exc}"
-                ) from exc
+                raise _DivergedError(t, q, v, tau, raised("disturbance", exc)) from exc
             if type(d) is not np.ndarray or d.dtype is not FLOAT64 or d.shape != shape_v:
                 d = vector(d, nv, "disturbance")
             force = force + d
@@ -359,9 +355,7 @@ def closed_loop(
         try:
             tau = control(t, q, v)  # type: ignore[misc]
         except Exception as exc:
-            raise _DivergedError(
-                t, q, v, None, f"the controller raised {type(exc).__name__}: {exc}"
-            ) from exc
+            raise _DivergedError(t, q, v, None, raised("controller", exc)) from exc
         if type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u:
             tau = _effort(tau, nu, t, joints)
         a = aba(model, data, q, v, tau if minus_fe is None else tau + minus_fe(q, v))
@@ -375,6 +369,12 @@ def closed_loop(
         if fully_actuated:
             return lean
     return general
+
+
+def raised(what: str, exc: BaseException) -> str:
+    """The reason of a SimulationError chained to an exception of user code (``what``: the
+    controller, the disturbance)."""
+    return f"the {what} raised {type(exc).__name__}: {exc}"
 
 
 def plant_of(robot: Any, plant: Any) -> Robot:

@@ -146,3 +146,19 @@ def test_error_paths() -> None:
         simulate_constrained(arm(), failing, slot(), q0, v0, 0.2, 0.01)
     assert stop.value.t > 0.05
     assert len(stop.value.trajectory) >= 5
+
+
+def test_a_failing_controller_is_chained_and_sees_read_only_states() -> None:
+    q0, v0 = slot().state(0.02, 0.3)
+    seen = []
+
+    def failing(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        seen.append(q.flags.writeable or v.flags.writeable)
+        if t > 0.01:
+            raise ArithmeticError("gain schedule")
+        return np.zeros(2)
+
+    with pytest.raises(SimulationError) as info:
+        simulate_constrained(arm(), failing, slot(), q0, v0, 0.1, 1e-3)
+    assert isinstance(info.value.__cause__, ArithmeticError)
+    assert "ArithmeticError" in str(info.value) and not any(seen)
