@@ -2,9 +2,16 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
+import re
+import signal
 import subprocess
 import sys
+import time
+import urllib.request
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -259,17 +266,16 @@ def test_play_writes_a_playback_file(tmp_path, capsys):
     assert "has none" in capsys.readouterr().err
 
 
-def test_play_serves_the_motion_on_localhost():
-    """`pinarm play` starts meshcat on 127.0.0.1, prints its URL and serves the viewer there."""
-    import os
-    import re
-    import signal
-    import time
-    import urllib.request
+@contextlib.contextmanager
+def _serving(*args: str) -> Iterator[str]:
+    """Run ``pinarm *args`` in its own session until it prints its meshcat URL; yield the URL.
 
+    On exit the whole process group gets SIGTERM, and the test fails if any process of it is
+    still alive 10 s later (it is then killed).
+    """
     script = Path(sys.executable).with_name("pinarm")
     process = subprocess.Popen(
-        [str(script), "play", "workspace_vs_joint"],
+        [str(script), *args],
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
         text=True,
@@ -285,12 +291,31 @@ def test_play_serves_the_motion_on_localhost():
             match = re.search(r"meshcat viewer: (http://127\.0\.0\.1:\d+/static/)", line)
             url = match.group(1) if match else None
         assert url, "".join(lines)
-        with urllib.request.urlopen(url, timeout=10) as response:
-            assert response.status == 200
-            assert b"meshcat" in response.read().lower()
+        yield url
     finally:
         os.killpg(process.pid, signal.SIGTERM)
         process.wait(timeout=10)
+        process.stdout.close()
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline:
+            try:
+                os.killpg(process.pid, 0)
+            except ProcessLookupError:
+                break
+            time.sleep(0.1)
+        else:
+            os.killpg(process.pid, signal.SIGKILL)
+            pytest.fail(f"a process of `pinarm {' '.join(args)}` outlived SIGTERM")
+
+
+def test_play_serves_the_motion_on_localhost():
+    """`pinarm play` starts meshcat on 127.0.0.1, prints its URL and serves the viewer there."""
+    with (
+        _serving("play", "workspace_vs_joint") as url,
+        urllib.request.urlopen(url, timeout=10) as response,
+    ):
+        assert response.status == 200
+        assert b"meshcat" in response.read().lower()
 
 
 @pytest.fixture(scope="module")
@@ -324,44 +349,9 @@ def test_play_file_writes_a_playback_of_a_saved_motion(tmp_path, capsys, saved_m
 
 def test_play_file_serves_the_motion_and_leaves_no_process(saved_motion):
     """`pinarm play --file FILE ROBOT` serves on 127.0.0.1; after SIGTERM nothing remains."""
-    import os
-    import re
-    import signal
-    import time
-    import urllib.request
-
     _, csv_file = saved_motion
-    script = Path(sys.executable).with_name("pinarm")
-    process = subprocess.Popen(
-        [str(script), "play", "--file", str(csv_file), "planar_2r"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        start_new_session=True,
-    )
-    try:
-        url, lines, deadline = None, [], time.monotonic() + 60
-        while url is None and time.monotonic() < deadline:
-            line = process.stdout.readline()
-            if not line:
-                break
-            lines.append(line)
-            match = re.search(r"meshcat viewer: (http://127\.0\.0\.1:\d+/static/)", line)
-            url = match.group(1) if match else None
-        assert url, "".join(lines)
-        with urllib.request.urlopen(url, timeout=10) as response:
-            assert response.status == 200
-    finally:
-        os.killpg(process.pid, signal.SIGTERM)
-        process.wait(timeout=10)
-        process.stdout.close()
-    deadline = time.monotonic() + 10
-    while time.monotonic() < deadline:
-        try:
-            os.killpg(process.pid, 0)
-        except ProcessLookupError:
-            break
-        time.sleep(0.1)
-    else:
-        os.killpg(process.pid, signal.SIGKILL)
-        pytest.fail("a process of `pinarm play --file` outlived SIGTERM")
+    with (
+        _serving("play", "--file", str(csv_file), "planar_2r") as url,
+        urllib.request.urlopen(url, timeout=10) as response,
+    ):
+        assert response.status == 200
