@@ -1,11 +1,17 @@
 """Helpers shared by the tests (tests/ is on sys.path): robot names, cached robots, seeded random
-states, a relative-error check, report rows, and MLS §6.3's slot with its hybrid law."""
+states, a relative-error check, report rows, MLS §6.3's slot with its hybrid law, and the `pinarm`
+command in a subprocess."""
 
 from __future__ import annotations
 
 import functools
 import math
+import re
+import subprocess
+import sys
+import time
 from collections.abc import Callable
+from pathlib import Path
 from types import ModuleType
 from typing import TYPE_CHECKING
 
@@ -108,3 +114,30 @@ def hybrid_law() -> HybridForcePosition:
     return HybridForcePosition(
         slot_arm(), slot(), Sinusoid([0.3], 1.0), slot_force, SLOT_KP, SLOT_KV
     )
+
+
+def pinarm_process(*args: str) -> subprocess.Popen:
+    """``pinarm ARGS`` in a subprocess and a session of its own (the tests' Ctrl-C does not reach
+    it; ``os.killpg(process.pid, ...)`` reaches it and its children), stdout and stderr as text."""
+    return subprocess.Popen(
+        [str(Path(sys.executable).with_name("pinarm")), *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+    )
+
+
+def read_until(process: subprocess.Popen, pattern: str, timeout: float = 90.0) -> re.Match:
+    """The first match of ``pattern`` in the lines ``process`` prints (AssertionError with its
+    output when it ends or ``timeout`` seconds pass first)."""
+    lines, deadline = [], time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        line = process.stdout.readline()
+        if not line:
+            break
+        lines.append(line)
+        match = re.search(pattern, line)
+        if match:
+            return match
+    raise AssertionError("".join(lines))

@@ -2,16 +2,9 @@
 
 from __future__ import annotations
 
-import contextlib
 import json
-import os
-import re
-import signal
 import subprocess
 import sys
-import time
-import urllib.request
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -266,56 +259,23 @@ def test_play_writes_a_playback_file(tmp_path, capsys):
     assert "has none" in capsys.readouterr().err
 
 
-@contextlib.contextmanager
-def _serving(*args: str) -> Iterator[str]:
-    """Run ``pinarm *args`` in its own session until it prints its meshcat URL; yield the URL.
-
-    On exit the whole process group gets SIGTERM, and the test fails if any process of it is
-    still alive 10 s later (it is then killed).
-    """
-    script = Path(sys.executable).with_name("pinarm")
-    process = subprocess.Popen(
-        [str(script), *args],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        start_new_session=True,  # meshcat's server is a child: stop the whole group
-    )
-    try:
-        url, lines, deadline = None, [], time.monotonic() + 60
-        while url is None and time.monotonic() < deadline:
-            line = process.stdout.readline()
-            if not line:
-                break
-            lines.append(line)
-            match = re.search(r"meshcat viewer: (http://127\.0\.0\.1:\d+/static/)", line)
-            url = match.group(1) if match else None
-        assert url, "".join(lines)
-        yield url
-    finally:
-        os.killpg(process.pid, signal.SIGTERM)
-        process.wait(timeout=10)
-        process.stdout.close()
-        deadline = time.monotonic() + 10
-        while time.monotonic() < deadline:
-            try:
-                os.killpg(process.pid, 0)
-            except ProcessLookupError:
-                break
-            time.sleep(0.1)
-        else:
-            os.killpg(process.pid, signal.SIGKILL)
-            pytest.fail(f"a process of `pinarm {' '.join(args)}` outlived SIGTERM")
-
-
 def test_play_serves_the_motion_on_localhost():
     """`pinarm play` starts meshcat on 127.0.0.1, prints its URL and serves the viewer there."""
-    with (
-        _serving("play", "workspace_vs_joint") as url,
-        urllib.request.urlopen(url, timeout=10) as response,
-    ):
-        assert response.status == 200
-        assert b"meshcat" in response.read().lower()
+    import os
+    import signal
+    import urllib.request
+
+    from helpers import pinarm_process, read_until
+
+    process = pinarm_process("play", "workspace_vs_joint")
+    try:
+        url = read_until(process, r"meshcat viewer: (http://127\.0\.0\.1:\d+/static/)").group(1)
+        with urllib.request.urlopen(url, timeout=10) as response:
+            assert response.status == 200
+            assert b"meshcat" in response.read().lower()
+    finally:
+        os.killpg(process.pid, signal.SIGTERM)  # pinarm and its meshcat server
+        process.wait(timeout=10)
 
 
 @pytest.fixture(scope="module")
@@ -348,10 +308,30 @@ def test_play_file_writes_a_playback_of_a_saved_motion(tmp_path, capsys, saved_m
 
 
 def test_play_file_serves_the_motion_and_leaves_no_process(saved_motion):
-    """`pinarm play --file FILE ROBOT` serves on 127.0.0.1; after SIGTERM nothing remains."""
+    """`pinarm play --file FILE ROBOT` serves on 127.0.0.1; after SIGTERM no process remains."""
+    import os
+    import signal
+    import time
+    import urllib.request
+
+    from helpers import pinarm_process, read_until
+
     _, csv_file = saved_motion
-    with (
-        _serving("play", "--file", str(csv_file), "planar_2r") as url,
-        urllib.request.urlopen(url, timeout=10) as response,
-    ):
-        assert response.status == 200
+    process = pinarm_process("play", "--file", str(csv_file), "planar_2r")
+    try:
+        url = read_until(process, r"meshcat viewer: (http://127\.0\.0\.1:\d+/static/)").group(1)
+        with urllib.request.urlopen(url, timeout=10) as response:
+            assert response.status == 200
+    finally:
+        os.killpg(process.pid, signal.SIGTERM)  # pinarm and its meshcat server
+        process.wait(timeout=10)
+        process.stdout.close()
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(process.pid, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.1)
+    os.killpg(process.pid, signal.SIGKILL)
+    pytest.fail("a process of `pinarm play --file` outlived SIGTERM")
