@@ -1,0 +1,135 @@
+"""Batched dynamics in C++ threads: Pinocchio's ``rneaInParallel`` / ``abaInParallel``.
+
+One :class:`ParallelDynamics` owns a ``pin.ModelPool`` (one ``Data`` per thread) for one
+``pin.Model``; a batch is N states, one per row::
+
+    from pinarm.parallel import ParallelDynamics
+    batch = ParallelDynamics(robot.model)        # threads: default_threads()
+    TAU = batch.rnea(Q, V, A)                    # (N, nq), (N, nv), (N, nv) -> (N, nv)
+    A = batch.aba(Q, V, F)                       # F: generalized force, (N, nv) -> (N, nv)
+
+Row i of the result is ``pin.rnea(model, data, Q[i], V[i], A[i])`` (resp. ``pin.aba``): the
+same algorithm on the same numbers, equal to rounding (ABA's may differ in the last bits). These
+are the bare algorithms: no force elements, no actuation matrix (``robot.rnea`` / ``robot.aba``
+on (N, ·) arrays add them). Inputs are checked like the single-state calls: float64 2-D arrays
+of the right widths and the same number of rows, finite, every row of norm <= 1e100,
+normalized quaternion parts (InputError naming the argument and the row); ``aba`` raises
+SingularityError naming the first row where M(q) is singular. Pinocchio's threads take (nq, N)
+column-major arrays: a C-ordered (N, nq) array's transpose is one, so nothing is copied, and
+the result is written in place into a new C-ordered (N, nv) array.
+
+A ParallelDynamics is not thread-safe itself (its pool's Data are shared by its calls); use one
+per calling thread.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from pinarm.errors import InputError, SingularityError
+from pinarm.validation import describe, rows
+
+MAX_DEFAULT_THREADS = 8
+"""The default number of threads is the machine's cores, at most this many."""
+
+
+def default_threads() -> int:
+    """The cores this process may run on, at most :data:`MAX_DEFAULT_THREADS` (at least 1)."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        cores = os.cpu_count() or 1
+    return max(1, min(cores, MAX_DEFAULT_THREADS))
+
+
+def thread_count(threads: Any) -> int:
+    """``threads`` checked (an int >= 1), or :func:`default_threads` for None."""
+    if threads is None:
+        return default_threads()
+    if isinstance(threads, bool) or not isinstance(threads, int | np.integer) or threads < 1:
+        raise InputError(
+            "threads", "an integer >= 1 (or None for the machine's cores)", describe(threads)
+        )
+    return int(threads)
+
+
+class ParallelDynamics:
+    """RNEA and ABA over batches of states for one model, on ``threads`` C++ threads.
+
+    Args:
+        model: the ``pin.Model`` (not copied; do not change it in place afterwards).
+        threads: number of threads, >= 1; default :func:`default_threads`.
+    """
+
+    def __init__(self, model: pin.Model, threads: int | None = None) -> None:
+        self.model = model
+        self.threads = thread_count(threads)
+        self.pool = pin.ModelPool(model, self.threads)
+        self._nq = model.nq
+        self._nv = model.nv
+        self._check_normalized = model.nq != model.nv
+
+    def __repr__(self) -> str:
+        return f"ParallelDynamics({self.model.name!r}, nq={self._nq}, threads={self.threads})"
+
+    def _states(self, Q: Any, V: Any, W: Any, third: str) -> tuple[np.ndarray, ...]:
+        Q = rows(Q, self._nq, "Q")
+        V = rows(V, self._nv, "V")
+        W = rows(W, self._nv, third)
+        n = Q.shape[0]
+        for name, X in (("V", V), (third, W)):
+            if X.shape[0] != n:
+                raise InputError(name, f"{n} rows, as many as Q", describe(X))
+        if self._check_normalized:
+            for i, q in enumerate(Q):
+                if not pin.isNormalized(self.model, q, 1e-9):
+                    raise InputError(
+                        "Q",
+                        "configurations whose unit-complex and quaternion parts have norm 1",
+                        f"row {i}: {q.tolist()}",
+                        "use pinocchio.normalize on each row",
+                    )
+        return Q, V, W
+
+    def rnea(self, Q: Any, V: Any, A: Any) -> np.ndarray:
+        """Inverse dynamics M(q) a + C(q, v) v + g(q) of every row [N, N m], shape (N, nv).
+
+        Args:
+            Q: configurations, shape (N, nq).
+            V: velocities [m/s, rad/s], shape (N, nv).
+            A: accelerations [m/s², rad/s²], shape (N, nv).
+        """
+        Q, V, A = self._states(Q, V, A, "A")
+        out = np.empty((Q.shape[0], self._nv))
+        if Q.shape[0]:
+            pin.rneaInParallel(self.threads, self.pool, Q.T, V.T, A.T, out.T)
+        return out
+
+    def aba(self, Q: Any, V: Any, F: Any) -> np.ndarray:
+        """Forward dynamics a = M(q)⁻¹ (f − C(q, v) v − g(q)) of every row, shape (N, nv).
+
+        Args:
+            Q: configurations, shape (N, nq).
+            V: velocities [m/s, rad/s], shape (N, nv).
+            F: generalized forces (one per velocity coordinate) [N, N m], shape (N, nv).
+
+        Raises:
+            SingularityError: M(q) is singular at some row (the acceleration is undefined).
+        """
+        Q, V, F = self._states(Q, V, F, "F")
+        out = np.empty((Q.shape[0], self._nv))
+        if Q.shape[0]:
+            pin.abaInParallel(self.threads, self.pool, Q.T, V.T, F.T, out.T)
+            if not np.isfinite(out).all():
+                i = int(np.flatnonzero(~np.isfinite(out).all(axis=1))[0])
+                raise SingularityError(
+                    "M(q)",
+                    f"the articulated-body algorithm divided by zero at row {i}, "
+                    f"q = {Q[i].tolist()}: the acceleration is undefined there",
+                    Q[i].copy(),
+                )
+        return out
