@@ -1,4 +1,6 @@
 # pinarm: `make tour` and `make test` do all the set-up on a fresh machine.
+# The bench extra (numba, roboticstoolbox-python, mujoco, drake: about 6 s from PyPI) is part of
+# the set-up: `make test` runs every benchmark once, the peers included.
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
@@ -11,7 +13,7 @@ setup: $(STAMP)
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[test]"
+	$(BIN)/python -m pip install --quiet -e ".[test,bench]"
 	touch $(STAMP)
 
 tour: setup
@@ -38,11 +40,9 @@ test: setup chromium
 	$(BIN)/python -m pytest -q
 
 bench: setup
-	$(BIN)/python -m pip install --quiet -e ".[test,bench]"
 	$(BIN)/pinarm bench
 
 bench-quick: setup
-	$(BIN)/python -m pip install --quiet -e ".[test,bench]"
 	$(BIN)/pinarm bench --quick
 
 lint: setup
