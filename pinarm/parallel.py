@@ -57,6 +57,18 @@ def thread_count(threads: Any) -> int:
     return int(threads)
 
 
+def check_normalized(model: pin.Model, Q: np.ndarray, name: str) -> None:
+    """Raise InputError naming ``name`` and the first row of Q (N, nq) that is not normalized."""
+    for i, q in enumerate(Q):
+        if not pin.isNormalized(model, q, 1e-9):
+            raise InputError(
+                name,
+                "configurations whose unit-complex and quaternion parts have norm 1",
+                f"row {i}: {q.tolist()}",
+                "use pinocchio.normalize on each row",
+            )
+
+
 class ParallelDynamics:
     """RNEA and ABA over batches of states for one model, on ``threads`` C++ threads.
 
@@ -85,14 +97,7 @@ class ParallelDynamics:
             if X.shape[0] != n:
                 raise InputError(name, f"{n} rows, as many as Q", describe(X))
         if self._check_normalized:
-            for i, q in enumerate(Q):
-                if not pin.isNormalized(self.model, q, 1e-9):
-                    raise InputError(
-                        "Q",
-                        "configurations whose unit-complex and quaternion parts have norm 1",
-                        f"row {i}: {q.tolist()}",
-                        "use pinocchio.normalize on each row",
-                    )
+            check_normalized(self.model, Q, "Q")
         return Q, V, W
 
     def rnea(self, Q: Any, V: Any, A: Any) -> np.ndarray:

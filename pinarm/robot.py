@@ -4,11 +4,26 @@ Equation of motion (MLS eq. (4.24), the notes' eq. (1), the exam's eqs. (7)–(8
 
     M(q) a + C(q, v) v + g(q) + f_e(q, v) = S tau
 
-with M from ``crba`` (symmetrized), C the Christoffel-consistent Coriolis matrix of
+with M from ``crba`` (Pinocchio 4.1's Python ``crba`` returns the full symmetric matrix), C the
+Christoffel-consistent Coriolis matrix of
 ``computeCoriolisMatrix`` (MLS eq. (4.23), so that Ṁ − 2C is skew), g the generalized gravity,
 f_e the force elements (:mod:`pinarm.force_elements`: springs, dampers, joint friction) and S the
 actuation matrix (nv × nu). ``rnea(q, v, a)`` returns the left-hand side, ``nle(q, v)`` the same
 with a = 0, and ``aba(q, v, tau)`` solves for a.
+
+``rnea``, ``aba``, ``nle`` and ``g`` also take batches, one state per row ((N, nq) and (N, nv)
+arrays in, (N, nv) out; ``M``: (N, nv, nv)), computed in C++ threads by
+:class:`pinarm.parallel.ParallelDynamics` (``threads``: default the machine's cores up to 8).
+
+Input checks cost little on the hot path. A single-state call hands its arguments to Pinocchio
+first: Pinocchio refuses wrong types and sizes itself (Boost's ArgumentError, a ValueError
+naming a C++ file), and a NaN, an inf or a magnitude that overflows comes out as a non-finite
+result, tested once (``math.isfinite(sum(out.tolist()))``). Only then, or when Pinocchio
+refused, the full diagnosis of :mod:`pinarm.validation` runs on the arguments and raises the
+InputError naming the argument at fault (or converts a list and computes). ``M`` tests its
+argument instead (``math.hypot(*q.tolist()) <= 1e100``): ``crba`` works in local frames, so a NaN
+in a coordinate that M does not depend on (the first joint's angle) would not reach its result.
+Pinocchio's converter reads an (n, 1) column as a vector; so does the fast path.
 
 A Robot owns one ``pin.Data``: its methods are not thread-safe; use one Robot per thread.
 """
@@ -35,7 +50,25 @@ from pinarm.errors import (
     URDFError,
 )
 from pinarm.force_elements import ForceElements, assemble, joint_slots
-from pinarm.validation import describe, fast_path, vector
+from pinarm.parallel import ParallelDynamics, check_normalized, thread_count
+from pinarm.validation import MAGNITUDE, describe, fast_path, rows, vector
+
+_crba, _rnea, _aba = pin.crba, pin.rnea, pin.aba
+_nle, _gravity = pin.nonLinearEffects, pin.computeGeneralizedGravity
+_isfinite, _hypot = math.isfinite, math.hypot
+# What Pinocchio's bindings (and the fast paths around them) raise for arguments they refuse:
+# Boost's ArgumentError (a TypeError) for a wrong type, ValueError for a wrong size,
+# AttributeError for an object without ``tolist``.
+_REFUSED = (TypeError, ValueError, AttributeError)
+
+
+def _is_batch(x: Any) -> bool:
+    """True for a 2-D array or nested sequence (one state per row)."""
+    try:
+        return np.ndim(x) == 2
+    except ValueError:  # ragged nested lists
+        return False
+
 
 _REFERENCES = {
     "local": pin.ReferenceFrame.LOCAL,
@@ -68,9 +101,10 @@ class Robot:
         self._nq = model.nq
         self._nv = model.nv
         self._needs_normalization = model.nq != model.nv
-        self._fast_q = fast_path(model.nq)
+        # The fast paths of M, g, nle, rnea: every robot whose q is a plain vector.
+        self._plain = not self._needs_normalization
         self._fast_qv = fast_path(model.nq, model.nv)
-        self._fast_qva = fast_path(model.nq, model.nv, model.nv)
+        self._parallel: dict[int, ParallelDynamics] = {}
         self._frame_ids: dict[str, int] = {}
         self._visual_model: pin.GeometryModel | None = None
         actuated = info.actuated
@@ -91,10 +125,7 @@ class Robot:
         self._S.flags.writeable = False
         self._fully_actuated = columns == list(range(self._nv))
         self._actuated = tuple(actuated)
-        self._fast_qvu = fast_path(model.nq, model.nv, len(columns))
-        n = self._nv
-        self._lower_pairs = [(i, j) for j in range(n) for i in range(j + 1, n)]
-        self._lower_mask = np.tril(np.ones((n, n), dtype=bool), -1)
+        self._plain_aba = self._plain and self._fully_actuated
         if info.tip is not None and info.tip not in {f.name for f in model.frames}:
             raise MetadataError(f"{info.name}: tip frame {info.tip!r} is not in the model")
 
@@ -276,28 +307,51 @@ class Robot:
         self._frame_ids[name] = fid
         return fid
 
-    def symmetrize(self, M: np.ndarray) -> np.ndarray:
-        """Copy the upper triangle of ``M`` into its lower one, in place, and return it.
-
-        For callers that run ``pin.crba(robot.model, robot.data, q)`` themselves on a hot path
-        (Pinocchio fills only the upper triangle); :meth:`M` does this for you.
-        """
-        if len(self._lower_pairs) <= 3:
-            for i, j in self._lower_pairs:
-                M[i, j] = M[j, i]
-        else:
-            np.copyto(M, M.T, where=self._lower_mask)
-        return M
-
     # ----------------------------------------------------------------------- dynamics
+    def parallel(self, threads: int | None = None) -> ParallelDynamics:
+        """The batch engine of this robot's model on ``threads`` threads (made once, then reused).
+
+        Its ``rnea``/``aba`` are the bare algorithms (no force elements, generalized forces);
+        the batch forms of :meth:`rnea`, :meth:`aba`, :meth:`nle` and :meth:`g` use it.
+        """
+        n = thread_count(threads)
+        engine = self._parallel.get(n)
+        if engine is None:
+            engine = self._parallel[n] = ParallelDynamics(self.model, n)
+        return engine
+
+    def _rows(self, q: Any, *others: tuple[Any, str, int]) -> tuple[np.ndarray, ...]:
+        """A batch checked: q (N, nq), then each (value, name, width) (N, width), N rows each."""
+        Q = rows(q, self._nq, "q")
+        if self._needs_normalization:
+            check_normalized(self.model, Q, "q")
+        out = [Q]
+        for value, name, width in others:
+            X = rows(value, width, name)
+            if X.shape[0] != Q.shape[0]:
+                raise InputError(name, f"{Q.shape[0]} rows, as many as q", describe(X))
+            out.append(X)
+        return tuple(out)
+
     def M(self, q: Any) -> np.ndarray:
         """Joint-space inertia matrix M(q) [kg, kg m, kg m²], shape (nv, nv), symmetric.
 
-        MLS eq. (4.19); Pinocchio's ``crba`` fills the upper triangle, mirrored here.
+        MLS eq. (4.19), Pinocchio's ``crba`` (its Python binding returns the full matrix). On a
+        batch q of shape (N, nq): shape (N, nv, nv).
         """
-        if not self._fast_q(q) or self._needs_normalization:
-            q = self._q(q)
-        return self.symmetrize(pin.crba(self.model, self.data, q))
+        try:
+            if self._plain and _hypot(*q.tolist()) <= MAGNITUDE:
+                return _crba(self.model, self.data, q)
+        except _REFUSED:
+            pass
+        if _is_batch(q):
+            (Q,) = self._rows(q)
+            out = np.empty((Q.shape[0], self._nv, self._nv))
+            model, data = self.model, self.data
+            for i, row in enumerate(Q):
+                out[i] = _crba(model, data, row)
+            return out
+        return _crba(self.model, self.data, self._q(q))
 
     def C(self, q: Any, v: Any) -> np.ndarray:
         """Coriolis matrix C(q, v) of MLS eq. (4.23) (Christoffel symbols), shape (nv, nv).
@@ -313,11 +367,23 @@ class Robot:
         C = self.C(q, v)
         return C + C.T
 
-    def g(self, q: Any) -> np.ndarray:
-        """Generalized gravity g(q) = ∂V/∂q [N, N m], shape (nv,) (MLS's N, the notes' G)."""
-        if not self._fast_q(q) or self._needs_normalization:
-            q = self._q(q)
-        return pin.computeGeneralizedGravity(self.model, self.data, q)
+    def g(self, q: Any, threads: int | None = None) -> np.ndarray:
+        """Generalized gravity g(q) = ∂V/∂q [N, N m], shape (nv,) (MLS's N, the notes' G).
+
+        On a batch q of shape (N, nq): shape (N, nv), RNEA at v = a = 0 on ``threads`` threads.
+        """
+        try:
+            if self._plain:
+                out = _gravity(self.model, self.data, q)
+                if _isfinite(sum(out.tolist())):
+                    return out
+        except _REFUSED:
+            pass
+        if _is_batch(q):
+            (Q,) = self._rows(q)
+            zeros = np.zeros((Q.shape[0], self._nv))
+            return self.parallel(threads).rnea(Q, zeros, zeros)
+        return _gravity(self.model, self.data, self._q(q))
 
     def force_element_force(self, q: Any, v: Any) -> np.ndarray:
         """f_e(q, v): springs, dampers and joint friction [N, N m], shape (nv,)."""
@@ -327,23 +393,56 @@ class Robot:
             return np.zeros(self._nv)
         return self._fe.force(q, v)
 
-    def nle(self, q: Any, v: Any) -> np.ndarray:
-        """Nonlinear effects C(q, v) v + g(q) + f_e(q, v) [N, N m], shape (nv,)."""
-        if not self._fast_qv(q, v) or self._needs_normalization:
-            q, v = self._q(q), vector(v, self._nv, "v")
-        out = pin.nonLinearEffects(self.model, self.data, q, v)
+    def nle(self, q: Any, v: Any, threads: int | None = None) -> np.ndarray:
+        """Nonlinear effects C(q, v) v + g(q) + f_e(q, v) [N, N m], shape (nv,).
+
+        On a batch (q shape (N, nq), v shape (N, nv)): shape (N, nv), on ``threads`` threads.
+        """
+        try:
+            if self._plain:
+                out = _nle(self.model, self.data, q, v)
+                if self._fe is not None:
+                    out += self._fe.force(q, v)
+                if _isfinite(sum(out.tolist())):
+                    return out
+        except _REFUSED:
+            pass
+        if _is_batch(q):
+            Q, V = self._rows(q, (v, "v", self._nv))
+            out = self.parallel(threads).rnea(Q, V, np.zeros_like(V))
+            if self._fe is not None:
+                out += self._fe.force_rows(Q, V)
+            return out
+        q, v = self._q(q), vector(v, self._nv, "v")
+        out = _nle(self.model, self.data, q, v)
         if self._fe is not None:
             out += self._fe.force(q, v)
         return out
 
-    def rnea(self, q: Any, v: Any, a: Any) -> np.ndarray:
+    def rnea(self, q: Any, v: Any, a: Any, threads: int | None = None) -> np.ndarray:
         """Inverse dynamics M(q) a + C(q, v) v + g(q) + f_e(q, v) [N, N m], shape (nv,).
 
-        Pinocchio's recursive Newton–Euler algorithm (MLS §2.4), plus the force elements.
+        Pinocchio's recursive Newton–Euler algorithm (MLS §2.4), plus the force elements. On a
+        batch (q shape (N, nq), v and a shape (N, nv)): shape (N, nv), through
+        ``pinocchio.rneaInParallel`` on ``threads`` threads (default: the cores, up to 8).
         """
-        if not self._fast_qva(q, v, a) or self._needs_normalization:
-            q, v, a = self._q(q), vector(v, self._nv, "v"), vector(a, self._nv, "a")
-        out = pin.rnea(self.model, self.data, q, v, a)
+        try:
+            if self._plain:
+                out = _rnea(self.model, self.data, q, v, a)
+                if self._fe is not None:
+                    out += self._fe.force(q, v)
+                if _isfinite(sum(out.tolist())):
+                    return out
+        except _REFUSED:
+            pass
+        if _is_batch(q):
+            Q, V, A = self._rows(q, (v, "v", self._nv), (a, "a", self._nv))
+            out = self.parallel(threads).rnea(Q, V, A)
+            if self._fe is not None:
+                out += self._fe.force_rows(Q, V)
+            return out
+        q, v, a = self._q(q), vector(v, self._nv, "v"), vector(a, self._nv, "a")
+        out = _rnea(self.model, self.data, q, v, a)
         if self._fe is not None:
             out += self._fe.force(q, v)
         return out
@@ -353,20 +452,34 @@ class Robot:
         tau = vector(tau, self.nu, "tau")
         return tau.copy() if self._fully_actuated else self._S @ tau
 
-    def aba(self, q: Any, v: Any, tau: Any) -> np.ndarray:
+    def aba(self, q: Any, v: Any, tau: Any, threads: int | None = None) -> np.ndarray:
         """Forward dynamics a = M⁻¹ (S tau − C v − g − f_e) [m/s², rad/s²], shape (nv,).
 
         Pinocchio's articulated-body algorithm. ``tau`` has one entry per actuated coordinate
-        (shape (nu,)). Raises SingularityError where M(q) is singular (e.g. the spherical
-        pendulum at θ = 0), where the result would be inf or NaN.
+        (shape (nu,)). On a batch (q (N, nq), v (N, nv), tau (N, nu)): shape (N, nv), through
+        ``pinocchio.abaInParallel`` on ``threads`` threads. Raises SingularityError where M(q)
+        is singular (e.g. the spherical pendulum at θ = 0), where the result would be inf or NaN.
         """
-        if not self._fast_qvu(q, v, tau) or self._needs_normalization:
-            q, v, tau = self._q(q), vector(v, self._nv, "v"), vector(tau, self.nu, "tau")
+        try:
+            if self._plain_aba and len(tau) == self._nv:
+                force = tau if self._fe is None else tau - self._fe.force(q, v)
+                out = _aba(self.model, self.data, q, v, force)
+                if _isfinite(sum(out.tolist())):
+                    return out
+        except _REFUSED:
+            pass
+        if _is_batch(q):
+            Q, V, TAU = self._rows(q, (v, "v", self._nv), (tau, "tau", self.nu))
+            F = TAU if self._fully_actuated else TAU @ self._S.T
+            if self._fe is not None:
+                F = F - self._fe.force_rows(Q, V)
+            return self.parallel(threads).aba(Q, V, F)
+        q, v, tau = self._q(q), vector(v, self._nv, "v"), vector(tau, self.nu, "tau")
         force = tau if self._fully_actuated else self._S @ tau
         if self._fe is not None:
             force = force - self._fe.force(q, v)
-        a = pin.aba(self.model, self.data, q, v, force)
-        if not math.hypot(*a.tolist()) < math.inf:
+        a = _aba(self.model, self.data, q, v, force)
+        if not _hypot(*a.tolist()) < math.inf:
             raise SingularityError(
                 "M(q)",
                 f"the articulated-body algorithm divided by zero at q = {q.tolist()} "

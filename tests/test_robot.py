@@ -226,7 +226,8 @@ def test_inputs_are_converted() -> None:
     ("value", "match"),
     [
         ([0.0], "q: expected a vector of length 2"),
-        ([[0.0, 0.0]], "q: expected a 1-D vector of length 2"),
+        ([[[0.0, 0.0]]], "q: expected a 1-D vector of length 2"),
+        ([[0.0, 0.0, 0.0]], r"q: expected a 2-D array of shape \(N, 2\)"),
         ([np.nan, 0.0], "q: expected finite values"),
         ([0.0, np.inf], "q: expected finite values"),
         ("ab", "q: expected an array of numbers"),

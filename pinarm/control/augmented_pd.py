@@ -35,7 +35,7 @@ class AugmentedPD(TrackingController):
         model, data = self._model, self._data
         q_d, v_d, a_d = self.reference(t)
         e = q - q_d if self._euclidean else pin.difference(model, q_d, q)
-        M = self.robot.symmetrize(pin.crba(model, data, q))
+        M = pin.crba(model, data, q)
         C = pin.computeCoriolisMatrix(model, data, q, v)
         tau = M @ a_d + C @ v_d + pin.computeGeneralizedGravity(model, data, q)
         tau -= self._kv(v - v_d) + self._kp(e)

@@ -129,7 +129,7 @@ class HybridForcePosition(JointSpaceController):
         J = point.J
         Jdot = point.d2f * sdot
         model, data = self._model, self._data
-        M = self.robot.symmetrize(pin.crba(model, data, q))
+        M = pin.crba(model, data, q)
         C = pin.computeCoriolisMatrix(model, data, q, v)
         N = pin.computeGeneralizedGravity(model, data, q)
         if self._fe is not None:

@@ -288,7 +288,6 @@ class TaskAccelerationQP:
         self._nv = nv
         self._euclidean = robot.nq == nv
         self._fe = force_element_function(robot)
-        self._symmetrize = robot.symmetrize
         self._H = np.eye(nv) if self.W is None else np.array(self.W)
         n_in = nv * (self.acceleration_bounds is not None) + nv * (self.torque_bounds is not None)
         self.n_in = n_in
@@ -322,7 +321,7 @@ class TaskAccelerationQP:
 
     def _dynamics(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         model, data = self._model, self._data
-        M = self._symmetrize(pin.crba(model, data, q))
+        M = pin.crba(model, data, q)
         n = pin.nonLinearEffects(model, data, q, v)
         if self._fe is not None:
             n = n + self._fe(q, v)

@@ -86,7 +86,6 @@ class ConstrainedDynamics:
         self._S = np.array(robot.S)
         self._fully_actuated = robot.fully_actuated
         self._fe = force_function(robot.force_elements)
-        self._symmetrize = robot.symmetrize
         self._qp = DenseQP(
             robot.nv, self.k, 0, eps_abs=eps_abs, problem=f"constrained dynamics ({robot.name})"
         )
@@ -100,7 +99,7 @@ class ConstrainedDynamics:
             QPError: the QP was not solved (a singular G, i.e. dependent constraints).
         """
         model, data = self._model, self._data
-        M = self._symmetrize(pin.crba(model, data, q))
+        M = pin.crba(model, data, q)
         n = pin.nonLinearEffects(model, data, q, v)
         if self._fe is not None:
             n = n + self._fe(q, v)
