@@ -40,7 +40,7 @@ test: setup chromium
 	$(BIN)/python -m pytest -q
 
 bench: setup
-	$(BIN)/pinarm bench
+	$(BIN)/pinarm bench --update-results
 
 bench-quick: setup
 	$(BIN)/pinarm bench --quick

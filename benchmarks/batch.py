@@ -12,6 +12,12 @@ robot, τ for every state from
   scalar kernels, ``lib=numpy``): what a vectorized closed form costs with the fewest numpy calls;
 * a numba loop of the scalar kernel over the rows (compiled, no Python per state).
 
+Then the C++ batches of :mod:`pinarm.parallel` (issue 13, goal 2): for 10⁴ states of the Panda
+and the UR5, ``robot.rnea(Q, V, A)`` (``pinocchio.rneaInParallel`` over a ``ModelPool``, on the
+default threads and on one), ``robot.aba`` and ``robot.M`` on (N, ·) arrays against Python loops
+of ``pin.rnea``, ``pin.aba`` and ``pin.crba``, verified to 1e-12 on every state. Target: the
+Panda's rnea batch ≥ 3× faster per state than the loop.
+
 two_mass_elastic: pin.rnea has no force elements; its loop adds them for the whole batch after
 the loop with one vectorized numpy expression (K x + D v), as every other variant includes them.
 All variants are verified against the loop on every one of the N states before timing.
@@ -19,6 +25,7 @@ All variants are verified against the loop on every one of the N states before t
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from typing import Any
 
@@ -28,14 +35,17 @@ import pinocchio as pin
 import pinarm
 from benchmarks import closed_form_scalar as scalar
 from benchmarks import harness
-from benchmarks.dynamics import BUNDLED
 from benchmarks.harness import Benchmark, Settings, Variant
 from pinarm.closed_form import MODULES
 
 NAME = "batch"
+BUNDLED = harness.closed_form_robots()
 N = 100_000
 TARGET = 20.0
 TARGET_ROBOTS = ("planar_2r_point_mass", "planar_2r")
+PARALLEL_ROBOTS = ("panda", "ur5")
+N_PARALLEL = 10_000
+PARALLEL_TARGET = 3.0
 
 
 def batch_states(robot: pinarm.Robot, n: int, seed: int = 0) -> tuple[np.ndarray, ...]:
@@ -83,6 +93,100 @@ def chunked(fn, chunk: int = 4096):
     return blocks
 
 
+def aba_loop(robot: pinarm.Robot):
+    """A Python loop of pin.aba on tau − f_e (the force elements for the batch at once)."""
+    model, data, aba, fe = robot.model, robot.data, pin.aba, robot._fe
+
+    def loop(Q: np.ndarray, V: np.ndarray, TAU: np.ndarray) -> np.ndarray:
+        F = TAU if fe is None else TAU - fe.force_rows(Q, V)
+        out = np.empty_like(V)
+        for i in range(Q.shape[0]):
+            out[i] = aba(model, data, Q[i], V[i], F[i])
+        return out
+
+    return loop
+
+
+def crba_loop(robot: pinarm.Robot):
+    model, data, crba = robot.model, robot.data, pin.crba
+
+    def loop(Q: np.ndarray) -> np.ndarray:
+        out = np.empty((Q.shape[0], robot.nv, robot.nv))
+        for i in range(Q.shape[0]):
+            out[i] = crba(model, data, Q[i])
+        return out
+
+    return loop
+
+
+def parallel_cases(bench: Benchmark, settings: Settings) -> None:
+    """robot.rnea/aba/M on (N, ·) arrays against Python loops of the Pinocchio calls."""
+    n = 200 if bench.tiny else N_PARALLEL // 5 if bench.quick else N_PARALLEL
+    for name in PARALLEL_ROBOTS:
+        robot = pinarm.load(name)
+        Q, V, A = batch_states(robot, n, seed=8)
+        TAU = robot.rnea(Q, V, A)
+        pool = robot.parallel()
+        threads = pool.threads
+        meta = {"nv": robot.nv, "n_states": n, "threads": threads}
+        groups = {
+            "parallel rnea": (
+                [(Q, V, A)],
+                [
+                    Variant("loop over pin.rnea", pin_loop(robot)),
+                    Variant(f"robot.rnea(Q, V, A), {threads} threads", robot.rnea),
+                    Variant(
+                        "robot.rnea(Q, V, A), 1 thread",
+                        functools.partial(robot.rnea, threads=1),
+                    ),
+                    Variant(
+                        "pin.rneaInParallel (+ f_e)",
+                        functools.partial(_raw_parallel, robot, pool),
+                        note="Pinocchio's call alone, force elements added as the loop does",
+                    ),
+                ],
+            ),
+            "parallel aba": (
+                [(Q, V, TAU)],
+                [
+                    Variant("loop over pin.aba", aba_loop(robot)),
+                    Variant(f"robot.aba(Q, V, TAU), {threads} threads", robot.aba),
+                ],
+            ),
+            "parallel M": (
+                [(Q,)],
+                [
+                    Variant("loop over pin.crba", crba_loop(robot)),
+                    Variant("robot.M(Q)", robot.M, note="a Python loop of crba into one array"),
+                ],
+            ),
+        }
+        for group, (states, variants) in groups.items():
+            case = bench.case(group, name, variants, states, rtol=1e-12, settings=settings, **meta)
+            for v in case["variants"]:
+                v["per_state_ns"] = v["median_ns"] / n
+                v["speedup"] = 1.0 / v["ratio"]
+        if name == "panda":
+            ours = f"robot.rnea(Q, V, A), {threads} threads"
+            speedup = bench.ratio("parallel rnea", name, "loop over pin.rnea", ours)
+            bench.target(
+                f"pin.rnea loop ÷ robot.rnea batch (per state), {name}, {n:,} states",
+                speedup,
+                ">=",
+                PARALLEL_TARGET,
+                family="`robot.rnea` on a 10⁴-state Panda batch ≥ 3× faster per state than a "
+                "pin.rnea loop",
+            )
+
+
+def _raw_parallel(robot: pinarm.Robot, pool: Any, Q, V, A) -> np.ndarray:
+    out = np.empty_like(V)
+    pin.rneaInParallel(pool.threads, pool.pool, Q.T, V.T, A.T, out.T)
+    if robot._fe is not None:
+        out += robot._fe.force_rows(Q, V)
+    return out
+
+
 def robot_loop(robot: pinarm.Robot):
     rnea = robot.rnea
 
@@ -98,7 +202,9 @@ def robot_loop(robot: pinarm.Robot):
 @harness.runner(NAME)
 def run(bench: Benchmark, robots: Sequence[str] = BUNDLED, n: int = N) -> None:
     quick = bench.quick
-    settings = Settings(repeats=3 if quick else 11, batch_ns=1, warmup_ns=1)
+    settings = Settings(repeats=1 if bench.tiny else 3 if quick else 11, batch_ns=1, warmup_ns=1)
+    if bench.tiny:
+        n = 1_000
     numba, why = harness.optional("numba")
     if why:
         bench.notes.append(f"numba variant skipped: {why}")
@@ -161,6 +267,7 @@ def run(bench: Benchmark, robots: Sequence[str] = BUNDLED, n: int = N) -> None:
     for v in cost["variants"]:
         v["per_value_ns"] = v["median_ns"] / n
     bench.extra["n_states"] = n
+    parallel_cases(bench, settings)
 
 
 # ------------------------------------------------------------------------------ report
@@ -192,12 +299,38 @@ def report(data: dict[str, Any]) -> str:
                 row.append(f"{fmt(v['per_state_ns'])} ({v['speedup']:.1f}×)")
         rows.append(row)
     out.append(harness.markdown_table(["robot", *names], rows, "l" + "r" * len(names)))
+    out.append(_parallel_report(data))
     out.append(harness.targets_section(data, _statements(data)))
+    return "\n".join(out)
+
+
+def _parallel_report(data: dict[str, Any]) -> str:
+    fmt = harness.fmt_ns
+    cases = [c for c in data["cases"] if c["group"].startswith("parallel ")]
+    if not cases:
+        return ""
+    out = [
+        f"\n### C++ batches: `robot.rnea`, `robot.aba`, `robot.M` on {cases[0]['n_states']:,} "
+        f"states ({cases[0]['threads']} threads by default)\n",
+        "Time per state and speed-up over the Python loop of the Pinocchio call (verified to "
+        "1e-12 on every state first):\n",
+    ]
+    rows = []
+    for c in cases:
+        cells = [
+            f"`{v['name']}` {fmt(v['per_state_ns'])}"
+            + ("" if v is c["variants"][0] else f" ({v['speedup']:.1f}×)")
+            for v in c["variants"]
+        ]
+        rows.append([c["group"].removeprefix("parallel "), f"`{c['subject']}`", "; ".join(cells)])
+    out.append(harness.markdown_table(["op", "robot", "per state"], rows, "lll"))
     return "\n".join(out)
 
 
 def _statements(data: dict[str, Any]) -> list[str]:
     batches = [c for c in data["cases"] if c["group"] == "batch rnea"]
+    if not batches:
+        return []
     speed = {
         c["subject"]: harness.find_variant(c, "closed form (numpy, vectorized)")["speedup"]
         for c in batches
@@ -211,7 +344,11 @@ def _statements(data: dict[str, Any]) -> list[str]:
     }
     loop = [c["variants"][0]["per_state_ns"] for c in batches]
     loop_2r = [c["variants"][0]["per_state_ns"] for c in batches if c["subject"] in TARGET_ROBOTS]
-    met = [t["what"].rsplit(", ", 1)[1] for t in data["targets"] if t["met"]]
+    met = [
+        t["what"].rsplit(", ", 1)[1]
+        for t in data["targets"]
+        if t["met"] and "closed form" in t["what"]
+    ]
     lines = [
         f"- The Python loop costs {harness.fmt_ns(min(loop))} to {harness.fmt_ns(max(loop))} "
         "per state: several times one `pin.rnea` call alone, because every iteration also "

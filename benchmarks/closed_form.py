@@ -10,7 +10,7 @@ For every bundled robot, τ = M a + C v + g from
 (e) that scalar form compiled with numba: returning a new array (as pin.rnea does), filling a
     preallocated array, or returning the bare tuple of floats;
 
-likewise M from ``pin.crba`` (+ symmetrization) and C from ``pin.computeCoriolisMatrix``
+likewise M from ``pin.crba`` and C from ``pin.computeCoriolisMatrix``
 against their closed forms. Every variant is verified against (a) on random states (1e-10
 relative) before anything is timed.
 
@@ -33,11 +33,12 @@ import pinocchio as pin
 import pinarm
 from benchmarks import closed_form_scalar as scalar
 from benchmarks import harness
-from benchmarks.dynamics import BUNDLED, raw_functions
+from benchmarks.dynamics import raw_functions
 from benchmarks.harness import Benchmark, Variant
 from pinarm.closed_form import MODULES
 
 NAME = "closed_form"
+BUNDLED = harness.closed_form_robots()
 TARGET = 1.0
 CLOSED = (
     "closed form (numpy)",
@@ -144,6 +145,8 @@ def run(bench: Benchmark, robots: Sequence[str] = BUNDLED) -> None:
     if why:
         bench.notes.append(f"numba variants skipped: {why}")
     compile_s = {}
+    if bench.tiny:  # numba compiles 9 functions per robot: one robot exercises the code
+        robots = list(robots)[:1]
     for robot, states in bench.robots(robots, (5, 25), seed=2):
         name = robot.name
         nb = None

@@ -92,11 +92,15 @@ class Unchecked:
         return pin.computeGeneralizedGravity(self.model, self.data, q)
 
 
-def raw_variants(robot: pinarm.Robot) -> dict[str, Variant]:
-    """The raw Pinocchio calls (force elements added in numpy where the robot has them)."""
+def raw_functions(robot: pinarm.Robot) -> dict[str, Variant]:
+    """The raw Pinocchio calls of rnea, M, aba, nle, g and C (force elements added in numpy
+    where the robot has them), by operation; benchmarks/closed_form.py uses them too."""
     model, data = robot.model, robot.data
     binds = _binds(robot)
     fe = robot._fe
+    coriolis = Variant(
+        "pin.computeCoriolisMatrix", pin.computeCoriolisMatrix, lambda s: (model, data, *s[:2])
+    )
     if fe is None:
         return {
             "rnea": Variant("pin.rnea", pin.rnea, lambda s: (model, data, *s)),
@@ -106,6 +110,7 @@ def raw_variants(robot: pinarm.Robot) -> dict[str, Variant]:
                            lambda s: (model, data, *s[:2])),
             "g": Variant("pin.computeGeneralizedGravity", pin.computeGeneralizedGravity,
                          lambda s: (model, data, s[0])),
+            "C": coriolis,
         }  # fmt: skip
     unchecked = Unchecked(robot)
     note = "the Pinocchio call plus the force elements (numpy), as the Robot method adds them"
@@ -116,6 +121,7 @@ def raw_variants(robot: pinarm.Robot) -> dict[str, Variant]:
         "nle": Variant("pin.nonLinearEffects + f_e", unchecked.nle, binds["nle"], note=note),
         "g": Variant("pin.computeGeneralizedGravity", pin.computeGeneralizedGravity,
                      lambda s: (model, data, s[0])),
+        "C": coriolis,
     }  # fmt: skip
 
 
@@ -124,7 +130,7 @@ def case_variants(robot: pinarm.Robot, op: str) -> list[Variant]:
     bind = _binds(robot)[op]
     unchecked = Unchecked(robot)
     return [
-        raw_variants(robot)[op],
+        raw_functions(robot)[op],
         Variant(f"robot.{op}", getattr(robot, op), bind),
         Variant(
             f"robot.{op}, unchecked",

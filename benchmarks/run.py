@@ -1,14 +1,20 @@
-"""Run pinarm's benchmarks and regenerate benchmarks/RESULTS.md from their results.
+"""Run pinarm's benchmarks and write their results and RESULTS.md (``pinarm bench``).
 
-    python -m benchmarks.run            # all benchmarks, full settings (a few minutes)
-    python -m benchmarks.run --quick    # all benchmarks, short settings (under a minute)
+    python -m benchmarks.run                    # full settings, into ./pinarm-bench-<time>/
+    python -m benchmarks.run --quick --out DIR  # short settings, into DIR
     python -m benchmarks.run --only dynamics --only peer
-    python -m benchmarks.run --report-only   # RESULTS.md from the existing results/*.json
+    python -m benchmarks.run --update-results   # rewrite the tracked benchmarks/results/
+                                                # and benchmarks/RESULTS.md (for the record)
+    python -m benchmarks.run --report-only --out DIR   # RESULTS.md from DIR/*.json
 
-Each benchmark module writes ``results/<name>.json`` (see :mod:`benchmarks.harness`); RESULTS.md
-is written from those files only, so it always shows numbers that are on disk. A benchmark whose
-variants disagree (VerificationError) or that fails stops alone: the others still run, the
-report is still written, and the exit status is 1.
+Each benchmark module writes ``<name>.json`` into the output folder (see
+:mod:`benchmarks.harness`) and RESULTS.md is written there from those files only, so it always
+shows numbers that are on disk. The tracked results change only with ``--update-results``. A
+benchmark whose variants disagree (VerificationError) or that fails stops alone: the others
+still run, the report is still written, and the exit status is 1.
+
+A benchmark is a module of ``benchmarks/`` that builds its ``run`` with ``@harness.runner``
+(:func:`discover` reads the sources; helper modules such as ``peer_models`` are not run).
 """
 
 from __future__ import annotations
@@ -31,16 +37,20 @@ from benchmarks import harness
 #: Benchmark modules in the order they run and appear in RESULTS.md; any other module of
 #: benchmarks/ with a ``run`` function (see :func:`discover`) runs after them.
 BENCHMARKS = ("dynamics", "closed_form", "batch", "scaling", "peer", "simulation", "qp")
-#: Modules of benchmarks/ that are not benchmarks.
-INFRASTRUCTURE = ("__init__", "harness", "run", "compare", "closed_form_scalar")
+#: Modules of benchmarks/ that are not benchmarks (also recognized by their sources).
+INFRASTRUCTURE = ("__init__", "run", "compare", "closed_form_scalar", "peer_models")
+_MARK = "@harness.runner("
 
 
 def discover() -> tuple[str, ...]:
-    """The benchmark names: :data:`BENCHMARKS` present on disk, then the other modules."""
+    """The benchmark names: :data:`BENCHMARKS` present on disk, then the other modules whose
+    source builds a ``run`` with ``@harness.runner`` (in name order)."""
     present = {
         p.stem
         for p in harness.ROOT.glob("*.py")
-        if p.stem not in INFRASTRUCTURE and not p.stem.startswith("_")
+        if p.stem not in INFRASTRUCTURE
+        and not p.stem.startswith("_")
+        and _MARK in p.read_text(encoding="utf-8")
     }
     known = [n for n in BENCHMARKS if n in present]
     return (*known, *sorted(present - set(BENCHMARKS)))
@@ -58,8 +68,14 @@ def _module(name: str) -> Any | None:
         raise
 
 
-def run_all(names: Sequence[str], quick: bool, results_dir: Path, log=print) -> dict[str, str]:
-    """Run the benchmarks; return name -> status ("ok (12.3 s)", "skipped: ...", "FAILED: ...")."""
+def run_all(
+    names: Sequence[str], quick: bool, results_dir: Path, log=print, tiny: bool = False
+) -> dict[str, str]:
+    """Run the benchmarks; return name -> status ("ok (12.3 s)", "skipped: ...", "FAILED: ...").
+
+    ``tiny``: the smallest settings (:data:`benchmarks.harness.TINY`), to check that every
+    benchmark runs and verifies, not to measure.
+    """
     status: dict[str, str] = {}
     for name in names:
         try:
@@ -72,10 +88,11 @@ def run_all(names: Sequence[str], quick: bool, results_dir: Path, log=print) -> 
             status[name] = "skipped: module not present"
             log(f"[{name}] {status[name]}")
             continue
-        log(f"[{name}] running{' (quick)' if quick else ''}...")
+        mode = " (tiny)" if tiny else " (quick)" if quick else ""
+        log(f"[{name}] running{mode}...")
         t0 = time.perf_counter()
         try:
-            path = module.run(quick=quick, results_dir=results_dir)
+            path = module.run(quick=quick, results_dir=results_dir, tiny=tiny)
         except harness.VerificationError as exc:
             status[name] = f"FAILED verification: {exc}"
             log(f"[{name}] {status[name]}")
@@ -173,8 +190,9 @@ def _machine(results: list[tuple[str, dict[str, Any]]]) -> str:
     return "\n".join(lines)
 
 
-def write_report(results_dir: Path, path: Path = REPORT) -> Path:
-    """RESULTS.md from every results file in ``results_dir``."""
+def write_report(results_dir: Path, path: Path | None = None) -> Path:
+    """``path`` (default ``results_dir/RESULTS.md``) from every results file in ``results_dir``."""
+    path = Path(results_dir) / "RESULTS.md" if path is None else Path(path)
     results = _results(results_dir)
     now = _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
     out = ["# pinarm benchmarks\n"]
@@ -182,15 +200,17 @@ def write_report(results_dir: Path, path: Path = REPORT) -> Path:
         out.append("No results yet: run `python -m benchmarks.run`.\n")
         path.write_text("\n".join(out), encoding="utf-8")
         return path
-    modes = {d["quick"] for _, d in results}
-    mode = "quick" if modes == {True} else "full" if modes == {False} else "mixed quick/full"
+    modes = {"tiny" if d.get("tiny") else "quick" if d["quick"] else "full" for _, d in results}
+    mode = modes.pop() if len(modes) == 1 else f"mixed {'/'.join(sorted(modes))}"
     total = sum(d.get("duration_s", 0.0) for _, d in results)
     out.append(
-        f"Generated {now} by `python -m benchmarks.run` (`pinarm bench`) from "
-        f"`benchmarks/results/*.json` ({mode} settings; the benchmarks took {total:.0f} s "
-        "together). Regenerate with `python -m benchmarks.run` from the repository root; "
-        "`--quick` for a short run, `--report-only` to rewrite this file from the JSON; compare "
-        "two result files with `python -m benchmarks.compare A.json B.json`.\n"
+        f"Generated {now} by `pinarm bench` (`python -m benchmarks.run`) from the results "
+        f"files beside it ({mode} settings; the benchmarks took {total:.0f} s together). "
+        "`pinarm bench --update-results` regenerates the tracked `benchmarks/results/*.json` "
+        "and this file; without it the command writes into `--out DIR` (default a new folder "
+        "under the current directory); `--quick` for a short run, `--report-only` to rewrite "
+        "the report from the JSON; compare two result files with "
+        "`python -m benchmarks.compare A.json B.json`.\n"
     )
     out.append("## Targets\n")
     out.append(_summary(results))
@@ -235,8 +255,19 @@ def write_report(results_dir: Path, path: Path = REPORT) -> Path:
     return path
 
 
+def default_out(cwd: Path | None = None) -> Path:
+    """A new folder ``pinarm-bench-<UTC time>`` under ``cwd`` (default the current directory)."""
+    stamp = _dt.datetime.now(_dt.UTC).strftime("%Y%m%d-%H%M%S")
+    base = Path.cwd() if cwd is None else Path(cwd)
+    path, k = base / f"pinarm-bench-{stamp}", 1
+    while path.exists():
+        k += 1
+        path = base / f"pinarm-bench-{stamp}-{k}"
+    return path
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """``pinarm bench [--quick]`` calls this: ``benchmarks.run.main(["--quick"])``."""
+    """``pinarm bench [--quick] [--only NAME] [--out DIR | --update-results] [--report-only]``."""
     parser = argparse.ArgumentParser(
         prog="pinarm bench", description="Run pinarm's benchmarks and write RESULTS.md."
     )
@@ -248,29 +279,38 @@ def main(argv: Sequence[str] | None = None) -> int:
         metavar="NAME",
         help=f"run only this benchmark (repeatable): {', '.join(discover())}",
     )
-    parser.add_argument(
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument(
         "--out",
         type=Path,
-        default=harness.RESULTS_DIR,
-        help="results directory (default benchmarks/results)",
+        help="folder for the results and RESULTS.md (default: a new pinarm-bench-<time> folder "
+        "under the current directory)",
     )
-    parser.add_argument(
-        "--report",
-        type=Path,
-        default=REPORT,
-        help="RESULTS.md to write (default benchmarks/RESULTS.md)",
+    where.add_argument(
+        "--update-results",
+        action="store_true",
+        help="write the tracked benchmarks/results/*.json and benchmarks/RESULTS.md instead",
     )
     parser.add_argument(
         "--report-only",
         action="store_true",
-        help="do not run anything; rewrite the report from the results",
+        help="do not run anything; rewrite RESULTS.md from the results already there",
     )
+    parser.add_argument("--tiny", action="store_true", help=argparse.SUPPRESS)  # tests only
     args = parser.parse_args(argv)
+    if args.update_results:
+        out, report = harness.RESULTS_DIR, REPORT
+    else:
+        out = args.out if args.out is not None else default_out()
+        report = out / "RESULTS.md"
+    if args.report_only and not out.is_dir():
+        parser.error(f"--report-only: no results folder {out}")
+    out.mkdir(parents=True, exist_ok=True)
     status: dict[str, str] = {}
     t0 = time.perf_counter()
     if not args.report_only:
-        status = run_all(args.only or discover(), args.quick, args.out)
-    path = write_report(args.out, args.report)
+        status = run_all(args.only or discover(), args.quick, out, tiny=args.tiny)
+    path = write_report(out, report)
     print(f"wrote {path} ({time.perf_counter() - t0:.1f} s in all)")
     failed = {n: s for n, s in status.items() if s.startswith("FAILED")}
     for name, message in failed.items():

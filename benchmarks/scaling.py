@@ -7,7 +7,7 @@ combination of other algorithms on random states (1e-10 relative):
 
 * ``pin.rnea(q, v, a)`` against M a + C v + g (crba, computeCoriolisMatrix,
   computeGeneralizedGravity);
-* ``pin.crba(q)`` (symmetrized) against the columns M e_i = rnea(q, 0, e_i) − g(q);
+* ``pin.crba(q)`` against the columns M e_i = rnea(q, 0, e_i) − g(q);
 * ``pin.aba(q, v, τ)`` against the solution of M a = τ − C v − g (numpy);
 * ``pin.computeCoriolisMatrix(q, v)``: C v against rnea(q, v, 0) − g(q).
 
@@ -47,10 +47,6 @@ LABELS = {
 }
 
 
-def _symmetric(M: np.ndarray) -> np.ndarray:
-    return np.triu(M) + np.triu(M, 1).T
-
-
 def cases(robot: pinarm.Robot) -> dict[str, list[Variant]]:
     """Per algorithm: the timed Pinocchio call and its (untimed) independent check."""
     model, data = robot.model, robot.data
@@ -61,7 +57,7 @@ def cases(robot: pinarm.Robot) -> dict[str, list[Variant]]:
         return pin.computeGeneralizedGravity(model, check_data, q).copy()
 
     def M_crba(q):
-        return _symmetric(pin.crba(model, check_data, q))
+        return pin.crba(model, check_data, q)
 
     def C(q, v):
         return pin.computeCoriolisMatrix(model, check_data, q, v).copy()
@@ -93,8 +89,7 @@ def cases(robot: pinarm.Robot) -> dict[str, list[Variant]]:
                 "pin.crba",
                 pin.crba,
                 lambda s: (model, data, s[0]),
-                read=lambda ret, args: _symmetric(ret),
-                note="upper triangle; symmetrized for the check only",
+                note="the full symmetric M (pin 4.1's binding)",
             ),
         ],
         "aba": [

@@ -276,6 +276,10 @@ def _bench(args: argparse.Namespace, console: Console) -> int:
     argv = ["--quick"] if args.quick else []
     for name in args.only or []:
         argv += ["--only", name]
+    if args.out is not None:
+        argv += ["--out", str(args.out)]
+    if args.update_results:
+        argv.append("--update-results")
     return bench_main(argv)
 
 
@@ -351,11 +355,20 @@ def _parser() -> argparse.ArgumentParser:
 
     bench = sub.add_parser(
         "bench",
-        help="time Pinocchio, pinarm and the closed forms; write benchmarks/results/ and "
-        "benchmarks/RESULTS.md",
+        help="time Pinocchio, pinarm, the closed forms and the peers; write the results and "
+        "RESULTS.md into --out DIR (default: a new folder here)",
     )
     bench.add_argument("--quick", action="store_true", help="a short run (under a minute)")
     bench.add_argument("--only", action="append", metavar="NAME", help="run only this benchmark")
+    where = bench.add_mutually_exclusive_group()
+    where.add_argument(
+        "--out", type=Path, help="results folder (default: ./pinarm-bench-<time>, created)"
+    )
+    where.add_argument(
+        "--update-results",
+        action="store_true",
+        help="rewrite the tracked benchmarks/results/ and benchmarks/RESULTS.md",
+    )
     bench.set_defaults(run=_bench)
 
     derive = sub.add_parser(
