@@ -18,9 +18,11 @@ computes only when first read. Laws:
   θ_d = (sin t, 0.5 cos t) on planar_2r_point_mass), MLS eq. (4.49), Kp = 100, Kv = 20, from
   0.05 rad of initial error, with ``pinarm.control.ComputedTorque``.
 
-A last group times the ``limits=`` policies on the Panda under PD + gravity (semi-implicit
-Euler): ``ignore`` (no check), ``warn`` (the default: one vectorised pass after the run),
-``saturate`` (a clip per evaluation) and ``stop`` (a test per step).
+The falling Panda also runs in MuJoCo (:mod:`benchmarks.peer_models`, semi-implicit Euler,
+the same URDF and damping): ``mj_step`` in a Python loop storing the same four arrays, and
+``mujoco.rollout``. A last group times the ``limits=`` policies on the Panda under PD +
+gravity (semi-implicit Euler): ``ignore`` (no check), ``warn`` (the default: one vectorised
+pass after the run), ``saturate`` (a clip per evaluation) and ``stop`` (a test per step).
 
 Before timing, the final states of all variants of a case are checked to agree to 1e-10.
 Reported: the median time of one run, the real-time factor (simulated time ÷ wall time) and
@@ -175,6 +177,57 @@ def simulate_run(
     return run
 
 
+def mujoco_variants(s: dict[str, Any], t_final: float) -> list[Variant]:
+    """The same falling Panda in MuJoCo (the model of :mod:`benchmarks.peer_models`: the same
+    URDF, damping as dof_damping, no constraints, semi-implicit Euler): ``mj_step`` in a Python
+    loop storing qpos, qvel, qacc and ctrl per step, and ``mujoco.rollout``; none when MuJoCo
+    is not installed (the ``bench`` extra)."""
+    try:
+        import mujoco
+        from mujoco import rollout
+    except ImportError:
+        return []
+    from benchmarks.peer_models import mujoco_arm
+
+    arm = mujoco_arm(s["robot"], DT, "Euler")
+    model, data = arm.model, arm.data
+    nq, nv, nu = model.nq, model.nv, model.nu
+    n = round(t_final / DT)
+    q0, v0 = s["q0"], s["v0"]
+    step = mujoco.mj_step
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state0 = np.empty(mujoco.mj_stateSize(model, spec))
+
+    def reset() -> None:
+        mujoco.mj_resetData(model, data)
+        data.qpos[arm.qpos] = q0
+        data.qvel[arm.dof] = v0
+
+    def loop() -> np.ndarray:
+        reset()
+        Q, V = np.empty((n + 1, nq)), np.empty((n + 1, nv))
+        A, TAU = np.empty((n + 1, nv)), np.empty((n + 1, nu))
+        Q[0], V[0] = data.qpos, data.qvel
+        for k in range(n):
+            step(model, data)
+            TAU[k], A[k] = data.ctrl, data.qacc
+            Q[k + 1], V[k + 1] = data.qpos, data.qvel
+        return np.concatenate([data.qpos[arm.qpos], data.qvel[arm.dof]])
+
+    def rolled() -> np.ndarray:
+        reset()
+        mujoco.mj_getState(model, data, state0, spec)
+        states, _ = rollout.rollout(model, data, state0, nstep=n)
+        final = states[0, -1, 1:]
+        return np.concatenate([final[:nq][arm.qpos], final[nq : nq + nv][arm.dof]])
+
+    note = "MuJoCo semi-implicit Euler on the same URDF (benchmarks.peer_models)"
+    return [
+        Variant("MuJoCo mj_step loop", loop, lambda _: (), note=note),
+        Variant("mujoco.rollout", rolled, lambda _: (), note=note),
+    ]
+
+
 def variants_of(s: dict[str, Any], integrator: str, t_final: float) -> list[Variant]:
     """hand loop, simulate (the public controller), and simulate given the hand law."""
     robot = s["robot"]
@@ -229,11 +282,17 @@ def run(bench: Benchmark, robots: Sequence[str] = ("panda", "planar_2r_point_mas
         warnings.simplefilter("ignore", pinarm.LimitWarning)
         for name, law, integrator in cases:
             s = scenario(name, law)
+            variants = variants_of(s, integrator, t_final)
+            peers = law == "no torque" and integrator == "semi_implicit_euler"
+            if peers:
+                variants += mujoco_variants(s, t_final)
             case = bench.case(
                 integrator,
                 f"{name}, {law}",
-                variants_of(s, integrator, t_final),
+                variants,
                 [()],
+                # the falling arm is chaotic: MuJoCo's rounding differs by 1e-8 after 2 s
+                rtol=1e-6 if peers else harness.RTOL,
                 law=law,
                 robot=name,
                 nv=s["robot"].nv,
@@ -344,6 +403,35 @@ def report(data: dict[str, Any]) -> str:
             "lllrrrrrr",
         )
     )
+    falling = next(
+        (
+            c
+            for c in data["cases"]
+            if c.get("law") == "no torque" and c["group"] == "semi_implicit_euler"
+        ),
+        None,
+    )
+    if falling is not None:
+        out.append(
+            "\nThe Panda with no torque, semi-implicit Euler, beside MuJoCo on the same URDF "
+            "(`benchmarks/peer_models.py`; final states agree to 1e-6 after the chaotic fall, "
+            "to 1e-14 over the first 0.25 s):\n"
+        )
+        out.append(
+            harness.markdown_table(
+                ["variant", "µs/step", "real time", "÷ hand loop"],
+                [
+                    [
+                        v["name"],
+                        fmt(v["median_ns"] / falling["steps"]),
+                        f"{v['real_time_factor']:.0f}×",
+                        ratio(v["ratio"]),
+                    ]
+                    for v in falling["variants"]
+                ],
+                "lrrr",
+            )
+        )
     policies = next((c for c in data["cases"] if c["group"] == "limits policies"), None)
     if policies is not None:
         out.append(
