@@ -268,7 +268,7 @@ def _rates(case: dict[str, Any], steps: int, t_final: float) -> None:
 
 @harness.runner(NAME, settings)
 def run(bench: Benchmark, robots: Sequence[str] = ("panda", "planar_2r_point_mass")) -> None:
-    t_final = 0.25 if bench.quick else 2.0
+    t_final = 0.05 if bench.tiny else 0.25 if bench.quick else 2.0
     steps = round(t_final / DT)
     laws = {"panda": ("no torque", "PD + gravity", "computed torque")}
     cases = [

@@ -23,8 +23,10 @@ def test_all_names_resolve_and_are_sorted() -> None:
 def test_every_error_is_a_pinarm_error() -> None:
     for name in pinarm.__all__:
         obj = getattr(pinarm, name)
-        if isinstance(obj, type) and issubclass(obj, Exception):
-            assert issubclass(obj, pinarm.PinarmError)
+        if isinstance(obj, type) and issubclass(obj, Warning):
+            assert issubclass(obj, UserWarning), name  # shown by default, filterable
+        elif isinstance(obj, type) and issubclass(obj, Exception):
+            assert issubclass(obj, pinarm.PinarmError), name
 
 
 def test_wheel_carries_the_robots_and_loads_them(tmp_path: Path) -> None:
