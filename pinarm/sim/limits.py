@@ -114,6 +114,8 @@ class PlantLimits:
         self._lower, self._upper = limits.lower[cq], limits.upper[cq]
         self._velocity = limits.velocity[cv]
         self._effort = self.effort[ce]
+        # Full-length bounds (±inf where undeclared) for the per-step test: no indexing.
+        self._bounds = (limits.lower, limits.upper, limits.velocity, self.effort)
         self._names = {
             "position": [limits.q_names[i] for i in cq],
             "velocity": [limits.v_names[i] for i in cv],
@@ -128,13 +130,12 @@ class PlantLimits:
     def exceeded(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> bool:
         """Whether one sample (q, v, tau) exceeds a declared limit (the per-step test of
         ``"stop"``); NaN entries (not yet computed) exceed nothing."""
-        cq, cv, ce = self._columns["position"], self._columns["velocity"], self._columns["effort"]
-        x = q[cq]
+        lower, upper, velocity, effort = self._bounds
         return bool(
-            (x > self._upper).any()
-            or (x < self._lower).any()
-            or (np.abs(v[cv]) > self._velocity).any()
-            or (np.abs(tau[ce]) > self._effort).any()
+            (q > upper).any()
+            or (q < lower).any()
+            or (np.abs(v) > velocity).any()
+            or (np.abs(tau) > effort).any()
         )
 
     def violations(
