@@ -474,10 +474,20 @@ def _statements(data: dict[str, Any]) -> list[str]:
         own = harness.find_variant(case, "simulate, hand law")
         extra = (sim["median_ns"] - own["median_ns"]) / case["steps"]
         lines.append(
-            f"- PD + gravity, {case['group']}: the simulator adds {own['ratio']:.2f}× to the hand "
-            f"loop; `PDGravityCompensation` instead of the bare law costs {fmt(extra)} more "
-            "per step (its input checks and its reference, per evaluation)."
+            f"- PD + gravity, {case['group']}: simulate given the hand loop's own law takes "
+            f"{own['ratio']:.2f}× the hand loop; `PDGravityCompensation` instead of the bare law "
+            f"costs {fmt(extra)} more per step (its input checks and its reference, per "
+            "evaluation)."
         )
+    lines.append(
+        "- What simulate does per evaluation beyond the hand loop: it makes q and v read-only "
+        "for the controller (two `setflags`), tests the controller's output type and shape and "
+        "the acceleration's finiteness (one `math.hypot`), and goes through the integrator's "
+        "step function; after the run, one vectorised pass over the samples for the limits. "
+        "Tip positions and energies are not computed unless read. The absolute rates depend "
+        "on the machine's load (the load averages above): the hand loop's own real-time factor "
+        "is the ceiling of any Python loop of these calls in the same run."
+    )
     return lines
 
 
