@@ -191,7 +191,7 @@ def _energy_residual(
     and the simulator's error message if it stopped."""
     try:
         with np.errstate(over="ignore", invalid="ignore"):  # a diverging run is reported below
-            trajectory = sim.simulate(robot, None, q0, v0, t_final, dt)
+            trajectory = sim.simulate(robot, None, q0, v0, t_final, dt, limits="ignore")
     except PinarmError as exc:
         reason, t = getattr(exc, "reason", None), getattr(exc, "t", None)  # SimulationError
         message = f"stopped at t = {t:.3g} s: {reason}" if reason and t is not None else str(exc)

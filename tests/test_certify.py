@@ -117,7 +117,7 @@ def test_certify_refuses_zero_states():
 def _install_fake_sim(monkeypatch, leak=0.0):
     calls = []
 
-    def simulate(robot, controller, q0, v0, t_final, dt, integrator="rk4"):
+    def simulate(robot, controller, q0, v0, t_final, dt, integrator="rk4", limits="warn"):
         calls.append((controller, t_final, dt))
         return _rk4(robot, q0, v0, t_final, dt, leak)
 
