@@ -8,7 +8,11 @@ simulator knows nothing else about it.
 
 The inner loop calls Pinocchio directly on the plant's model and data: inputs are checked once
 before it, the controller's output by a type-and-shape test per call, and divergence by one
-dot product of the acceleration per evaluation.
+range test of the acceleration per evaluation (``math.hypot(*a.tolist()) <= MAGNITUDE``). The
+controller gets read-only q and v; any exception it raises stops the run with a SimulationError
+chained to it. The URDF limits are checked after the run in one vectorised pass (or per step
+with ``limits="stop"``, :mod:`pinarm.sim.limits`), and the Trajectory computes its tip positions
+and energies only when they are first read.
 """
 
 from __future__ import annotations
@@ -52,7 +56,7 @@ def _diagnose(
     """Why the acceleration at (t, q, v) is not finite (called only when it is not)."""
 
     def bad(x: np.ndarray) -> bool:
-        return not bool((np.abs(x) <= 1e100).all())
+        return not bool((np.abs(x) <= MAGNITUDE).all())
 
     if bad(tau):
         return _DivergedError(t, q, v, tau, f"the controller returned efforts tau = {tau.tolist()}")
