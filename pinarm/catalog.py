@@ -15,7 +15,7 @@ import importlib.resources
 import math
 import tomllib
 from collections.abc import Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -47,9 +47,10 @@ class RobotInfo:
     """What pinarm knows about a robot besides its URDF.
 
     Attributes:
-        name: catalog name (or the URDF's file stem for a path).
+        name: catalog name (or the URDF's ``<robot name>`` for a path).
         urdf: the URDF file.
-        package_dirs: folders where ``package://`` mesh URIs resolve.
+        package_dirs: folders where ``package://`` mesh URIs resolve; meshes and the files they
+            reference are read only from below these folders and the URDF's own.
         title: one line saying what the robot is.
         source: the source document (or package) it comes from.
         section: the section of that source.
@@ -59,6 +60,8 @@ class RobotInfo:
         parameters: the numbers the closed forms use [SI units].
         configurations: named reference configurations q, each of length nq.
         force_elements: force elements added to the dynamics.
+        locked_joints: joints held fixed (``pinocchio.buildReducedModel``), each with its
+            configuration values (one per configuration coordinate of the joint).
         notes: how the parameters were chosen, and known deviations from the source.
         bundled: whether the robot ships with pinarm.
     """
@@ -77,6 +80,7 @@ class RobotInfo:
         default_factory=lambda: MappingProxyType({})
     )
     force_elements: tuple[ForceElementSpec, ...] = ()
+    locked_joints: tuple[tuple[str, tuple[float, ...]], ...] = ()
     notes: str = ""
     bundled: bool = False
 
@@ -223,12 +227,23 @@ def _bundled_info(name: str, entry: Mapping[str, Any], folder: Path) -> RobotInf
 
 
 @functools.cache
+def _table() -> Mapping[str, Mapping[str, Any]]:
+    with open(robots_dir() / "robots.toml", "rb") as fh:
+        return MappingProxyType(tomllib.load(fh))
+
+
+@functools.cache
 def bundled() -> Mapping[str, RobotInfo]:
-    """The bundled robots, by name, as declared in robots.toml."""
+    """The bundled robots (a URDF in ``robots/``), by name, as declared in robots.toml."""
     folder = robots_dir()
-    with open(folder / "robots.toml", "rb") as fh:
-        table = tomllib.load(fh)
-    return MappingProxyType({name: _bundled_info(name, e, folder) for name, e in table.items()})
+    return MappingProxyType(
+        {name: _bundled_info(name, e, folder) for name, e in _table().items() if "urdf" in e}
+    )
+
+
+def _derived() -> dict[str, Mapping[str, Any]]:
+    """robots.toml entries built on an example-robot-data robot (``base = NAME``), by name."""
+    return {name: entry for name, entry in _table().items() if "base" in entry}
 
 
 def _example_info(name: str) -> RobotInfo | None:
@@ -250,11 +265,48 @@ def _example_info(name: str) -> RobotInfo | None:
     )
 
 
+def _derived_info(name: str, entry: Mapping[str, Any]) -> RobotInfo | None:
+    where = f"[{name}]"
+    base_name = entry["base"]
+    if base_name not in _EXAMPLE_ROBOTS:
+        raise MetadataError(
+            f"robots.toml {where}: base = {base_name!r} is not an example-robot-data robot "
+            f"({', '.join(_EXAMPLE_ROBOTS)})"
+        )
+    base = _example_info(base_name)
+    if base is None:
+        return None
+    locked = entry.get("locked_joints", {})
+    if not isinstance(locked, Mapping):
+        raise MetadataError(f"robots.toml {where}: locked_joints must be a table name = value")
+    return replace(
+        base,
+        name=name,
+        title=entry.get("title", base.title),
+        section=entry.get("section", base.section),
+        tip=entry.get("tip", base.tip),
+        configurations=MappingProxyType(
+            {
+                key: _tuple_of_floats(q, f"{where} configurations.{key}")
+                for key, q in entry.get("configurations", {}).items()
+            }
+        ),
+        locked_joints=tuple(
+            (joint, _tuple_of_floats(value if isinstance(value, list) else [value], where))
+            for joint, value in locked.items()
+        ),
+        notes=entry.get("notes", ""),
+    )
+
+
 def robot_names() -> list[str]:
     """Every robot name :func:`pinarm.load` accepts: bundled first, then example-robot-data's."""
     names = list(bundled())
     if example_robot_data_share() is not None:
-        names += [n for n in _EXAMPLE_ROBOTS if _example_info(n) is not None]
+        for example in _EXAMPLE_ROBOTS:
+            if _example_info(example) is not None:
+                names.append(example)
+                names += [n for n, e in _derived().items() if e["base"] == example]
     return names
 
 
@@ -263,8 +315,11 @@ def info(name: str) -> RobotInfo:
     table = bundled()
     if name in table:
         return table[name]
-    if name in _EXAMPLE_ROBOTS:
-        found = _example_info(name)
+    derived = _derived()
+    if name in _EXAMPLE_ROBOTS or name in derived:
+        found = _example_info(name) if name in _EXAMPLE_ROBOTS else None
+        if name in derived:
+            found = _derived_info(name, derived[name])
         if found is not None:
             return found
     valid = robot_names()
@@ -272,6 +327,7 @@ def info(name: str) -> RobotInfo:
     raise UnknownNameError("name", name, valid, close)
 
 
-def path_info(urdf: Path) -> RobotInfo:
-    """Metadata for a URDF given by path: defaults (gravity −z, all joints actuated)."""
-    return RobotInfo(name=urdf.stem, urdf=urdf, package_dirs=(urdf.parent,), source=str(urdf))
+def path_info(urdf: Path, name: str) -> RobotInfo:
+    """Metadata for a URDF given by path, named ``name`` (its ``<robot name>``): defaults
+    (gravity −z, all joints actuated, meshes from below the URDF's folder)."""
+    return RobotInfo(name=name, urdf=urdf, package_dirs=(urdf.parent,), source=str(urdf))

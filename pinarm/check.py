@@ -10,6 +10,8 @@ certifies a loaded robot's dynamics.
 from __future__ import annotations
 
 import math
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,8 +22,9 @@ import yourdfpy
 from rich.markup import escape
 from rich.table import Table
 
+from pinarm import meshes
 from pinarm import urdf as urdf_module
-from pinarm.errors import URDFError
+from pinarm.errors import ResourceLimitError, URDFError
 from pinarm.urdf import Finding
 
 #: Largest acceptable disagreement of the two forward kinematics [m for positions, rad for
@@ -104,62 +107,6 @@ class UrdfReport:
             f"{len(self.errors)} error(s), {len(self.warnings)} warning(s); {fk}"
         )
         return table
-
-
-def _limit_findings(parsed: yourdfpy.URDF) -> list[Finding]:
-    findings = []
-    for joint in parsed.robot.joints:
-        if joint.type not in ("revolute", "prismatic", "continuous"):
-            continue
-        element = f"joint {joint.name!r}"
-        limit = joint.limit
-        if limit is None:
-            if joint.type != "continuous":
-                findings.append(
-                    Finding(
-                        "error",
-                        element,
-                        f"a {joint.type} joint needs <limit lower upper effort velocity> "
-                        f"(URDF requires it; Pinocchio refuses the file without it)",
-                    )
-                )
-            continue
-        if joint.type != "continuous":
-            lower = 0.0 if limit.lower is None else float(limit.lower)
-            upper = 0.0 if limit.upper is None else float(limit.upper)
-            if lower > upper:
-                findings.append(
-                    Finding("error", element, f"lower limit {lower:g} > upper limit {upper:g}")
-                )
-            elif lower == upper:
-                findings.append(
-                    Finding(
-                        "warning",
-                        element,
-                        f"lower limit = upper limit = {lower:g}: the joint cannot move"
-                        + (
-                            " (lower/upper missing: URDF's default is 0)"
-                            if limit.lower is None and limit.upper is None
-                            else ""
-                        ),
-                    )
-                )
-        for key, unit in (("effort", "N or N m"), ("velocity", "m/s or rad/s")):
-            value = getattr(limit, key)
-            if value is None:
-                findings.append(
-                    Finding(
-                        "error",
-                        element,
-                        f"<limit> has no {key} (URDF requires it; Pinocchio refuses the file "
-                        f"without it)",
-                    )
-                )
-            elif not float(value) > 0.0:
-                findings.append(
-                    Finding("warning", element, f"{key} limit {float(value):g} {unit} is not > 0")
-                )
-    return findings
 
 
 def _mass_findings(parsed: yourdfpy.URDF) -> list[Finding]:
@@ -312,7 +259,14 @@ def _fk_compare(
     return worst, len(frame_ids), findings
 
 
-def check_urdf(path: str | Path, n_configurations: int = 20, seed: int = 0) -> UrdfReport:
+def check_urdf(
+    path: str | Path,
+    n_configurations: int = 20,
+    seed: int = 0,
+    *,
+    package_dirs: str | Path | Sequence[str | Path] | None = None,
+    max_joints: int = urdf_module.MAX_JOINTS,
+) -> UrdfReport:
     """Check a URDF file: parse errors, inertia, masses, joint limits, FK of two libraries.
 
     Never raises for a bad file: every problem is a :class:`~pinarm.urdf.Finding` of the report.
@@ -322,6 +276,10 @@ def check_urdf(path: str | Path, n_configurations: int = 20, seed: int = 0) -> U
         n_configurations: random configurations at which yourdfpy's and Pinocchio's link
             placements are compared (uniform within the joint limits, [−π, π] where unlimited).
         seed: seed of those configurations.
+        package_dirs: folders where ``package://`` mesh URIs resolve, besides the URDF's own
+            (as for :func:`pinarm.load`).
+        max_joints: the joint-count bound of :func:`pinarm.load` (above it, Pinocchio's model
+            is neither built nor compared).
 
     Returns:
         The :class:`UrdfReport`; ``report.ok`` is False when there is any error.
@@ -334,13 +292,23 @@ def check_urdf(path: str | Path, n_configurations: int = 20, seed: int = 0) -> U
         return UrdfReport(
             str(path), (Finding("error", exc.element or "file", exc.problem),), None, 0
         )
+    geometric = urdf_module.geometry_findings(parsed, ET.parse(path).getroot())
     findings += urdf_module.inertia_findings(parsed)
+    findings += geometric
     findings += _mass_findings(parsed)
-    findings += _limit_findings(parsed)
-    model, build_findings = _build_pinocchio(path)
+    findings += urdf_module.limit_findings(parsed)
+    findings += meshes.findings(parsed, path, meshes.package_folders(package_dirs))
+    try:
+        urdf_module.joint_count_guard(parsed, path, max_joints)
+    except ResourceLimitError as exc:
+        model, build_findings = None, [Finding("error", "robot", str(exc))]
+    else:
+        model, build_findings = _build_pinocchio(path)
     findings += build_findings
     fk_max_error, n_links, n_done = None, 0, 0
-    if model is not None and n_configurations > 0:
+    # A zero axis or a NaN origin makes the comparison meaningless: its error is named above.
+    comparable = not any(f.severity == "error" for f in geometric)
+    if model is not None and n_configurations > 0 and comparable:
         with urdf_module.quiet():  # yourdfpy logs through its logger while it updates the scene
             fk_max_error, n_links, fk_findings = _fk_compare(parsed, model, n_configurations, seed)
         findings += fk_findings

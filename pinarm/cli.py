@@ -213,7 +213,7 @@ def _check(args: argparse.Namespace, console: Console) -> int:
         report = check_urdf(target, seed=args.seed)
     else:
         info = catalog.info(target)  # UnknownNameError lists the close matches
-        report = check_urdf(info.urdf, seed=args.seed)
+        report = check_urdf(info.urdf, seed=args.seed, package_dirs=info.package_dirs)
         try:
             robot = pinarm.load(target)
         except PinarmError as exc:

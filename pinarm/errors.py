@@ -31,7 +31,9 @@ class InputError(PinarmError, ValueError):
 class UnknownNameError(PinarmError, KeyError):
     """A robot, frame or joint name that does not exist; lists the close matches."""
 
-    def __init__(self, argument: str, name: str, valid: list[str], close: list[str]) -> None:
+    def __init__(
+        self, argument: str, name: str, valid: list[str], close: list[str], hint: str = ""
+    ) -> None:
         self.argument = argument
         self.name = name
         self.valid = valid
@@ -41,7 +43,11 @@ class UnknownNameError(PinarmError, KeyError):
             message += f"; did you mean {', '.join(repr(c) for c in close)}?"
         else:
             message += "."
-        if len(valid) <= 40:
+        if hint:
+            message += f" {hint}."
+        elif not valid:
+            message += " There are no valid names."
+        elif len(valid) <= 40:
             message += f" Valid names: {', '.join(valid)}."
         super().__init__(message)
 
@@ -63,6 +69,23 @@ class URDFError(PinarmError):
         self.problem = problem
         where = f" [{element}]" if element else ""
         super().__init__(f"{path}{where}: {problem}")
+
+
+class ResourceLimitError(PinarmError):
+    """An input whose processing would exceed a documented resource bound (refused before the
+    memory or time is spent).
+
+    Attributes:
+        quantity: what is bounded (``"joints"``...).
+        estimate: the estimated cost [bytes, or the quantity's own unit].
+        limit: the bound, in words (with how to raise it).
+    """
+
+    def __init__(self, quantity: str, detail: str, estimate: float, limit: str) -> None:
+        self.quantity = quantity
+        self.estimate = estimate
+        self.limit = limit
+        super().__init__(f"too many {quantity}: {detail}; the limit is {limit}")
 
 
 class MetadataError(PinarmError):

@@ -17,15 +17,16 @@ from __future__ import annotations
 
 import difflib
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from pinarm import catalog, urdf
-from pinarm.catalog import RobotInfo
+from pinarm import catalog, meshes, urdf
+from pinarm.catalog import ForceElementSpec, RobotInfo
 from pinarm.errors import (
     InputError,
     MetadataError,
@@ -35,7 +36,7 @@ from pinarm.errors import (
     URDFError,
 )
 from pinarm.force_elements import ForceElements, assemble, joint_slots
-from pinarm.validation import describe, fast_path, vector
+from pinarm.validation import describe, fast_path, scalar, vector
 
 _REFERENCES = {
     "local": pin.ReferenceFrame.LOCAL,
@@ -73,6 +74,7 @@ class Robot:
         self._fast_qva = fast_path(model.nq, model.nv, model.nv)
         self._frame_ids: dict[str, int] = {}
         self._visual_model: pin.GeometryModel | None = None
+        self._visual_files: tuple[Path, ...] = ()
         actuated = info.actuated
         joint_names = list(model.names)[1:]
         if actuated is None:
@@ -144,6 +146,12 @@ class Robot:
         return tuple(self.model.names)[1:]
 
     @property
+    def frame_names(self) -> tuple[str, ...]:
+        """Names of the model's frames (links, joints, fixed frames such as tips), in model order
+        (the universe excluded); any of them can be a ``tip`` or a ``frame`` argument."""
+        return tuple(f.name for f in self.model.frames)[1:]
+
+    @property
     def actuated_joints(self) -> tuple[str, ...]:
         return self._actuated
 
@@ -171,6 +179,15 @@ class Robot:
     def configuration(self, name: str) -> np.ndarray:
         """A named reference configuration from robots.toml (``hanging``, ``upright``...)."""
         configurations = self.info.configurations
+        if not configurations:
+            raise UnknownNameError(
+                "name",
+                name,
+                [],
+                [],
+                f"{self.name} has no named configurations; use robot.neutral() or "
+                f"robot.random_configuration()",
+            )
         if name not in configurations:
             raise UnknownNameError(
                 "name",
@@ -465,51 +482,223 @@ class Robot:
     # ------------------------------------------------------------------------ geometry
     @property
     def visual_model(self) -> pin.GeometryModel:
-        """The visual geometry (loaded on first use; meshes of example-robot-data included)."""
+        """The visual geometry (loaded on first use; meshes of example-robot-data included).
+
+        Meshes and the files they reference are read only from below the URDF's folder and
+        ``info.package_dirs`` (:mod:`pinarm.meshes`); a mesh outside them, or one that does not
+        exist, raises URDFError naming the link and the path (``pinarm check`` reports the same).
+        """
         if self._visual_model is None:
-            try:
-                self._visual_model = pin.buildGeomFromUrdf(
-                    self.model,
-                    str(self.info.urdf),
-                    pin.GeometryType.VISUAL,
-                    package_dirs=[str(p) for p in self.info.package_dirs],
-                )
-            except (RuntimeError, ValueError) as exc:
-                raise PinarmError(
-                    f"{self.info.urdf}: cannot load the visual geometry: {exc}"
-                ) from None
+            self._visual_model, self._visual_files = _visual_geometry(self.info)
         return self._visual_model
 
+    @property
+    def visual_files(self) -> tuple[Path, ...]:
+        """The files the visual geometry is drawn from (meshes and the Collada textures that
+        playback embeds), resolved, in order."""
+        if self._visual_model is None:
+            self.visual_model  # noqa: B018 - loads them
+        return self._visual_files
 
-def load(name: str | Path, gravity: Sequence[float] | np.ndarray | None = None) -> Robot:
+
+def _visual_geometry(info: RobotInfo) -> tuple[pin.GeometryModel, tuple[Path, ...]]:
+    """The visual geometry of ``info``'s URDF, reduced like its model, and the files it reads."""
+    parsed = urdf.read(info.urdf)
+    references = meshes.references(parsed, info.urdf, info.package_dirs)
+    # Missing meshes are warnings of `pinarm check`, but playback cannot do without them.
+    problems = [r.finding() for r in references if r.severity]
+    urdf.refuse(info.urdf, problems, "cannot load the visual geometry: ")
+    full = urdf.build_model(info.urdf)
+    try:
+        with urdf.quiet():
+            geometry = pin.buildGeomFromUrdf(
+                full,
+                str(info.urdf),
+                pin.GeometryType.VISUAL,
+                package_dirs=[str(p) for p in info.package_dirs],
+            )
+    except (RuntimeError, ValueError) as exc:
+        raise PinarmError(f"{info.urdf}: cannot load the visual geometry: {exc}") from None
+    allowed = meshes.roots(info.urdf, info.package_dirs)
+    for g in geometry.geometryObjects:
+        # Primitives carry their shape's name ("BOX"); a mesh, the file Pinocchio resolved.
+        resolved = Path(g.meshPath).resolve() if "/" in g.meshPath else None
+        if resolved is not None and not any(resolved.is_relative_to(r) for r in allowed):
+            raise URDFError(
+                str(info.urdf),
+                f"Pinocchio resolved the mesh of geometry {g.name!r} to {resolved}, outside the "
+                f"robot's folders {', '.join(map(str, allowed))}: refused",
+            )
+    _, reduced = _reduce(full, info.locked_joints, geometry)
+    return reduced, meshes.embedded(references)
+
+
+def _locked(model: pin.Model, locked: Any) -> tuple[tuple[str, tuple[float, ...]], ...]:
+    """``locked_joints`` as (joint, configuration values) pairs, checked against the model."""
+    if locked is None:
+        return ()
+    if isinstance(locked, str):
+        locked = [locked]
+    items = locked.items() if isinstance(locked, Mapping) else ((name, None) for name in locked)
+    joint_names = list(model.names)[1:]
+    out = []
+    for name, value in items:
+        if not isinstance(name, str) or not model.existJointName(name):
+            close = difflib.get_close_matches(str(name), joint_names, n=3)
+            raise UnknownNameError("locked_joints", str(name), joint_names, close)
+        jid = model.getJointId(name)
+        iq, nq = model.idx_qs[jid], model.nqs[jid]
+        neutral = pin.neutral(model)[iq : iq + nq]
+        if value is None:
+            values = neutral
+        elif nq == 2 and model.nvs[jid] == 1 and np.ndim(value) == 0:  # continuous: an angle
+            angle = scalar(value, f"locked_joints[{name!r}]")
+            values = np.array([math.cos(angle), math.sin(angle)])
+        else:
+            values = vector(np.atleast_1d(value), nq, f"locked_joints[{name!r}]")
+        lower = model.lowerPositionLimit[iq : iq + nq]
+        upper = model.upperPositionLimit[iq : iq + nq]
+        if nq == 1 and not lower[0] <= values[0] <= upper[0]:
+            raise InputError(
+                f"locked_joints[{name!r}]",
+                f"a value within the joint limits [{lower[0]:g}, {upper[0]:g}]",
+                float(values[0]),
+            )
+        out.append((name, tuple(float(x) for x in values)))
+    return tuple(out)
+
+
+def _reduce(
+    model: pin.Model,
+    locked: tuple[tuple[str, tuple[float, ...]], ...],
+    geometry: pin.GeometryModel | None = None,
+) -> tuple[pin.Model, pin.GeometryModel | None]:
+    """The model (and geometry) with the joints ``locked`` fixed (``pinocchio.buildReducedModel``:
+    each locked body's inertia is merged into the body it is now welded to)."""
+    if not locked:
+        return model, geometry
+    q_ref = pin.neutral(model)
+    ids = []
+    for name, values in locked:
+        jid = model.getJointId(name)
+        q_ref[model.idx_qs[jid] : model.idx_qs[jid] + model.nqs[jid]] = values
+        ids.append(jid)
+    if geometry is None:
+        return pin.buildReducedModel(model, ids, q_ref), None
+    reduced, (reduced_geometry,) = pin.buildReducedModel(model, [geometry], ids, q_ref)
+    return reduced, reduced_geometry
+
+
+def _without_locked(
+    specs: tuple[ForceElementSpec, ...],
+    dynamics: dict[str, tuple[float, float]],
+    locked: set[str],
+) -> tuple[list[ForceElementSpec], dict[str, tuple[float, float]]]:
+    """Force elements once ``locked`` joints are at rest: a damper to a locked joint becomes
+    viscous friction of the other one; friction of a locked joint vanishes; a spring to a locked
+    joint (an anchor whose offset the elements cannot express) is refused."""
+    kept = []
+    for spec in specs:
+        touched = [j for j in spec.joints if j in locked]
+        if not touched:
+            kept.append(spec)
+        elif spec.kind == "spring":
+            raise InputError(
+                "locked_joints",
+                "joints that carry no spring",
+                f"{touched[0]!r}, an end of a spring on {list(spec.joints)}",
+                "pass force_elements=False to drop the force elements",
+            )
+        elif spec.kind == "damper" and len(touched) == 1:
+            (other,) = [j for j in spec.joints if j not in locked]
+            kept.append(ForceElementSpec("viscous", (other,), spec.coefficient))
+    return kept, {j: value for j, value in dynamics.items() if j not in locked}
+
+
+def load(
+    source: str | Path,
+    *,
+    gravity: Sequence[float] | np.ndarray | None = None,
+    tip: str | None = None,
+    package_dirs: str | Path | Sequence[str | Path] | None = None,
+    locked_joints: Sequence[str] | Mapping[str, Any] | None = None,
+    force_elements: bool = True,
+    max_joints: int = urdf.MAX_JOINTS,
+) -> Robot:
     """Load a robot by catalog name (see :func:`pinarm.robots`) or from a URDF path.
 
     Args:
-        name: a bundled robot (``"planar_2r_point_mass"``...), an example-robot-data robot
-            (``"ur5"``, ``"panda"``...), or the path of a URDF file.
+        source: a bundled robot (``"planar_2r_point_mass"``...), an example-robot-data robot
+            (``"ur5"``, ``"panda"``...), ``"panda_arm"`` (the Panda with its fingers locked), or
+            the path of a URDF file (the robot then takes its ``<robot name>``).
         gravity: gravity vector [m/s²], shape (3,); default: the robot's metadata (−z for
             example-robot-data robots and URDF paths).
+        tip: the tip frame's name (a link or joint frame); default: the robot's metadata (none
+            for a URDF path).
+        package_dirs: a folder or folders where ``package://NAME/...`` mesh URIs resolve (each
+            holds the package folder ``NAME``), searched before the default ones (the URDF's
+            folder; example-robot-data's share folder for its robots). Meshes and the files they
+            reference are read only from below these folders and the URDF's own.
+        locked_joints: joint names held at their neutral value, or a mapping name -> value [rad
+            or m; an angle for a continuous joint, else one value per configuration coordinate],
+            removed from the model with ``pinocchio.buildReducedModel`` (the locked bodies'
+            inertia carried by the body they are welded to; the visual model reduced alike).
+        force_elements: False leaves out the force elements (URDF ``<dynamics damping
+            friction>`` and robots.toml's springs, dampers and friction): the rigid-body
+            dynamics alone, ``robot.rnea`` equal to ``pinocchio.rnea``.
+        max_joints: the largest number of joint degrees of freedom accepted (default
+            ``pinarm.urdf.MAX_JOINTS``), checked before Pinocchio allocates anything.
 
     Raises:
-        UnknownNameError: an unknown name (the message lists the close matches).
-        URDFError: a missing or malformed file, or non-physical inertial data.
+        UnknownNameError: an unknown robot, tip frame or locked joint (with close matches).
+        URDFError: a missing or malformed file, or one that ``pinarm check`` reports an error
+            for (non-physical inertia, lower > upper limit, zero or non-finite axis, absurd
+            values, an ``<inertial>`` that urdfdom would drop, a mesh outside the package).
+        ResourceLimitError: more joint degrees of freedom than ``max_joints``.
+        InputError: bad gravity, package folders, locked values or max_joints.
     """
-    if isinstance(name, Path) or (isinstance(name, str) and name.endswith(".urdf")):
-        info = catalog.path_info(Path(name))
-    elif isinstance(name, str):
-        info = catalog.info(name)
+    if isinstance(max_joints, bool) or not isinstance(max_joints, int | np.integer):
+        raise InputError("max_joints", "an integer >= 1", describe(max_joints))
+    if max_joints < 1:
+        raise InputError("max_joints", "an integer >= 1", int(max_joints))
+    if isinstance(source, Path) or (isinstance(source, str) and source.endswith(".urdf")):
+        path = Path(source)
+        parsed = urdf.read(path)
+        info = catalog.path_info(path, parsed.robot.name or path.stem)
+    elif isinstance(source, str):
+        info = catalog.info(source)
+        parsed = urdf.read(info.urdf)
     else:
-        raise InputError("name", "a robot name or a URDF path", describe(name))
-    parsed = urdf.read(info.urdf)
-    errors = [f for f in urdf.inertia_findings(parsed) if f.severity == "error"]
-    if errors:
-        raise URDFError(str(info.urdf), "; ".join(f"{f.element}: {f.message}" for f in errors))
-    model = urdf.build_model(info.urdf)
+        raise InputError("source", "a robot name or a URDF path", describe(source))
+    extra_dirs = meshes.package_folders(package_dirs)
+    dirs = extra_dirs + tuple(p for p in info.package_dirs if p not in extra_dirs)
+    urdf.joint_count_guard(parsed, info.urdf, int(max_joints))
+    found = urdf.findings(parsed, info.urdf) + meshes.findings(parsed, info.urdf, dirs)
+    urdf.refuse(info.urdf, [f for f in found if f.severity == "error"])
+    full = urdf.build_model(info.urdf)
+    locked = dict(info.locked_joints)
+    locked.update(_locked(full, locked_joints))
+    locked_pairs = tuple(locked.items())
+    model, _ = _reduce(full, locked_pairs)
     model.gravity.linear = np.array(
         info.gravity if gravity is None else vector(gravity, 3, "gravity")
     )
-    slots = joint_slots(model)
-    elements = assemble(info.force_elements, slots, model.nv, urdf.joint_dynamics(parsed))
+    if tip is not None:
+        names = [f.name for f in model.frames]
+        if not isinstance(tip, str) or tip not in names:
+            raise UnknownNameError(
+                "tip", str(tip), names, difflib.get_close_matches(str(tip), names, n=3)
+            )
+    info = replace(
+        info,
+        tip=info.tip if tip is None else tip,
+        package_dirs=dirs,
+        locked_joints=locked_pairs,
+        force_elements=info.force_elements if force_elements else (),
+    )
+    dynamics = urdf.joint_dynamics(parsed) if force_elements else {}
+    specs, dynamics = _without_locked(info.force_elements, dynamics, set(locked))
+    elements = assemble(specs, joint_slots(model), model.nv, dynamics)
     return Robot(model, info, elements)
 
 

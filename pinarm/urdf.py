@@ -18,12 +18,50 @@ import xml.etree.ElementTree as ET
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 import yourdfpy
 
-from pinarm.errors import URDFError
+from pinarm.errors import ResourceLimitError, URDFError
+
+#: Largest plausible link mass [kg]; above it a URDF is refused as absurd (a typo or a unit
+#: error: 1e308 overflows the dynamics to inf).
+MAX_MASS = 1e6
+#: Largest plausible entry of a rotational inertia [kg m²].
+MAX_INERTIA = 1e6
+#: Largest plausible distance of an origin (joint, centre of mass, visual) from its parent [m].
+MAX_DISTANCE = 1e3
+#: A joint axis shorter than this is zero (Pinocchio would divide by its norm) [-].
+MIN_AXIS_NORM = 1e-9
+_MOVING_TYPES = ("revolute", "continuous", "prismatic", "planar")
+
+#: Largest number of joint degrees of freedom (velocity coordinates) :func:`pinarm.load`
+#: accepts by default, and above which ``pinarm check`` builds no Pinocchio model: Pinocchio's
+#: ``createData`` grows as about 70 nv³ bytes (measured with pin 4.1: 100 joints 69 MB, 200
+#: joints 0.5 GB), so 150 joints need about 0.24 GB. Humanoids with hands stay below it;
+#: ``load(..., max_joints=N)`` raises the bound.
+MAX_JOINTS = 150
+_DATA_BYTES_PER_NV3 = 70.0
+
+
+def joint_count_guard(parsed: Any, path: Path, max_joints: int) -> None:
+    """Refuse a URDF with more joint degrees of freedom than ``max_joints`` (ResourceLimitError
+    with the estimated size of Pinocchio's Data), before Pinocchio builds or allocates anything."""
+    dofs = {"revolute": 1, "continuous": 1, "prismatic": 1, "planar": 3, "floating": 6}
+    nv = sum(dofs.get(joint.type, 0) for joint in parsed.robot.joints)
+    if nv > max_joints:
+        estimate = _DATA_BYTES_PER_NV3 * nv**3
+        raise ResourceLimitError(
+            "joints",
+            f"{path}: {nv} joint degrees of freedom; Pinocchio's Data would take about "
+            f"{estimate / 1e9:.3g} GB",
+            estimate,
+            f"max_joints = {max_joints} (pinarm.urdf.MAX_JOINTS = {MAX_JOINTS}); pass "
+            f"max_joints={nv} to load it anyway",
+        )
+
 
 # Relative slack on the triangle inequality and on positive semi-definiteness, so that URDFs
 # written with a few significant digits (and point masses, whose inertia is exactly zero) pass.
@@ -46,6 +84,14 @@ class Finding:
 
     def __str__(self) -> str:
         return f"{self.severity}: {self.element}: {self.message}"
+
+
+def refuse(path: str | Path, findings: list[Finding], context: str = "") -> None:
+    """Raise a URDFError listing the error findings (naming the first one's element), if any."""
+    errors = [f for f in findings if f.severity == "error"] or findings
+    if errors:
+        text = "; ".join(f"{f.element}: {f.message}" for f in errors)
+        raise URDFError(str(path), context + text, errors[0].element)
 
 
 def read(path: str | Path) -> yourdfpy.URDF:
@@ -240,6 +286,163 @@ def inertia_findings(urdf: yourdfpy.URDF) -> list[Finding]:
     return findings
 
 
+def limit_findings(parsed: yourdfpy.URDF) -> list[Finding]:
+    """Missing or inconsistent joint limits: lower > upper, no effort or velocity limit."""
+    findings = []
+    for joint in parsed.robot.joints:
+        if joint.type not in ("revolute", "prismatic", "continuous"):
+            continue
+        element = f"joint {joint.name!r}"
+        limit = joint.limit
+        if limit is None:
+            if joint.type != "continuous":
+                findings.append(
+                    Finding(
+                        "error",
+                        element,
+                        f"a {joint.type} joint needs <limit lower upper effort velocity> "
+                        f"(URDF requires it; Pinocchio refuses the file without it)",
+                    )
+                )
+            continue
+        if joint.type != "continuous":
+            lower = 0.0 if limit.lower is None else float(limit.lower)
+            upper = 0.0 if limit.upper is None else float(limit.upper)
+            if lower > upper:
+                findings.append(
+                    Finding("error", element, f"lower limit {lower:g} > upper limit {upper:g}")
+                )
+            elif lower == upper:
+                findings.append(
+                    Finding(
+                        "warning",
+                        element,
+                        f"lower limit = upper limit = {lower:g}: the joint cannot move"
+                        + (
+                            " (lower/upper missing: URDF's default is 0)"
+                            if limit.lower is None and limit.upper is None
+                            else ""
+                        ),
+                    )
+                )
+        for key, unit in (("effort", "N or N m"), ("velocity", "m/s or rad/s")):
+            value = getattr(limit, key)
+            if value is None:
+                findings.append(
+                    Finding(
+                        "error",
+                        element,
+                        f"<limit> has no {key} (URDF requires it; Pinocchio refuses the file "
+                        f"without it)",
+                    )
+                )
+            elif not float(value) > 0.0:
+                findings.append(
+                    Finding("warning", element, f"{key} limit {float(value):g} {unit} is not > 0")
+                )
+    return findings
+
+
+def _origin_findings(element: str, origin: np.ndarray | None, what: str) -> list[Finding]:
+    if origin is None:
+        return []
+    origin = np.asarray(origin, dtype=float)
+    if not np.isfinite(origin).all():
+        return [Finding("error", element, f"<origin> of {what} is not finite (xyz or rpy NaN/inf)")]
+    distance = float(np.linalg.norm(origin[:3, 3]))
+    if distance > MAX_DISTANCE:
+        return [
+            Finding(
+                "error",
+                element,
+                f"<origin> of {what} is {distance:.3g} m away, beyond {MAX_DISTANCE:g} m",
+            )
+        ]
+    return []
+
+
+def geometry_findings(parsed: yourdfpy.URDF, root: ET.Element) -> list[Finding]:
+    """Non-finite or absurd numbers: origins, axes, masses, inertias; dropped ``<inertial>``.
+
+    urdfdom skips an ``<inertial>`` it cannot parse (a NaN in its origin) and leaves the link
+    massless, so such an element is an error here, as are a zero or non-finite joint axis (M
+    singular) and values beyond :data:`MAX_MASS`, :data:`MAX_INERTIA` and :data:`MAX_DISTANCE`.
+    """
+    findings: list[Finding] = []
+    for link in parsed.robot.links:
+        element = f"link {link.name!r}"
+        inertial = link.inertial
+        if inertial is not None:
+            dropped = _origin_findings(element + " <inertial>", inertial.origin, "the inertial")
+            if dropped and "not finite" in dropped[0].message:
+                dropped = [
+                    Finding(
+                        dropped[0].severity,
+                        dropped[0].element,
+                        dropped[0].message + ": urdfdom would drop this <inertial> and leave "
+                        "the link massless",
+                    )
+                ]
+            findings += dropped
+            mass = float(inertial.mass or 0.0)
+            if abs(mass) > MAX_MASS:
+                findings.append(
+                    Finding("error", element, f"mass {mass:.6g} kg is beyond {MAX_MASS:g} kg")
+                )
+            inertia = np.abs(np.asarray(inertial.inertia, dtype=float))
+            if inertia.size and float(inertia.max()) > MAX_INERTIA:
+                findings.append(
+                    Finding(
+                        "error",
+                        element,
+                        f"inertia entry {float(inertia.max()):.6g} kg m^2 is beyond "
+                        f"{MAX_INERTIA:g} kg m^2",
+                    )
+                )
+        for k, visual in enumerate(link.visuals):
+            findings += _origin_findings(element, visual.origin, f"<visual> {k}")
+    # urdfdom parses <axis> itself; read it from the XML (yourdfpy defaults and normalizes it).
+    axes = {}
+    for joint in root.findall("joint"):
+        node = joint.find("axis")
+        if node is not None and "xyz" in node.attrib:
+            axes[joint.get("name")] = node.get("xyz", "")
+    for joint in parsed.robot.joints:
+        element = f"joint {joint.name!r}"
+        findings += _origin_findings(element, joint.origin, "the joint")
+        if joint.type not in _MOVING_TYPES or joint.name not in axes:
+            continue
+        text = axes[joint.name]
+        try:
+            axis = np.array([float(x) for x in text.split()])
+        except ValueError:
+            findings.append(Finding("error", element, f"<axis xyz={text!r}> is not 3 numbers"))
+            continue
+        if axis.shape != (3,) or not np.isfinite(axis).all():
+            findings.append(
+                Finding("error", element, f"<axis xyz={text!r}> is not 3 finite numbers")
+            )
+        elif float(np.linalg.norm(axis)) < MIN_AXIS_NORM:
+            findings.append(
+                Finding(
+                    "error",
+                    element,
+                    f"zero joint axis <axis xyz={text!r}>: the joint moves nothing (M(q) singular)",
+                )
+            )
+    return findings
+
+
+def findings(parsed: yourdfpy.URDF, path: str | Path) -> list[Finding]:
+    """Every finding that needs neither Pinocchio nor the mesh files: inertia, limits, numbers.
+
+    :func:`pinarm.load` refuses a URDF with any error among them; ``pinarm check`` adds the
+    findings of the meshes, of Pinocchio's parser and of the forward-kinematics comparison.
+    """
+    root = ET.parse(path).getroot()
+    return inertia_findings(parsed) + geometry_findings(parsed, root) + limit_findings(parsed)
+
+
 def moving_links(urdf: yourdfpy.URDF) -> set[str]:
     """Links downstream of at least one non-fixed joint."""
     children: dict[str, list[tuple[str, str]]] = {}
@@ -292,10 +495,18 @@ def massless_moving_links(urdf: yourdfpy.URDF) -> list[MasslessBody]:
         children.setdefault(joint.parent, []).append(joint)
 
     def total(link: str, rigid_only: bool) -> float:
-        below = children.get(link, [])
-        return mass.get(link, 0.0) + sum(
-            total(j.child, rigid_only) for j in below if not rigid_only or j.type == "fixed"
-        )
+        # Iterative: a chain of thousands of fixed joints must not exhaust the Python stack.
+        out, stack, seen = 0.0, [link], set()
+        while stack:
+            current = stack.pop()
+            if current in seen:  # a malformed URDF with a cycle
+                continue
+            seen.add(current)
+            out += mass.get(current, 0.0)
+            stack += [
+                j.child for j in children.get(current, []) if not rigid_only or j.type == "fixed"
+            ]
+        return out
 
     return [
         MasslessBody(joint.child, joint.name, joint.type, total(joint.child, False) > 0.0)

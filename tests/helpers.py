@@ -32,7 +32,7 @@ BUNDLED = (
     "two_mass_elastic",
     "spherical_pendulum",
 )
-#: Every robot of robots/robots.toml: BUNDLED and the later ones (planar_2r_unit, exam Ex. 2).
+#: Every robot with a URDF in robots/: BUNDLED and the later ones (planar_2r_unit, exam Ex. 2).
 ALL_BUNDLED = tuple(catalog.bundled())
 
 
