@@ -145,6 +145,34 @@ def _scene(parsed: yourdfpy.URDF) -> yourdfpy.URDF:
     )
 
 
+def _tree_order(parsed: yourdfpy.URDF) -> list[Any]:
+    """The joints, each after the joint of its parent link (breadth first, iteratively)."""
+    children: dict[str, list[Any]] = {}
+    for joint in parsed.robot.joints:
+        children.setdefault(joint.parent, []).append(joint)
+    child_links = {joint.child for joint in parsed.robot.joints}
+    queue = [link.name for link in parsed.robot.links if link.name not in child_links]
+    order = []
+    for link in queue:  # the list grows while it is walked
+        for joint in children.get(link, []):
+            order.append(joint)
+            queue.append(joint.child)
+    return order
+
+
+def _placements(scene: yourdfpy.URDF, order: list[Any]) -> dict[str, np.ndarray]:
+    """yourdfpy's link placements in the root link's frame at its current configuration,
+    composed joint by joint (its scene graph's per-link lookup costs O(depth³))."""
+    placements: dict[str, np.ndarray] = {}
+    for joint in order:
+        parent = placements.get(joint.parent, np.eye(4))
+        placements.setdefault(joint.parent, parent)
+        placements[joint.child] = parent @ scene._forward_kinematics_joint(joint)[0]
+    for link in scene.robot.links:
+        placements.setdefault(link.name, np.eye(4))
+    return placements
+
+
 def _fk_compare(
     parsed: yourdfpy.URDF, model: pin.Model, n: int, seed: int
 ) -> tuple[float | None, int, list[Finding]]:
@@ -210,6 +238,7 @@ def _fk_compare(
             )
             continue
         frame_ids[link.name] = fid
+    order = _tree_order(parsed)
     data = model.createData()
     rng = np.random.default_rng(seed)
     worst = 0.0
@@ -237,9 +266,10 @@ def _fk_compare(
             else:  # unbounded revolute: (cos, sin)
                 q[iq], q[iq + 1] = math.cos(value), math.sin(value)
         scene.update_cfg(values)
+        placements = _placements(scene, order)
         pin.framesForwardKinematics(model, data, q)
         for link, fid in frame_ids.items():
-            T = np.asarray(scene.get_transform(link), dtype=float)
+            T = placements[link]
             oMf = data.oMf[fid]
             position = float(np.linalg.norm(T[:3, 3] - oMf.translation))
             rotation = float(np.linalg.norm(pin.log3(T[:3, :3].T @ oMf.rotation)))

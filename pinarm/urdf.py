@@ -31,7 +31,7 @@ from pinarm.errors import ResourceLimitError, URDFError
 MAX_MASS = 1e6
 #: Largest plausible entry of a rotational inertia [kg m²].
 MAX_INERTIA = 1e6
-#: Largest plausible distance of an origin (joint, centre of mass, visual) from its parent [m].
+#: Largest plausible coordinate of an origin (joint, centre of mass, visual) in its parent [m].
 MAX_DISTANCE = 1e3
 #: A joint axis shorter than this is zero (Pinocchio would divide by its norm) [-].
 MIN_AXIS_NORM = 1e-9
@@ -349,7 +349,7 @@ def _origin_findings(element: str, origin: np.ndarray | None, what: str) -> list
     origin = np.asarray(origin, dtype=float)
     if not np.isfinite(origin).all():
         return [Finding("error", element, f"<origin> of {what} is not finite (xyz or rpy NaN/inf)")]
-    distance = float(np.linalg.norm(origin[:3, 3]))
+    distance = float(np.abs(origin[:3, 3]).max())
     if distance > MAX_DISTANCE:
         return [
             Finding(
