@@ -10,10 +10,8 @@ from __future__ import annotations
 import contextlib
 import io
 import logging
-import os
 import re
-import sys
-import tempfile
+import threading
 import xml.etree.ElementTree as ET
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -24,6 +22,7 @@ import numpy as np
 import pinocchio as pin
 import yourdfpy
 
+from pinarm import native_log
 from pinarm.errors import ResourceLimitError, URDFError
 
 #: Largest plausible link mass [kg]; above it a URDF is refused as absurd (a typo or a unit
@@ -134,34 +133,40 @@ def build_model(path: str | Path) -> pin.Model:
     )
 
 
+class _Quiet(logging.Filter):
+    """Drops yourdfpy's log records in threads inside :func:`quiet` (into their buffer)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.local = threading.local()
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        buffer = getattr(self.local, "buffer", None)
+        if buffer is None:
+            return True
+        buffer.write(record.getMessage() + "\n")
+        return False
+
+
+_QUIET = _Quiet()
+for _name in ("yourdfpy", "yourdfpy.urdf"):
+    logging.getLogger(_name).addFilter(_QUIET)
+
+
 @contextlib.contextmanager
 def quiet() -> Iterator[io.StringIO]:
-    """Silence yourdfpy's logger, Python's stderr and the C-level stderr (urdfdom's messages).
+    """Capture, in this thread only, yourdfpy's log messages and urdfdom's (console_bridge's).
 
-    Yields a buffer that holds, on exit, what was written to the C-level stderr.
+    Yields a buffer that holds them on exit. Nothing global is redirected: other threads'
+    messages and the process's standard error are untouched (:mod:`pinarm.native_log`).
     """
-    captured = io.StringIO()
-    logger = logging.getLogger("yourdfpy")
-    handler = logging.NullHandler()
-    logger.addHandler(handler)
-    saved_fd = None
-    with tempfile.TemporaryFile(mode="w+b") as tmp:
+    outer = getattr(_QUIET.local, "buffer", None)
+    with native_log.capture() as captured:
+        _QUIET.local.buffer = captured
         try:
-            sys.stderr.flush()
-            try:
-                saved_fd = os.dup(2)
-                os.dup2(tmp.fileno(), 2)
-            except OSError:  # no usable fd 2: nothing to silence at the C level
-                saved_fd = None
-            with contextlib.redirect_stderr(io.StringIO()):
-                yield captured
+            yield captured
         finally:
-            if saved_fd is not None:
-                os.dup2(saved_fd, 2)
-                os.close(saved_fd)
-            logger.removeHandler(handler)
-            tmp.seek(0)
-            captured.write(tmp.read().decode("utf-8", errors="replace"))
+            _QUIET.local.buffer = outer
 
 
 def urdfdom_element(text: str) -> str | None:
