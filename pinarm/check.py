@@ -327,7 +327,8 @@ def check_urdf(
     findings += geometric
     findings += _mass_findings(parsed)
     findings += urdf_module.limit_findings(parsed)
-    findings += meshes.findings(parsed, path, meshes.package_folders(package_dirs))
+    dirs = (*meshes.package_folders(package_dirs), path.resolve().parent)
+    findings += meshes.findings(parsed, path, dirs)
     try:
         urdf_module.joint_count_guard(parsed, path, max_joints)
     except ResourceLimitError as exc:

@@ -129,14 +129,18 @@ def _named(path: Path, stamp: tuple[int, int]) -> tuple[str, ...]:
     suffix = path.suffix.lower()
     if suffix == ".dae":
         try:
-            # The same parser Pinocchio's meshcat loader uses, so that entities expand alike.
-            return tuple(
-                (element.text or "").strip()
-                for _, element in ET.iterparse(path)
-                if element.tag.rsplit("}", 1)[-1] == "init_from"
-            )
+            # The same parser as Pinocchio's meshcat loader, so that entities expand alike; the
+            # image files are the <init_from> of <library_images> (elsewhere it names an id).
+            tree = ET.parse(path)
         except ET.ParseError:
             return ()
+        return tuple(
+            (element.text or "").strip()
+            for library in tree.iter()
+            if _local_tag(library) == "library_images"
+            for element in library.iter()
+            if _local_tag(element) == "init_from"
+        )
     if suffix in (".obj", ".mtl"):
         names = []
         with open(path, encoding="utf-8", errors="replace") as fh:
@@ -150,6 +154,10 @@ def _named(path: Path, stamp: tuple[int, int]) -> tuple[str, ...]:
                     names.append(words[-1])
         return tuple(names)
     return ()
+
+
+def _local_tag(element: ET.Element) -> str:
+    return str(element.tag).rsplit("}", 1)[-1]
 
 
 def _stamp(path: Path) -> tuple[int, int]:

@@ -66,6 +66,9 @@ class Playback:
         bytes: size of the HTML file [bytes] (0 for :func:`play`).
         message: one line saying all that, for logs and captions.
         viewer: the ``meshcat.Visualizer`` played into (:func:`play`), else None.
+        embedded: the files whose content the page (:func:`export_html`) or the viewer
+            (:func:`play`) received: the robot's meshes and the Collada textures, all from below
+            its URDF's folder or package folders (``robot.visual_files``).
     """
 
     path: Path | None
@@ -80,6 +83,7 @@ class Playback:
     bytes: int
     message: str
     viewer: Any = field(default=None, compare=False, repr=False)
+    embedded: tuple[Path, ...] = ()
 
 
 def _overlays(overlays: Any) -> Overlays:
@@ -190,6 +194,7 @@ def _playback(
         path=path,
         url=url,
         viewer=viewer,
+        embedded=robot.visual_files,
     )
 
 
@@ -247,6 +252,8 @@ def export_html(
     Raises:
         InputError: a trajectory whose nq differs from the robot's, bad overlays, or a path
             that cannot be written.
+        URDFError: a mesh, or a file a mesh references, that is missing or lies outside the
+            robot's URDF folder and package folders (nothing is embedded then).
     """
     speed, fps, max_frames, checked, hold = _checked(
         robot, trajectory, speed, fps, max_frames, overlays, hold
@@ -269,6 +276,7 @@ def export_html(
         "fps": scene.frames.fps,
         "duration": float(scene.frames.times[-1]),
         "over_budget": scene.frames.over_budget,
+        "embedded": [str(p) for p in robot.visual_files],
     }
     page = _scene.static_html(
         recorder.commands(),
