@@ -95,6 +95,9 @@ def _robots(args: argparse.Namespace, console: Console) -> int:
     return 0
 
 
+_PACKAGE_HELP = "a folder where package:// mesh URIs resolve (repeatable)"
+
+
 # ------------------------------------------------------------------------------ info
 def _joint_rows(robot: pinarm.Robot) -> list[dict[str, Any]]:
     try:
@@ -125,7 +128,7 @@ def _joint_rows(robot: pinarm.Robot) -> list[dict[str, Any]]:
 
 
 def _info(args: argparse.Namespace, console: Console) -> int:
-    robot = pinarm.load(args.name)
+    robot = pinarm.load(args.name, package_dirs=args.package_dir)
     info = robot.info
     joints = _joint_rows(robot)
     payload = {
@@ -139,6 +142,7 @@ def _info(args: argparse.Namespace, console: Console) -> int:
         "nu": robot.nu,
         "gravity": robot.gravity.tolist(),
         "tip": robot.tip,
+        "frames": list(robot.frame_names),
         "joints": joints,
         "masses": robot.masses.tolist(),
         "total_mass": float(robot.masses.sum()),
@@ -164,6 +168,7 @@ def _info(args: argparse.Namespace, console: Console) -> int:
     _add_row(summary, "nq, nv, nu", f"{robot.nq}, {robot.nv}, {robot.nu}")
     _add_row(summary, "gravity [m/s²]", "(" + ", ".join(_num(g) for g in robot.gravity) + ")")
     _add_row(summary, "tip frame", robot.tip or "—")
+    _add_row(summary, "frames", ", ".join(robot.frame_names))
     _add_row(summary, "masses [kg]", ", ".join(_num(m) for m in robot.masses))
     _add_row(summary, "total mass [kg]", _num(payload["total_mass"]))
     if info.parameters:
@@ -210,7 +215,7 @@ def _check(args: argparse.Namespace, console: Console) -> int:
     certificate = None
     load_error = None
     if as_path:
-        report = check_urdf(target, seed=args.seed)
+        report = check_urdf(target, seed=args.seed, package_dirs=args.package_dir)
     else:
         info = catalog.info(target)  # UnknownNameError lists the close matches
         report = check_urdf(info.urdf, seed=args.seed, package_dirs=info.package_dirs)
@@ -314,6 +319,7 @@ def _parser() -> argparse.ArgumentParser:
     info = sub.add_parser("info", help="joints, sizes, masses, gravity and metadata of a robot")
     info.add_argument("name", help="a robot name (see `pinarm robots`) or a URDF path")
     info.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    info.add_argument("--package-dir", action="append", metavar="DIR", help=_PACKAGE_HELP)
     info.set_defaults(run=_info)
 
     check = sub.add_parser(
@@ -330,6 +336,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     check.add_argument("--seed", type=int, default=0, help="seed of the random states")
     check.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    check.add_argument("--package-dir", action="append", metavar="DIR", help=_PACKAGE_HELP)
     check.set_defaults(run=_check)
 
     tour = sub.add_parser("tour", help="run the worked examples of the sources")
