@@ -1,4 +1,5 @@
-"""Packaging: the public API resolves, and a built wheel carries the bundled robots."""
+"""Packaging: the public API resolves, and a built wheel carries the bundled robots and the
+PEP 561 marker py.typed."""
 
 from __future__ import annotations
 
@@ -48,6 +49,7 @@ def test_wheel_carries_the_robots_and_loads_them(tmp_path: Path) -> None:
     names = zipfile.ZipFile(wheel).namelist()
     assert "pinarm/robots/robots.toml" in names
     assert "pinarm/robots/planar_2r_point_mass.urdf" in names
+    assert "pinarm/py.typed" in names  # PEP 561: type checkers use pinarm's annotations
     site = tmp_path / "site"
     subprocess.run(
         [
