@@ -277,7 +277,10 @@ class Robot:
     def _frame(self, frame: str | None) -> int:
         name = self.info.tip if frame is None else frame
         if name is None:
-            raise MetadataError(f"{self.name} has no tip frame: pass a frame name")
+            raise MetadataError(
+                f"{self.name} has no tip frame: load it with pinarm.load(..., tip=FRAME) or pass "
+                f"a frame name to the frame methods (robot.frame_names lists them)"
+            )
         fid = self._frame_ids.get(name)
         if fid is not None:
             return fid

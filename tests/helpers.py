@@ -36,6 +36,31 @@ BUNDLED = (
 ALL_BUNDLED = tuple(catalog.bundled())
 
 
+# A one-link arm: the limit and the inertial of its moving link are filled in per test.
+ARM = """<?xml version="1.0"?>
+<robot name="arm">
+  <link name="base"/>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="arm"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    {limit}
+  </joint>
+  <link name="arm">
+    {inertial}
+  </link>
+</robot>
+"""
+LIMIT = '<limit lower="-1" upper="1" effort="10" velocity="2"/>'
+
+
+def inertial(mass=1.0, ixx=0.1, iyy=0.1, izz=0.1, ixy=0.0):
+    return (
+        f'<inertial><origin xyz="0.5 0 0"/><mass value="{mass}"/>'
+        f'<inertia ixx="{ixx}" ixy="{ixy}" ixz="0" iyy="{iyy}" iyz="0" izz="{izz}"/></inertial>'
+    )
+
+
 @functools.cache
 def robot(name: str) -> pinarm.Robot:
     """A robot loaded once per session (do not mutate it)."""

@@ -172,3 +172,9 @@ def test_load_argument_errors() -> None:
         pinarm.load("ur5", max_joints=0)
     with pytest.raises(InputError, match="max_joints"):
         pinarm.load("ur5", max_joints=True)  # type: ignore[arg-type]
+
+
+def test_a_robot_without_tip_says_how_to_name_one(tmp_path) -> None:
+    bare = pinarm.load(pinarm.catalog.info("planar_2r").urdf)
+    with pytest.raises(pinarm.MetadataError, match=r"tip=FRAME"):
+        bare.tip_position([0.0, 0.0])

@@ -6,50 +6,42 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from helpers import ARM, LIMIT, inertial
 
 import pinarm
 from pinarm.check import check_urdf
 from pinarm.errors import URDFError
 
-ARM = """<?xml version="1.0"?>
-<robot name="arm">
-  <link name="base"/>
-  <joint name="j1" type="revolute">
-    <parent link="base"/><child link="l1"/>
-    <origin xyz="{joint_xyz}" rpy="0 0 0"/>
-    <axis xyz="{axis}"/>
-    <limit lower="{lower}" upper="1" effort="10" velocity="2"/>
-  </joint>
-  <link name="l1">
-    <inertial><origin xyz="{com}"/><mass value="{mass}"/>
-      <inertia ixx="{ixx}" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>
-  </link>
-</robot>
-"""
-GOOD = {
-    "joint_xyz": "0 0 0.1",
-    "axis": "0 0 1",
-    "lower": "-1",
-    "com": "0.5 0 0",
-    "mass": "1.0",
-    "ixx": "0.1",
-}
-# edit -> (element named, words of check's message)
+GOOD = ARM.format(limit=LIMIT, inertial=inertial())
+# case -> ((old text, new text), element named, words of check's message)
 BAD = {
-    "lower_above_upper": ({"lower": "2"}, "joint 'j1'", "lower limit 2 > upper limit 1"),
-    "zero_axis": ({"axis": "0 0 0"}, "joint 'j1'", "zero joint axis"),
-    "nan_axis": ({"axis": "0 nan 1"}, "joint 'j1'", "axis"),
-    "nan_in_inertial_origin": ({"com": "nan 0 0"}, "link 'l1'", "urdfdom would drop"),
-    "huge_mass": ({"mass": "1e308"}, "link 'l1'", "beyond 1e+06 kg"),
-    "huge_inertia": ({"ixx": "1e300"}, "link 'l1'", "kg m^2"),
-    "far_centre_of_mass": ({"com": "1e300 0 0"}, "link 'l1'", "beyond 1000 m"),
-    "far_joint": ({"joint_xyz": "0 0 5e3"}, "joint 'j1'", "beyond 1000 m"),
+    "lower_above_upper": (
+        ('lower="-1"', 'lower="2"'),
+        "joint 'j1'",
+        "lower limit 2 > upper limit 1",
+    ),
+    "zero_axis": (('axis xyz="0 0 1"', 'axis xyz="0 0 0"'), "joint 'j1'", "zero joint axis"),
+    "nan_axis": (('axis xyz="0 0 1"', 'axis xyz="0 nan 1"'), "joint 'j1'", "axis"),
+    "nan_in_inertial_origin": (
+        ('origin xyz="0.5 0 0"', 'origin xyz="nan 0 0"'),
+        "link 'arm'",
+        "urdfdom would drop",
+    ),
+    "huge_mass": (('mass value="1.0"', 'mass value="1e308"'), "link 'arm'", "beyond 1e+06 kg"),
+    "huge_inertia": (('ixx="0.1"', 'ixx="1e300"'), "link 'arm'", "kg m^2"),
+    "far_centre_of_mass": (
+        ('origin xyz="0.5 0 0"', 'origin xyz="1e300 0 0"'),
+        "link 'arm'",
+        "beyond 1000 m",
+    ),
+    "far_joint": (('origin xyz="0 0 0.1"', 'origin xyz="0 0 5e3"'), "joint 'j1'", "beyond 1000 m"),
 }
 
 
-def write(tmp_path: Path, name: str, **edit: str) -> Path:
+def write(tmp_path: Path, name: str, edit: tuple[str, str] = ("", "")) -> Path:
     path = tmp_path / f"{name}.urdf"
-    path.write_text(ARM.format(**{**GOOD, **edit}))
+    assert edit[0] in GOOD
+    path.write_text(GOOD.replace(*edit, 1) if edit[0] else GOOD)
     return path
 
 
@@ -62,7 +54,7 @@ def test_the_good_arm_loads_and_passes(tmp_path: Path) -> None:
 @pytest.mark.parametrize("case", sorted(BAD))
 def test_check_reports_and_load_refuses(tmp_path: Path, case: str) -> None:
     edit, element, words = BAD[case]
-    path = write(tmp_path, case, **edit)
+    path = write(tmp_path, case, edit)
     report = check_urdf(path)
     errors = [f for f in report.errors if f.element.startswith(element)]
     assert errors, report.findings
@@ -74,6 +66,6 @@ def test_check_reports_and_load_refuses(tmp_path: Path, case: str) -> None:
 
 
 def test_zero_axis_is_named_not_a_placement_difference(tmp_path: Path) -> None:
-    report = check_urdf(write(tmp_path, "zero_axis", axis="0 0 0"))
+    report = check_urdf(write(tmp_path, "zero_axis", BAD["zero_axis"][0]))
     assert [f.element for f in report.errors] == ["joint 'j1'"]
     assert "differ by" not in report.errors[0].message
