@@ -15,6 +15,7 @@ platform or build), :func:`capture` yields an empty buffer and urdfdom prints as
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import ctypes
 import io
@@ -97,6 +98,9 @@ def _install() -> bool:
         handler = ctypes.c_void_p(ctypes.addressof(table))
         _installed.extend([callbacks, table, handler])
         use(ctypes.addressof(handler))
+        # Hand console_bridge its own handler back before the interpreter (and the callbacks
+        # above) goes away.
+        atexit.register(use, previous)
         return True
 
 

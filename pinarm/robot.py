@@ -542,7 +542,14 @@ def _locked(model: pin.Model, locked: Any) -> tuple[tuple[str, tuple[float, ...]
         return ()
     if isinstance(locked, str):
         locked = [locked]
-    items = locked.items() if isinstance(locked, Mapping) else ((name, None) for name in locked)
+    if isinstance(locked, Mapping):
+        items = list(locked.items())
+    elif isinstance(locked, Sequence | set | frozenset):
+        items = [(name, None) for name in locked]
+    else:
+        raise InputError(
+            "locked_joints", "joint names or a mapping name -> value", describe(locked)
+        )
     joint_names = list(model.names)[1:]
     out = []
     for name, value in items:

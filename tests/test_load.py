@@ -88,6 +88,8 @@ def test_locked_joints_errors() -> None:
         pinarm.load("panda", locked_joints={"panda_finger_joint1": 0.5})
     with pytest.raises(InputError, match="locked_joints"):
         pinarm.load("ur5", locked_joints={"elbow_joint": float("nan")})
+    with pytest.raises(InputError, match="locked_joints"):
+        pinarm.load("ur5", locked_joints=3)  # type: ignore[arg-type]
     with pytest.raises(InputError, match="spring"):
         pinarm.load("two_mass_elastic", locked_joints=["B_theta"])
 
