@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -626,7 +627,7 @@ def _without_locked(
 
 
 def load(
-    source: str | Path,
+    source: str | os.PathLike[str],
     *,
     gravity: Sequence[float] | np.ndarray | None = None,
     tip: str | None = None,
@@ -671,7 +672,7 @@ def load(
         raise InputError("max_joints", "an integer >= 1", describe(max_joints))
     if max_joints < 1:
         raise InputError("max_joints", "an integer >= 1", int(max_joints))
-    if isinstance(source, Path) or (isinstance(source, str) and source.endswith(".urdf")):
+    if isinstance(source, os.PathLike) or (isinstance(source, str) and source.endswith(".urdf")):
         path = Path(source)
         parsed = urdf.read(path)
         info = catalog.path_info(path, parsed.robot.name or path.stem)
