@@ -11,9 +11,11 @@ from pinarm.check import check_urdf
 from pinarm.errors import (
     DependencyError,
     InputError,
+    LimitWarning,
     MetadataError,
     PinarmError,
     QPError,
+    ResourceLimitError,
     SimulationError,
     SingularityError,
     UnknownNameError,
@@ -27,9 +29,11 @@ __version__ = "0.1.0"
 __all__ = [
     "DependencyError",
     "InputError",
+    "LimitWarning",
     "MetadataError",
     "PinarmError",
     "QPError",
+    "ResourceLimitError",
     "Robot",
     "SimulationError",
     "SingularityError",

@@ -10,6 +10,8 @@ certifies a loaded robot's dynamics.
 from __future__ import annotations
 
 import math
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,8 +22,9 @@ import yourdfpy
 from rich.markup import escape
 from rich.table import Table
 
+from pinarm import meshes
 from pinarm import urdf as urdf_module
-from pinarm.errors import URDFError
+from pinarm.errors import ResourceLimitError, URDFError
 from pinarm.urdf import Finding
 
 #: Largest acceptable disagreement of the two forward kinematics [m for positions, rad for
@@ -109,62 +112,6 @@ class UrdfReport:
         return table
 
 
-def _limit_findings(parsed: yourdfpy.URDF) -> list[Finding]:
-    findings = []
-    for joint in parsed.robot.joints:
-        if joint.type not in ("revolute", "prismatic", "continuous"):
-            continue
-        element = f"joint {joint.name!r}"
-        limit = joint.limit
-        if limit is None:
-            if joint.type != "continuous":
-                findings.append(
-                    Finding(
-                        "error",
-                        element,
-                        f"a {joint.type} joint needs <limit lower upper effort velocity> "
-                        f"(URDF requires it; Pinocchio refuses the file without it)",
-                    )
-                )
-            continue
-        if joint.type != "continuous":
-            lower = 0.0 if limit.lower is None else float(limit.lower)
-            upper = 0.0 if limit.upper is None else float(limit.upper)
-            if lower > upper:
-                findings.append(
-                    Finding("error", element, f"lower limit {lower:g} > upper limit {upper:g}")
-                )
-            elif lower == upper:
-                findings.append(
-                    Finding(
-                        "warning",
-                        element,
-                        f"lower limit = upper limit = {lower:g}: the joint cannot move"
-                        + (
-                            " (lower/upper missing: URDF's default is 0)"
-                            if limit.lower is None and limit.upper is None
-                            else ""
-                        ),
-                    )
-                )
-        for key, unit in (("effort", "N or N m"), ("velocity", "m/s or rad/s")):
-            value = getattr(limit, key)
-            if value is None:
-                findings.append(
-                    Finding(
-                        "error",
-                        element,
-                        f"<limit> has no {key} (URDF requires it; Pinocchio refuses the file "
-                        f"without it)",
-                    )
-                )
-            elif not float(value) > 0.0:
-                findings.append(
-                    Finding("warning", element, f"{key} limit {float(value):g} {unit} is not > 0")
-                )
-    return findings
-
-
 def _mass_findings(parsed: yourdfpy.URDF) -> list[Finding]:
     """Moving rigid bodies without mass (:func:`pinarm.urdf.massless_moving_links`)."""
     findings = []
@@ -199,6 +146,34 @@ def _scene(parsed: yourdfpy.URDF) -> yourdfpy.URDF:
         load_meshes=False,
         load_collision_meshes=False,
     )
+
+
+def _tree_order(parsed: yourdfpy.URDF) -> list[Any]:
+    """The joints, each after the joint of its parent link (breadth first, iteratively)."""
+    children: dict[str, list[Any]] = {}
+    for joint in parsed.robot.joints:
+        children.setdefault(joint.parent, []).append(joint)
+    child_links = {joint.child for joint in parsed.robot.joints}
+    queue = [link.name for link in parsed.robot.links if link.name not in child_links]
+    order = []
+    for link in queue:  # the list grows while it is walked
+        for joint in children.get(link, []):
+            order.append(joint)
+            queue.append(joint.child)
+    return order
+
+
+def _placements(scene: yourdfpy.URDF, order: list[Any]) -> dict[str, np.ndarray]:
+    """yourdfpy's link placements in the root link's frame at its current configuration,
+    composed joint by joint (its scene graph's per-link lookup costs O(depth³))."""
+    placements: dict[str, np.ndarray] = {}
+    for joint in order:
+        parent = placements.get(joint.parent, np.eye(4))
+        placements.setdefault(joint.parent, parent)
+        placements[joint.child] = parent @ scene._forward_kinematics_joint(joint)[0]
+    for link in scene.robot.links:
+        placements.setdefault(link.name, np.eye(4))
+    return placements
 
 
 def _fk_compare(
@@ -266,6 +241,7 @@ def _fk_compare(
             )
             continue
         frame_ids[link.name] = fid
+    order = _tree_order(parsed)
     data = model.createData()
     rng = np.random.default_rng(seed)
     worst = 0.0
@@ -293,9 +269,10 @@ def _fk_compare(
             else:  # unbounded revolute: (cos, sin)
                 q[iq], q[iq + 1] = math.cos(value), math.sin(value)
         scene.update_cfg(values)
+        placements = _placements(scene, order)
         pin.framesForwardKinematics(model, data, q)
         for link, fid in frame_ids.items():
-            T = np.asarray(scene.get_transform(link), dtype=float)
+            T = placements[link]
             oMf = data.oMf[fid]
             position = float(np.linalg.norm(T[:3, 3] - oMf.translation))
             rotation = float(np.linalg.norm(pin.log3(T[:3, :3].T @ oMf.rotation)))
@@ -315,7 +292,14 @@ def _fk_compare(
     return worst, len(frame_ids), findings
 
 
-def check_urdf(path: str | Path, n_configurations: int = 20, seed: int = 0) -> UrdfReport:
+def check_urdf(
+    path: str | Path,
+    n_configurations: int = 20,
+    seed: int = 0,
+    *,
+    package_dirs: str | Path | Sequence[str | Path] | None = None,
+    max_joints: int = urdf_module.MAX_JOINTS,
+) -> UrdfReport:
     """Check a URDF file: parse errors, inertia, masses, joint limits, FK of two libraries.
 
     Never raises for a bad file: every problem is a :class:`~pinarm.urdf.Finding` of the report.
@@ -325,6 +309,10 @@ def check_urdf(path: str | Path, n_configurations: int = 20, seed: int = 0) -> U
         n_configurations: random configurations at which yourdfpy's and Pinocchio's link
             placements are compared (uniform within the joint limits, [−π, π] where unlimited).
         seed: seed of those configurations.
+        package_dirs: folders where ``package://`` mesh URIs resolve, besides the URDF's own
+            (as for :func:`pinarm.load`).
+        max_joints: the joint-count bound of :func:`pinarm.load` (above it, Pinocchio's model
+            is neither built nor compared).
 
     Returns:
         The :class:`UrdfReport`; ``report.ok`` is False when there is any error.
@@ -337,13 +325,24 @@ def check_urdf(path: str | Path, n_configurations: int = 20, seed: int = 0) -> U
         return UrdfReport(
             str(path), (Finding("error", exc.element or "file", exc.problem),), None, 0
         )
+    geometric = urdf_module.geometry_findings(parsed, ET.parse(path).getroot())
     findings += urdf_module.inertia_findings(parsed)
+    findings += geometric
     findings += _mass_findings(parsed)
-    findings += _limit_findings(parsed)
-    model, build_findings = _build_pinocchio(path)
+    findings += urdf_module.limit_findings(parsed)
+    dirs = (*meshes.package_folders(package_dirs), path.resolve().parent)
+    findings += meshes.findings(parsed, path, dirs)
+    try:
+        urdf_module.joint_count_guard(parsed, path, max_joints)
+    except ResourceLimitError as exc:
+        model, build_findings = None, [Finding("error", "robot", str(exc))]
+    else:
+        model, build_findings = _build_pinocchio(path)
     findings += build_findings
     fk_max_error, n_links, n_done = None, 0, 0
-    if model is not None and n_configurations > 0:
+    # A zero axis or a NaN origin makes the comparison meaningless: its error is named above.
+    comparable = not any(f.severity == "error" for f in geometric)
+    if model is not None and n_configurations > 0 and comparable:
         with urdf_module.quiet():  # yourdfpy logs through its logger while it updates the scene
             fk_max_error, n_links, fk_findings = _fk_compare(parsed, model, n_configurations, seed)
         findings += fk_findings

@@ -13,7 +13,7 @@ import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rich.console import Console
 from rich.markup import escape
@@ -24,7 +24,10 @@ from pinarm import catalog
 from pinarm import urdf as urdf_module
 from pinarm.certify import certify
 from pinarm.check import check_urdf
-from pinarm.errors import PinarmError
+from pinarm.errors import InputError, PinarmError
+
+if TYPE_CHECKING:
+    from pinarm.sim import Trajectory
 
 _UNITS = {
     "spring": "N/m or N m/rad",
@@ -95,6 +98,9 @@ def _robots(args: argparse.Namespace, console: Console) -> int:
     return 0
 
 
+_PACKAGE_HELP = "a folder where package:// mesh URIs resolve (repeatable)"
+
+
 # ------------------------------------------------------------------------------ info
 def _joint_rows(robot: pinarm.Robot) -> list[dict[str, Any]]:
     try:
@@ -125,7 +131,7 @@ def _joint_rows(robot: pinarm.Robot) -> list[dict[str, Any]]:
 
 
 def _info(args: argparse.Namespace, console: Console) -> int:
-    robot = pinarm.load(args.name)
+    robot = pinarm.load(args.name, package_dirs=args.package_dir)
     info = robot.info
     joints = _joint_rows(robot)
     payload = {
@@ -139,6 +145,7 @@ def _info(args: argparse.Namespace, console: Console) -> int:
         "nu": robot.nu,
         "gravity": robot.gravity.tolist(),
         "tip": robot.tip,
+        "frames": list(robot.frame_names),
         "joints": joints,
         "masses": robot.masses.tolist(),
         "total_mass": float(robot.masses.sum()),
@@ -164,6 +171,7 @@ def _info(args: argparse.Namespace, console: Console) -> int:
     _add_row(summary, "nq, nv, nu", f"{robot.nq}, {robot.nv}, {robot.nu}")
     _add_row(summary, "gravity [m/s²]", "(" + ", ".join(_num(g) for g in robot.gravity) + ")")
     _add_row(summary, "tip frame", robot.tip or "—")
+    _add_row(summary, "frames", ", ".join(robot.frame_names))
     _add_row(summary, "masses [kg]", ", ".join(_num(m) for m in robot.masses))
     _add_row(summary, "total mass [kg]", _num(payload["total_mass"]))
     if info.parameters:
@@ -210,10 +218,10 @@ def _check(args: argparse.Namespace, console: Console) -> int:
     certificate = None
     load_error = None
     if as_path:
-        report = check_urdf(target, seed=args.seed)
+        report = check_urdf(target, seed=args.seed, package_dirs=args.package_dir)
     else:
         info = catalog.info(target)  # UnknownNameError lists the close matches
-        report = check_urdf(info.urdf, seed=args.seed)
+        report = check_urdf(info.urdf, seed=args.seed, package_dirs=info.package_dirs)
         try:
             robot = pinarm.load(target)
         except PinarmError as exc:
@@ -250,8 +258,23 @@ def _tour(args: argparse.Namespace, console: Console) -> int:
 
 # ------------------------------------------------------------------------------ play
 def _play(args: argparse.Namespace, console: Console) -> int:
-    from pinarm.examples.tour import play_command
+    from pinarm.examples.tour import play_command, show_motion
 
+    if args.file is not None:
+        if args.motion is not None:
+            raise InputError("--motion", "no --motion with --file", repr(args.motion))
+        robot = pinarm.load(args.example)
+        trajectory = _motion_file(Path(args.file), robot)
+        return show_motion(
+            robot,
+            trajectory,
+            f"{args.file} on {robot.name}",
+            speed=args.speed,
+            open_browser=args.open,
+            html=args.html,
+            host=args.host,
+            console=console,
+        )
     return play_command(
         args.example,
         motion=args.motion,
@@ -261,6 +284,18 @@ def _play(args: argparse.Namespace, console: Console) -> int:
         host=args.host,
         console=console,
     )
+
+
+def _motion_file(path: Path, robot: pinarm.Robot) -> Trajectory:
+    """The motion of a ``.npz`` (:meth:`Trajectory.save`) or ``.csv`` (:meth:`Trajectory.to_csv`,
+    or logged samples with a header) file, for ``robot``."""
+    from pinarm.sim import Trajectory
+
+    if path.suffix == ".npz":
+        return Trajectory.load(path, robot=robot)
+    if path.suffix == ".csv":
+        return Trajectory.read_csv(path, robot=robot)
+    raise InputError("--file", "a .npz or .csv motion file", str(path))
 
 
 # ------------------------------------------------------------------------------ bench
@@ -277,6 +312,10 @@ def _bench(args: argparse.Namespace, console: Console) -> int:
     argv = ["--quick"] if args.quick else []
     for name in args.only or []:
         argv += ["--only", name]
+    if args.out is not None:
+        argv += ["--out", str(args.out)]
+    if args.update_results:
+        argv.append("--update-results")
     return bench_main(argv)
 
 
@@ -315,6 +354,7 @@ def _parser() -> argparse.ArgumentParser:
     info = sub.add_parser("info", help="joints, sizes, masses, gravity and metadata of a robot")
     info.add_argument("name", help="a robot name (see `pinarm robots`) or a URDF path")
     info.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    info.add_argument("--package-dir", action="append", metavar="DIR", help=_PACKAGE_HELP)
     info.set_defaults(run=_info)
 
     check = sub.add_parser(
@@ -331,6 +371,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     check.add_argument("--seed", type=int, default=0, help="seed of the random states")
     check.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    check.add_argument("--package-dir", action="append", metavar="DIR", help=_PACKAGE_HELP)
     check.set_defaults(run=_check)
 
     tour = sub.add_parser("tour", help="run the worked examples of the sources")
@@ -343,7 +384,14 @@ def _parser() -> argparse.ArgumentParser:
         "play",
         help="play a worked example's motion in meshcat (prints the viewer's URL)",
     )
-    play.add_argument("example", help="an example key (see `pinarm tour`)")
+    play.add_argument(
+        "example",
+        metavar="EXAMPLE|ROBOT",
+        help="an example key (see `pinarm tour`); with --file, the robot (a name or a URDF)",
+    )
+    play.add_argument(
+        "--file", metavar="FILE", help="play a saved motion (.npz or .csv) of ROBOT instead"
+    )
     play.add_argument("--motion", help="which of the example's motions (default: the first)")
     play.add_argument("--speed", type=float, default=1.0, help="playback speed factor")
     play.add_argument("--open", action="store_true", help="open the viewer in a browser")
@@ -357,11 +405,20 @@ def _parser() -> argparse.ArgumentParser:
 
     bench = sub.add_parser(
         "bench",
-        help="time Pinocchio, pinarm and the closed forms; write benchmarks/results/ and "
-        "benchmarks/RESULTS.md",
+        help="time Pinocchio, pinarm, the closed forms and the peers; write the results and "
+        "RESULTS.md into --out DIR (default: a new folder here)",
     )
     bench.add_argument("--quick", action="store_true", help="a short run (under a minute)")
     bench.add_argument("--only", action="append", metavar="NAME", help="run only this benchmark")
+    where = bench.add_mutually_exclusive_group()
+    where.add_argument(
+        "--out", type=Path, help="results folder (default: ./pinarm-bench-<time>, created)"
+    )
+    where.add_argument(
+        "--update-results",
+        action="store_true",
+        help="rewrite the tracked benchmarks/results/ and benchmarks/RESULTS.md",
+    )
     bench.set_defaults(run=_bench)
 
     derive = sub.add_parser(

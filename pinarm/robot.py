@@ -4,11 +4,26 @@ Equation of motion (MLS eq. (4.24), the notes' eq. (1), the exam's eqs. (7)–(8
 
     M(q) a + C(q, v) v + g(q) + f_e(q, v) = S tau
 
-with M from ``crba`` (symmetrized), C the Christoffel-consistent Coriolis matrix of
+with M from ``crba`` (Pinocchio 4.1's Python ``crba`` returns the full symmetric matrix), C the
+Christoffel-consistent Coriolis matrix of
 ``computeCoriolisMatrix`` (MLS eq. (4.23), so that Ṁ − 2C is skew), g the generalized gravity,
 f_e the force elements (:mod:`pinarm.force_elements`: springs, dampers, joint friction) and S the
 actuation matrix (nv × nu). ``rnea(q, v, a)`` returns the left-hand side, ``nle(q, v)`` the same
 with a = 0, and ``aba(q, v, tau)`` solves for a.
+
+``rnea``, ``aba``, ``nle`` and ``g`` also take batches, one state per row ((N, nq) and (N, nv)
+arrays in, (N, nv) out; ``M``: (N, nv, nv)), computed in C++ threads by
+:class:`pinarm.parallel.ParallelDynamics` (``threads``: default the machine's cores up to 8).
+
+Input checks cost little on the hot path. A single-state call hands its arguments to Pinocchio
+first: Pinocchio refuses wrong types and sizes itself (Boost's ArgumentError, a ValueError
+naming a C++ file), and a NaN, an inf or a magnitude that overflows comes out as a non-finite
+result, tested once (``math.isfinite(sum(out.tolist()))``). Only then, or when Pinocchio
+refused, the full diagnosis of :mod:`pinarm.validation` runs on the arguments and raises the
+InputError naming the argument at fault (or converts a list and computes). ``M`` tests its
+argument instead (``math.hypot(*q.tolist()) <= 1e100``): ``crba`` works in local frames, so a NaN
+in a coordinate that M does not depend on (the first joint's angle) would not reach its result.
+Pinocchio's converter reads an (n, 1) column as a vector; so does the fast path.
 
 A Robot owns one ``pin.Data``: its methods are not thread-safe; use one Robot per thread.
 """
@@ -16,16 +31,19 @@ A Robot owns one ``pin.Data``: its methods are not thread-safe; use one Robot pe
 from __future__ import annotations
 
 import difflib
+import functools
 import math
-from collections.abc import Sequence
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from pinarm import catalog, urdf
-from pinarm.catalog import RobotInfo
+from pinarm import catalog, meshes, urdf
+from pinarm.catalog import ForceElementSpec, RobotInfo
 from pinarm.errors import (
     InputError,
     MetadataError,
@@ -35,7 +53,25 @@ from pinarm.errors import (
     URDFError,
 )
 from pinarm.force_elements import ForceElements, assemble, joint_slots
-from pinarm.validation import describe, fast_path, vector
+from pinarm.limits import JointLimits, joint_limits
+from pinarm.parallel import ParallelDynamics, check_normalized, thread_count
+from pinarm.validation import MAGNITUDE, describe, fast_path, rows, scalar, vector
+
+_crba, _rnea, _aba = pin.crba, pin.rnea, pin.aba
+_nle, _gravity = pin.nonLinearEffects, pin.computeGeneralizedGravity
+_isfinite, _hypot = math.isfinite, math.hypot
+# What Pinocchio's bindings (and the fast paths around them) raise for arguments they refuse:
+# Boost's ArgumentError (a TypeError) for a wrong type, ValueError for a wrong size,
+# AttributeError for an object without ``tolist``.
+_REFUSED = (TypeError, ValueError, AttributeError)
+
+
+def _is_batch(x: Any) -> bool:
+    """True for a 2-D array or nested sequence (one state per row)."""
+    try:
+        return np.ndim(x) == 2
+    except ValueError:  # ragged nested lists
+        return False
 
 _REFERENCES = {
     "local": pin.ReferenceFrame.LOCAL,
@@ -68,11 +104,13 @@ class Robot:
         self._nq = model.nq
         self._nv = model.nv
         self._needs_normalization = model.nq != model.nv
-        self._fast_q = fast_path(model.nq)
+        # The fast paths of M, g, nle, rnea: every robot whose q is a plain vector.
+        self._plain = not self._needs_normalization
         self._fast_qv = fast_path(model.nq, model.nv)
-        self._fast_qva = fast_path(model.nq, model.nv, model.nv)
+        self._parallel: dict[int, ParallelDynamics] = {}
         self._frame_ids: dict[str, int] = {}
         self._visual_model: pin.GeometryModel | None = None
+        self._visual_files: tuple[Path, ...] = ()
         actuated = info.actuated
         joint_names = list(model.names)[1:]
         if actuated is None:
@@ -91,10 +129,7 @@ class Robot:
         self._S.flags.writeable = False
         self._fully_actuated = columns == list(range(self._nv))
         self._actuated = tuple(actuated)
-        self._fast_qvu = fast_path(model.nq, model.nv, len(columns))
-        n = self._nv
-        self._lower_pairs = [(i, j) for j in range(n) for i in range(j + 1, n)]
-        self._lower_mask = np.tril(np.ones((n, n), dtype=bool), -1)
+        self._plain_aba = self._plain and self._fully_actuated
         if info.tip is not None and info.tip not in {f.name for f in model.frames}:
             raise MetadataError(f"{info.name}: tip frame {info.tip!r} is not in the model")
 
@@ -145,6 +180,12 @@ class Robot:
         return tuple(self.model.names)[1:]
 
     @property
+    def frame_names(self) -> tuple[str, ...]:
+        """Names of the model's frames (links, joints, fixed frames such as tips), in model order
+        (the universe excluded); any of them can be a ``tip`` or a ``frame`` argument."""
+        return tuple(f.name for f in self.model.frames)[1:]
+
+    @property
     def actuated_joints(self) -> tuple[str, ...]:
         """Names of the actuated joints, in the order of tau's entries."""
         return self._actuated
@@ -153,6 +194,12 @@ class Robot:
     def parameters(self) -> dict[str, float]:
         """The closed-form parameters from robots.toml [SI units] (a copy)."""
         return dict(self.info.parameters)
+
+    @functools.cached_property
+    def limits(self) -> JointLimits:
+        """The URDF's position, velocity and effort limits and which of them it declares
+        (:class:`pinarm.limits.JointLimits`)."""
+        return joint_limits(self.model)
 
     @property
     def masses(self) -> np.ndarray:
@@ -173,6 +220,15 @@ class Robot:
     def configuration(self, name: str) -> np.ndarray:
         """A named reference configuration from robots.toml (``hanging``, ``upright``...)."""
         configurations = self.info.configurations
+        if not configurations:
+            raise UnknownNameError(
+                "name",
+                name,
+                [],
+                [],
+                f"{self.name} has no named configurations; use robot.neutral() or "
+                f"robot.random_configuration()",
+            )
         if name not in configurations:
             raise UnknownNameError(
                 "name",
@@ -262,7 +318,10 @@ class Robot:
     def _frame(self, frame: str | None) -> int:
         name = self.info.tip if frame is None else frame
         if name is None:
-            raise MetadataError(f"{self.name} has no tip frame: pass a frame name")
+            raise MetadataError(
+                f"{self.name} has no tip frame: load it with pinarm.load(..., tip=FRAME) or pass "
+                f"a frame name to the frame methods (robot.frame_names lists them)"
+            )
         fid = self._frame_ids.get(name)
         if fid is not None:
             return fid
@@ -278,28 +337,51 @@ class Robot:
         self._frame_ids[name] = fid
         return fid
 
-    def symmetrize(self, M: np.ndarray) -> np.ndarray:
-        """Copy the upper triangle of ``M`` into its lower one, in place, and return it.
-
-        For callers that run ``pin.crba(robot.model, robot.data, q)`` themselves on a hot path
-        (Pinocchio fills only the upper triangle); :meth:`M` does this for you.
-        """
-        if len(self._lower_pairs) <= 3:
-            for i, j in self._lower_pairs:
-                M[i, j] = M[j, i]
-        else:
-            np.copyto(M, M.T, where=self._lower_mask)
-        return M
-
     # ----------------------------------------------------------------------- dynamics
+    def parallel(self, threads: int | None = None) -> ParallelDynamics:
+        """The batch engine of this robot's model on ``threads`` threads (made once, then reused).
+
+        Its ``rnea``/``aba`` are the bare algorithms (no force elements, generalized forces);
+        the batch forms of :meth:`rnea`, :meth:`aba`, :meth:`nle` and :meth:`g` use it.
+        """
+        n = thread_count(threads)
+        engine = self._parallel.get(n)
+        if engine is None:
+            engine = self._parallel[n] = ParallelDynamics(self.model, n)
+        return engine
+
+    def _rows(self, q: Any, *others: tuple[Any, str, int]) -> tuple[np.ndarray, ...]:
+        """A batch checked: q (N, nq), then each (value, name, width) (N, width), N rows each."""
+        Q = rows(q, self._nq, "q")
+        if self._needs_normalization:
+            check_normalized(self.model, Q, "q")
+        out = [Q]
+        for value, name, width in others:
+            X = rows(value, width, name)
+            if X.shape[0] != Q.shape[0]:
+                raise InputError(name, f"{Q.shape[0]} rows, as many as q", describe(X))
+            out.append(X)
+        return tuple(out)
+
     def M(self, q: Any) -> np.ndarray:
         """Joint-space inertia matrix M(q) [kg, kg m, kg m²], shape (nv, nv), symmetric.
 
-        MLS eq. (4.19); Pinocchio's ``crba`` fills the upper triangle, mirrored here.
+        MLS eq. (4.19), Pinocchio's ``crba`` (its Python binding returns the full matrix). On a
+        batch q of shape (N, nq): shape (N, nv, nv).
         """
-        if not self._fast_q(q) or self._needs_normalization:
-            q = self._q(q)
-        return self.symmetrize(pin.crba(self.model, self.data, q))
+        try:
+            if self._plain and _hypot(*q.tolist()) <= MAGNITUDE:
+                return _crba(self.model, self.data, q)
+        except _REFUSED:
+            pass
+        if _is_batch(q):
+            (Q,) = self._rows(q)
+            out = np.empty((Q.shape[0], self._nv, self._nv))
+            model, data = self.model, self.data
+            for i, row in enumerate(Q):
+                out[i] = _crba(model, data, row)
+            return out
+        return _crba(self.model, self.data, self._q(q))
 
     def C(self, q: Any, v: Any) -> np.ndarray:
         """Coriolis matrix C(q, v) of MLS eq. (4.23) (Christoffel symbols), shape (nv, nv).
@@ -315,11 +397,23 @@ class Robot:
         C = self.C(q, v)
         return C + C.T
 
-    def g(self, q: Any) -> np.ndarray:
-        """Generalized gravity g(q) = ∂V/∂q [N, N m], shape (nv,) (MLS's N, the notes' G)."""
-        if not self._fast_q(q) or self._needs_normalization:
-            q = self._q(q)
-        return pin.computeGeneralizedGravity(self.model, self.data, q)
+    def g(self, q: Any, threads: int | None = None) -> np.ndarray:
+        """Generalized gravity g(q) = ∂V/∂q [N, N m], shape (nv,) (MLS's N, the notes' G).
+
+        On a batch q of shape (N, nq): shape (N, nv), RNEA at v = a = 0 on ``threads`` threads.
+        """
+        try:
+            if self._plain:
+                out = _gravity(self.model, self.data, q)
+                if _isfinite(sum(out.tolist())):
+                    return out
+        except _REFUSED:
+            pass
+        if _is_batch(q):
+            (Q,) = self._rows(q)
+            zeros = np.zeros((Q.shape[0], self._nv))
+            return self.parallel(threads).rnea(Q, zeros, zeros)
+        return _gravity(self.model, self.data, self._q(q))
 
     def force_element_force(self, q: Any, v: Any) -> np.ndarray:
         """f_e(q, v): springs, dampers and joint friction [N, N m], shape (nv,)."""
@@ -329,23 +423,56 @@ class Robot:
             return np.zeros(self._nv)
         return self._fe.force(q, v)
 
-    def nle(self, q: Any, v: Any) -> np.ndarray:
-        """Nonlinear effects C(q, v) v + g(q) + f_e(q, v) [N, N m], shape (nv,)."""
-        if not self._fast_qv(q, v) or self._needs_normalization:
-            q, v = self._q(q), vector(v, self._nv, "v")
-        out = pin.nonLinearEffects(self.model, self.data, q, v)
+    def nle(self, q: Any, v: Any, threads: int | None = None) -> np.ndarray:
+        """Nonlinear effects C(q, v) v + g(q) + f_e(q, v) [N, N m], shape (nv,).
+
+        On a batch (q shape (N, nq), v shape (N, nv)): shape (N, nv), on ``threads`` threads.
+        """
+        try:
+            if self._plain:
+                out = _nle(self.model, self.data, q, v)
+                if self._fe is not None:
+                    out += self._fe.force(q, v)
+                if _isfinite(sum(out.tolist())):
+                    return out
+        except _REFUSED:
+            pass
+        if _is_batch(q):
+            Q, V = self._rows(q, (v, "v", self._nv))
+            out = self.parallel(threads).rnea(Q, V, np.zeros_like(V))
+            if self._fe is not None:
+                out += self._fe.force_rows(Q, V)
+            return out
+        q, v = self._q(q), vector(v, self._nv, "v")
+        out = _nle(self.model, self.data, q, v)
         if self._fe is not None:
             out += self._fe.force(q, v)
         return out
 
-    def rnea(self, q: Any, v: Any, a: Any) -> np.ndarray:
+    def rnea(self, q: Any, v: Any, a: Any, threads: int | None = None) -> np.ndarray:
         """Inverse dynamics M(q) a + C(q, v) v + g(q) + f_e(q, v) [N, N m], shape (nv,).
 
-        Pinocchio's recursive Newton–Euler algorithm (MLS §2.4), plus the force elements.
+        Pinocchio's recursive Newton–Euler algorithm (MLS §2.4), plus the force elements. On a
+        batch (q shape (N, nq), v and a shape (N, nv)): shape (N, nv), through
+        ``pinocchio.rneaInParallel`` on ``threads`` threads (default: the cores, up to 8).
         """
-        if not self._fast_qva(q, v, a) or self._needs_normalization:
-            q, v, a = self._q(q), vector(v, self._nv, "v"), vector(a, self._nv, "a")
-        out = pin.rnea(self.model, self.data, q, v, a)
+        try:
+            if self._plain:
+                out = _rnea(self.model, self.data, q, v, a)
+                if self._fe is not None:
+                    out += self._fe.force(q, v)
+                if _isfinite(sum(out.tolist())):
+                    return out
+        except _REFUSED:
+            pass
+        if _is_batch(q):
+            Q, V, A = self._rows(q, (v, "v", self._nv), (a, "a", self._nv))
+            out = self.parallel(threads).rnea(Q, V, A)
+            if self._fe is not None:
+                out += self._fe.force_rows(Q, V)
+            return out
+        q, v, a = self._q(q), vector(v, self._nv, "v"), vector(a, self._nv, "a")
+        out = _rnea(self.model, self.data, q, v, a)
         if self._fe is not None:
             out += self._fe.force(q, v)
         return out
@@ -355,20 +482,34 @@ class Robot:
         tau = vector(tau, self.nu, "tau")
         return tau.copy() if self._fully_actuated else self._S @ tau
 
-    def aba(self, q: Any, v: Any, tau: Any) -> np.ndarray:
+    def aba(self, q: Any, v: Any, tau: Any, threads: int | None = None) -> np.ndarray:
         """Forward dynamics a = M⁻¹ (S tau − C v − g − f_e) [m/s², rad/s²], shape (nv,).
 
         Pinocchio's articulated-body algorithm. ``tau`` has one entry per actuated coordinate
-        (shape (nu,)). Raises SingularityError where M(q) is singular (e.g. the spherical
-        pendulum at θ = 0), where the result would be inf or NaN.
+        (shape (nu,)). On a batch (q (N, nq), v (N, nv), tau (N, nu)): shape (N, nv), through
+        ``pinocchio.abaInParallel`` on ``threads`` threads. Raises SingularityError where M(q)
+        is singular (e.g. the spherical pendulum at θ = 0), where the result would be inf or NaN.
         """
-        if not self._fast_qvu(q, v, tau) or self._needs_normalization:
-            q, v, tau = self._q(q), vector(v, self._nv, "v"), vector(tau, self.nu, "tau")
+        try:
+            if self._plain_aba and len(tau) == self._nv:
+                force = tau if self._fe is None else tau - self._fe.force(q, v)
+                out = _aba(self.model, self.data, q, v, force)
+                if _isfinite(sum(out.tolist())):
+                    return out
+        except _REFUSED:
+            pass
+        if _is_batch(q):
+            Q, V, TAU = self._rows(q, (v, "v", self._nv), (tau, "tau", self.nu))
+            F = TAU if self._fully_actuated else TAU @ self._S.T
+            if self._fe is not None:
+                F = F - self._fe.force_rows(Q, V)
+            return self.parallel(threads).aba(Q, V, F)
+        q, v, tau = self._q(q), vector(v, self._nv, "v"), vector(tau, self.nu, "tau")
         force = tau if self._fully_actuated else self._S @ tau
         if self._fe is not None:
             force = force - self._fe.force(q, v)
-        a = pin.aba(self.model, self.data, q, v, force)
-        if not math.hypot(*a.tolist()) < math.inf:
+        a = _aba(self.model, self.data, q, v, force)
+        if not _hypot(*a.tolist()) < math.inf:
             raise SingularityError(
                 "M(q)",
                 f"the articulated-body algorithm divided by zero at q = {q.tolist()} "
@@ -467,51 +608,230 @@ class Robot:
     # ------------------------------------------------------------------------ geometry
     @property
     def visual_model(self) -> pin.GeometryModel:
-        """The visual geometry (loaded on first use; meshes of example-robot-data included)."""
+        """The visual geometry (loaded on first use; meshes of example-robot-data included).
+
+        Meshes and the files they reference are read only from below the URDF's folder and
+        ``info.package_dirs`` (:mod:`pinarm.meshes`); a mesh outside them, or one that does not
+        exist, raises URDFError naming the link and the path (``pinarm check`` reports the same).
+        """
         if self._visual_model is None:
-            try:
-                self._visual_model = pin.buildGeomFromUrdf(
-                    self.model,
-                    str(self.info.urdf),
-                    pin.GeometryType.VISUAL,
-                    package_dirs=[str(p) for p in self.info.package_dirs],
-                )
-            except (RuntimeError, ValueError) as exc:
-                raise PinarmError(
-                    f"{self.info.urdf}: cannot load the visual geometry: {exc}"
-                ) from None
+            self._visual_model, self._visual_files = _visual_geometry(self.info)
         return self._visual_model
 
+    @property
+    def visual_files(self) -> tuple[Path, ...]:
+        """The files the visual geometry is drawn from (meshes and the Collada textures that
+        playback embeds), resolved, in order."""
+        if self._visual_model is None:
+            self.visual_model  # noqa: B018 - loads them
+        return self._visual_files
 
-def load(name: str | Path, gravity: Sequence[float] | np.ndarray | None = None) -> Robot:
+
+def _visual_geometry(info: RobotInfo) -> tuple[pin.GeometryModel, tuple[Path, ...]]:
+    """The visual geometry of ``info``'s URDF, reduced like its model, and the files it reads."""
+    parsed = urdf.read(info.urdf)
+    references = meshes.references(parsed, info.urdf, info.package_dirs)
+    # Missing meshes are warnings of `pinarm check`, but playback cannot do without them.
+    problems = [r.finding() for r in references if r.severity]
+    urdf.refuse(info.urdf, problems, "cannot load the visual geometry: ")
+    full = urdf.build_model(info.urdf)
+    try:
+        with urdf.quiet():
+            geometry = pin.buildGeomFromUrdf(
+                full,
+                str(info.urdf),
+                pin.GeometryType.VISUAL,
+                package_dirs=[str(p) for p in info.package_dirs],
+            )
+    except (RuntimeError, ValueError) as exc:
+        raise PinarmError(f"{info.urdf}: cannot load the visual geometry: {exc}") from None
+    allowed = meshes.roots(info.urdf, info.package_dirs)
+    for g in geometry.geometryObjects:
+        # Primitives carry their shape's name ("BOX"); a mesh, the file Pinocchio resolved.
+        resolved = Path(g.meshPath).resolve() if "/" in g.meshPath else None
+        if resolved is not None and not any(resolved.is_relative_to(r) for r in allowed):
+            raise URDFError(
+                str(info.urdf),
+                f"Pinocchio resolved the mesh of geometry {g.name!r} to {resolved}, outside the "
+                f"robot's folders {', '.join(map(str, allowed))}: refused",
+            )
+    _, reduced = _reduce(full, info.locked_joints, geometry)
+    return reduced, meshes.embedded(references)
+
+
+def _locked(model: pin.Model, locked: Any) -> tuple[tuple[str, tuple[float, ...]], ...]:
+    """``locked_joints`` as (joint, configuration values) pairs, checked against the model."""
+    if locked is None:
+        return ()
+    if isinstance(locked, str):
+        locked = [locked]
+    if isinstance(locked, Mapping):
+        items = list(locked.items())
+    elif isinstance(locked, Sequence | set | frozenset):
+        items = [(name, None) for name in locked]
+    else:
+        raise InputError(
+            "locked_joints", "joint names or a mapping name -> value", describe(locked)
+        )
+    joint_names = list(model.names)[1:]
+    out = []
+    for name, value in items:
+        if not isinstance(name, str) or not model.existJointName(name):
+            close = difflib.get_close_matches(str(name), joint_names, n=3)
+            raise UnknownNameError("locked_joints", str(name), joint_names, close)
+        jid = model.getJointId(name)
+        iq, nq = model.idx_qs[jid], model.nqs[jid]
+        neutral = pin.neutral(model)[iq : iq + nq]
+        if value is None:
+            values = neutral
+        elif nq == 2 and model.nvs[jid] == 1 and np.ndim(value) == 0:  # continuous: an angle
+            angle = scalar(value, f"locked_joints[{name!r}]")
+            values = np.array([math.cos(angle), math.sin(angle)])
+        else:
+            values = vector(np.atleast_1d(value), nq, f"locked_joints[{name!r}]")
+        lower = model.lowerPositionLimit[iq : iq + nq]
+        upper = model.upperPositionLimit[iq : iq + nq]
+        if nq == 1 and not lower[0] <= values[0] <= upper[0]:
+            raise InputError(
+                f"locked_joints[{name!r}]",
+                f"a value within the joint limits [{lower[0]:g}, {upper[0]:g}]",
+                float(values[0]),
+            )
+        out.append((name, tuple(float(x) for x in values)))
+    return tuple(out)
+
+
+def _reduce(
+    model: pin.Model,
+    locked: tuple[tuple[str, tuple[float, ...]], ...],
+    geometry: pin.GeometryModel | None = None,
+) -> tuple[pin.Model, pin.GeometryModel | None]:
+    """The model (and geometry) with the joints ``locked`` fixed (``pinocchio.buildReducedModel``:
+    each locked body's inertia is merged into the body it is now welded to)."""
+    if not locked:
+        return model, geometry
+    q_ref = pin.neutral(model)
+    ids = []
+    for name, values in locked:
+        jid = model.getJointId(name)
+        q_ref[model.idx_qs[jid] : model.idx_qs[jid] + model.nqs[jid]] = values
+        ids.append(jid)
+    if geometry is None:
+        return pin.buildReducedModel(model, ids, q_ref), None
+    reduced, (reduced_geometry,) = pin.buildReducedModel(model, [geometry], ids, q_ref)
+    return reduced, reduced_geometry
+
+
+def _without_locked(
+    specs: tuple[ForceElementSpec, ...],
+    dynamics: dict[str, tuple[float, float]],
+    locked: set[str],
+) -> tuple[list[ForceElementSpec], dict[str, tuple[float, float]]]:
+    """Force elements once ``locked`` joints are at rest: a damper to a locked joint becomes
+    viscous friction of the other one; friction of a locked joint vanishes; a spring to a locked
+    joint (an anchor whose offset the elements cannot express) is refused."""
+    kept = []
+    for spec in specs:
+        touched = [j for j in spec.joints if j in locked]
+        if not touched:
+            kept.append(spec)
+        elif spec.kind == "spring":
+            raise InputError(
+                "locked_joints",
+                "joints that carry no spring",
+                f"{touched[0]!r}, an end of a spring on {list(spec.joints)}",
+                "pass force_elements=False to drop the force elements",
+            )
+        elif spec.kind == "damper" and len(touched) == 1:
+            (other,) = [j for j in spec.joints if j not in locked]
+            kept.append(ForceElementSpec("viscous", (other,), spec.coefficient))
+    return kept, {j: value for j, value in dynamics.items() if j not in locked}
+
+
+def load(
+    source: str | os.PathLike[str],
+    *,
+    gravity: Sequence[float] | np.ndarray | None = None,
+    tip: str | None = None,
+    package_dirs: str | Path | Sequence[str | Path] | None = None,
+    locked_joints: Sequence[str] | Mapping[str, Any] | None = None,
+    force_elements: bool = True,
+    max_joints: int = urdf.MAX_JOINTS,
+) -> Robot:
     """Load a robot by catalog name (see :func:`pinarm.robots`) or from a URDF path.
 
     Args:
-        name: a bundled robot (``"planar_2r_point_mass"``...), an example-robot-data robot
-            (``"ur5"``, ``"panda"``...), or the path of a URDF file.
+        source: a bundled robot (``"planar_2r_point_mass"``...), an example-robot-data robot
+            (``"ur5"``, ``"panda"``...), ``"panda_arm"`` (the Panda with its fingers locked), or
+            the path of a URDF file (the robot then takes its ``<robot name>``).
         gravity: gravity vector [m/s²], shape (3,); default: the robot's metadata (−z for
             example-robot-data robots and URDF paths).
+        tip: the tip frame's name (a link or joint frame); default: the robot's metadata (none
+            for a URDF path).
+        package_dirs: a folder or folders where ``package://NAME/...`` mesh URIs resolve (each
+            holds the package folder ``NAME``), searched before the default ones (the URDF's
+            folder; example-robot-data's share folder for its robots). Meshes and the files they
+            reference are read only from below these folders and the URDF's own.
+        locked_joints: joint names held at their neutral value, or a mapping name -> value [rad
+            or m; an angle for a continuous joint, else one value per configuration coordinate],
+            removed from the model with ``pinocchio.buildReducedModel`` (the locked bodies'
+            inertia carried by the body they are welded to; the visual model reduced alike).
+        force_elements: False leaves out the force elements (URDF ``<dynamics damping
+            friction>`` and robots.toml's springs, dampers and friction): the rigid-body
+            dynamics alone, ``robot.rnea`` equal to ``pinocchio.rnea``.
+        max_joints: the largest number of joint degrees of freedom accepted (default
+            ``pinarm.urdf.MAX_JOINTS``), checked before Pinocchio allocates anything.
 
     Raises:
-        UnknownNameError: an unknown name (the message lists the close matches).
-        URDFError: a missing or malformed file, or non-physical inertial data.
+        UnknownNameError: an unknown robot, tip frame or locked joint (with close matches).
+        URDFError: a missing or malformed file, or one that ``pinarm check`` reports an error
+            for (non-physical inertia, lower > upper limit, zero or non-finite axis, absurd
+            values, an ``<inertial>`` that urdfdom would drop, a mesh outside the package).
+        ResourceLimitError: more joint degrees of freedom than ``max_joints``.
+        InputError: bad gravity, package folders, locked values or max_joints.
     """
-    if isinstance(name, Path) or (isinstance(name, str) and name.endswith(".urdf")):
-        info = catalog.path_info(Path(name))
-    elif isinstance(name, str):
-        info = catalog.info(name)
+    if isinstance(max_joints, bool) or not isinstance(max_joints, int | np.integer):
+        raise InputError("max_joints", "an integer >= 1", describe(max_joints))
+    if max_joints < 1:
+        raise InputError("max_joints", "an integer >= 1", int(max_joints))
+    if isinstance(source, os.PathLike) or (isinstance(source, str) and source.endswith(".urdf")):
+        path = Path(source)
+        parsed = urdf.read(path)
+        info = catalog.path_info(path, parsed.robot.name or path.stem)
+    elif isinstance(source, str):
+        info = catalog.info(source)
+        parsed = urdf.read(info.urdf)
     else:
-        raise InputError("name", "a robot name or a URDF path", describe(name))
-    parsed = urdf.read(info.urdf)
-    errors = [f for f in urdf.inertia_findings(parsed) if f.severity == "error"]
-    if errors:
-        raise URDFError(str(info.urdf), "; ".join(f"{f.element}: {f.message}" for f in errors))
-    model = urdf.build_model(info.urdf)
+        raise InputError("source", "a robot name or a URDF path", describe(source))
+    extra_dirs = meshes.package_folders(package_dirs)
+    dirs = extra_dirs + tuple(p for p in info.package_dirs if p not in extra_dirs)
+    urdf.joint_count_guard(parsed, info.urdf, int(max_joints))
+    found = urdf.findings(parsed, info.urdf) + meshes.findings(parsed, info.urdf, dirs)
+    urdf.refuse(info.urdf, [f for f in found if f.severity == "error"])
+    full = urdf.build_model(info.urdf)
+    locked = dict(info.locked_joints)
+    locked.update(_locked(full, locked_joints))
+    locked_pairs = tuple(locked.items())
+    model, _ = _reduce(full, locked_pairs)
     model.gravity.linear = np.array(
         info.gravity if gravity is None else vector(gravity, 3, "gravity")
     )
-    slots = joint_slots(model)
-    elements = assemble(info.force_elements, slots, model.nv, urdf.joint_dynamics(parsed))
+    if tip is not None:
+        names = [f.name for f in model.frames]
+        if not isinstance(tip, str) or tip not in names:
+            raise UnknownNameError(
+                "tip", str(tip), names, difflib.get_close_matches(str(tip), names, n=3)
+            )
+    info = replace(
+        info,
+        tip=info.tip if tip is None else tip,
+        package_dirs=dirs,
+        locked_joints=locked_pairs,
+        force_elements=info.force_elements if force_elements else (),
+    )
+    dynamics = urdf.joint_dynamics(parsed) if force_elements else {}
+    specs, dynamics = _without_locked(info.force_elements, dynamics, set(locked))
+    elements = assemble(specs, joint_slots(model), model.nv, dynamics)
     return Robot(model, info, elements)
 
 

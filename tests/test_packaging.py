@@ -1,4 +1,5 @@
-"""Packaging: the public API resolves, and a built wheel carries the bundled robots."""
+"""Packaging: the public API resolves, and a built wheel carries the bundled robots and the
+PEP 561 marker py.typed."""
 
 from __future__ import annotations
 
@@ -23,8 +24,10 @@ def test_all_names_resolve_and_are_sorted() -> None:
 def test_every_error_is_a_pinarm_error() -> None:
     for name in pinarm.__all__:
         obj = getattr(pinarm, name)
-        if isinstance(obj, type) and issubclass(obj, Exception):
-            assert issubclass(obj, pinarm.PinarmError)
+        if isinstance(obj, type) and issubclass(obj, Warning):
+            assert issubclass(obj, UserWarning), name  # shown by default, filterable
+        elif isinstance(obj, type) and issubclass(obj, Exception):
+            assert issubclass(obj, pinarm.PinarmError), name
 
 
 def test_wheel_carries_the_robots_and_loads_them(tmp_path: Path) -> None:
@@ -48,6 +51,7 @@ def test_wheel_carries_the_robots_and_loads_them(tmp_path: Path) -> None:
     names = zipfile.ZipFile(wheel).namelist()
     assert "pinarm/robots/robots.toml" in names
     assert "pinarm/robots/planar_2r_point_mass.urdf" in names
+    assert "pinarm/py.typed" in names  # PEP 561: type checkers use pinarm's annotations
     site = tmp_path / "site"
     subprocess.run(
         [
