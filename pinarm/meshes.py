@@ -56,6 +56,7 @@ class Reference:
     problem: str
 
     def finding(self) -> Finding:
+        """This reference's problem as a finding of ``pinarm check``, naming link, mesh and path."""
         where = f"link {self.link!r} mesh {self.mesh!r}"
         if self.name != self.mesh:
             where += f" reference {self.name!r}"

@@ -79,9 +79,9 @@ def _install() -> bool:
         previous = get()
         forward = None
         if previous:
-            slots = ctypes.c_void_p.from_address(previous).value  # its table of virtuals
+            slots = ctypes.c_void_p.from_address(previous).value or 0  # its table of virtuals
             log_slot = slots + 2 * ctypes.sizeof(ctypes.c_void_p)
-            forward = _LOG(ctypes.c_void_p.from_address(log_slot).value)
+            forward = _LOG(ctypes.c_void_p.from_address(log_slot).value or 0)
 
         def log(this: int, text: int, level: int, filename: bytes, line: int) -> None:
             buffer = getattr(_local, "buffer", None)

@@ -115,7 +115,7 @@ class Robot:
         joint_names = list(model.names)[1:]
         if actuated is None:
             actuated = tuple(joint_names)
-        columns = []
+        columns: list[int] = []
         for name in actuated:
             if not model.existJointName(name):
                 raise MetadataError(

@@ -267,9 +267,8 @@ def until_bound(traj: Trajectory, x_d: np.ndarray, bound: float) -> Trajectory:
     beyond = np.abs(traj.q - x_d).max(axis=1) > bound
     k = int(np.argmax(beyond)) + 1 if beyond.any() else len(traj)
     tip = None if traj.tip is None else traj.tip[:k]
-    return Trajectory(
-        traj.t[:k], traj.q[:k], traj.v[:k], traj.a[:k], traj.tau[:k], tip, traj.energy[:k]
-    )
+    energy = None if traj.energy is None else traj.energy[:k]
+    return Trajectory(traj.t[:k], traj.q[:k], traj.v[:k], traj.a[:k], traj.tau[:k], tip, energy)
 
 
 def growth_rate(traj: Trajectory, q_d: float) -> float:

@@ -276,7 +276,7 @@ def closed_loop(
     shape_u = (nu,)
     shape_v = (nv,)
     joints = plant.actuated_joints
-    lower = None if bounds is None else -bounds
+    lower = -np.inf if bounds is None else -bounds
     hypot, bound = math.hypot, MAGNITUDE
     zero = np.zeros(nu)
     zero.flags.writeable = False

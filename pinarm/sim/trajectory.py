@@ -45,7 +45,7 @@ def save_npz(path: str | os.PathLike[str], arrays: dict[str, np.ndarray]) -> Pat
         path = path.with_name(path.name + ".npz")
     try:
         with writer(path) as fh:
-            np.savez(fh, **arrays)
+            np.savez(fh, **arrays)  # type: ignore[arg-type]  # numpy's stub: allow_pickle
     except OSError as exc:
         raise InputError("path", "a writable file path", str(path), str(exc)) from None
     return path
@@ -544,9 +544,10 @@ def _names(
         limits = robot.limits
         actuated = np.argmax(np.asarray(robot.S), axis=0) if robot.nu else []
         return limits.q_names, limits.v_names, tuple(limits.v_names[i] for i in actuated)
-    return tuple(
-        None if count is None else tuple(str(i) for i in range(count)) for count in (nq, nv, nu)
-    )
+    def numbers(count: int | None) -> tuple[str, ...] | None:
+        return None if count is None else tuple(str(i) for i in range(count))
+
+    return numbers(nq), numbers(nv), numbers(nu)
 
 
 def _column_index(header: list[str], path: Path) -> dict[str, int]:

@@ -437,6 +437,8 @@ def energy(
     """Total energy E = T + V against time [J], and its change E − E(0) [J]."""
     trajectory = _trajectory(trajectory)
     t, e = trajectory.t, trajectory.energy
+    if e is None:
+        raise InputError("trajectory", "a trajectory with energies", "energy=None")
     figure = _figure(2, 1, (6.4, 5.0))
     top, bottom = figure.axes
     top.plot(t, e, color="tab:blue")
