@@ -41,6 +41,7 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm import catalog, meshes, urdf
 from pinarm.catalog import ForceElementSpec, RobotInfo
@@ -66,12 +67,13 @@ _isfinite, _hypot = math.isfinite, math.hypot
 _REFUSED = (TypeError, ValueError, AttributeError)
 
 
-def _is_batch(x: Any) -> bool:
+def _is_batch(x: ArrayLike) -> bool:
     """True for a 2-D array or nested sequence (one state per row)."""
     try:
         return np.ndim(x) == 2
     except ValueError:  # ragged nested lists
         return False
+
 
 _REFERENCES = {
     "local": pin.ReferenceFrame.LOCAL,
@@ -155,7 +157,7 @@ class Robot:
         return self._S.shape[1]
 
     @property
-    def S(self) -> np.ndarray:
+    def S(self) -> NDArray[np.float64]:
         """Actuation matrix, shape (nv, nu): generalized force = S tau (read-only)."""
         return self._S
 
@@ -165,7 +167,7 @@ class Robot:
         return self._fully_actuated
 
     @property
-    def gravity(self) -> np.ndarray:
+    def gravity(self) -> NDArray[np.float64]:
         """Gravity vector in the base frame [m/s²], shape (3,) (a copy)."""
         return np.array(self.model.gravity.linear)
 
@@ -202,7 +204,7 @@ class Robot:
         return joint_limits(self.model)
 
     @property
-    def masses(self) -> np.ndarray:
+    def masses(self) -> NDArray[np.float64]:
         """Mass carried by each joint's body (fixed links merged) [kg], shape (njoints - 1,)."""
         return np.array([inertia.mass for inertia in self.model.inertias][1:])
 
@@ -217,7 +219,7 @@ class Robot:
             f"gravity={self.gravity.tolist()}, tip={self.tip!r})"
         )
 
-    def configuration(self, name: str) -> np.ndarray:
+    def configuration(self, name: str) -> NDArray[np.float64]:
         """A named reference configuration from robots.toml (``hanging``, ``upright``...)."""
         configurations = self.info.configurations
         if not configurations:
@@ -243,11 +245,11 @@ class Robot:
             )
         return q
 
-    def neutral(self) -> np.ndarray:
+    def neutral(self) -> NDArray[np.float64]:
         """The neutral configuration (zero angles, identity rotations), shape (nq,)."""
         return pin.neutral(self.model)
 
-    def random_configuration(self, rng: np.random.Generator | None = None) -> np.ndarray:
+    def random_configuration(self, rng: np.random.Generator | None = None) -> NDArray[np.float64]:
         """A configuration drawn uniformly within the joint limits ([−π, π] where unlimited)."""
         rng = np.random.default_rng() if rng is None else rng
         lower = np.full(self.nv, -np.pi)
@@ -291,7 +293,7 @@ class Robot:
         return Robot(model, self.info, self.force_elements)
 
     # ------------------------------------------------------------------------ checks
-    def _q(self, q: Any) -> np.ndarray:
+    def _q(self, q: ArrayLike) -> NDArray[np.float64]:
         q = vector(q, self._nq, "q")
         if self._needs_normalization and not pin.isNormalized(self.model, q, 1e-9):
             raise InputError(
@@ -302,7 +304,7 @@ class Robot:
             )
         return q
 
-    def normalize(self, q: Any) -> np.ndarray:
+    def normalize(self, q: ArrayLike) -> NDArray[np.float64]:
         """q with its unit-complex and quaternion parts normalized, shape (nq,)."""
         return pin.normalize(self.model, vector(q, self._nq, "q"))
 
@@ -350,7 +352,7 @@ class Robot:
             engine = self._parallel[n] = ParallelDynamics(self.model, n)
         return engine
 
-    def _rows(self, q: Any, *others: tuple[Any, str, int]) -> tuple[np.ndarray, ...]:
+    def _rows(self, q: ArrayLike, *others: tuple[Any, str, int]) -> tuple[np.ndarray, ...]:
         """A batch checked: q (N, nq), then each (value, name, width) (N, width), N rows each."""
         Q = rows(q, self._nq, "q")
         if self._needs_normalization:
@@ -363,14 +365,14 @@ class Robot:
             out.append(X)
         return tuple(out)
 
-    def M(self, q: Any) -> np.ndarray:
+    def M(self, q: ArrayLike) -> NDArray[np.float64]:
         """Joint-space inertia matrix M(q) [kg, kg m, kg m²], shape (nv, nv), symmetric.
 
         MLS eq. (4.19), Pinocchio's ``crba`` (its Python binding returns the full matrix). On a
         batch q of shape (N, nq): shape (N, nv, nv).
         """
         try:
-            if self._plain and _hypot(*q.tolist()) <= MAGNITUDE:
+            if self._plain and _hypot(*q.tolist()) <= MAGNITUDE:  # type: ignore[union-attr]
                 return _crba(self.model, self.data, q)
         except _REFUSED:
             pass
@@ -383,7 +385,7 @@ class Robot:
             return out
         return _crba(self.model, self.data, self._q(q))
 
-    def C(self, q: Any, v: Any) -> np.ndarray:
+    def C(self, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """Coriolis matrix C(q, v) of MLS eq. (4.23) (Christoffel symbols), shape (nv, nv).
 
         C(q, v) v is the Coriolis and centrifugal force, and Ṁ − 2C is skew-symmetric.
@@ -392,12 +394,12 @@ class Robot:
             q, v = self._q(q), vector(v, self._nv, "v")
         return pin.computeCoriolisMatrix(self.model, self.data, q, v)
 
-    def Mdot(self, q: Any, v: Any) -> np.ndarray:
+    def Mdot(self, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """Time derivative of M along (q, v): Ṁ = C + Cᵀ (MLS Lemma 4.2), shape (nv, nv)."""
         C = self.C(q, v)
         return C + C.T
 
-    def g(self, q: Any, threads: int | None = None) -> np.ndarray:
+    def g(self, q: ArrayLike, threads: int | None = None) -> NDArray[np.float64]:
         """Generalized gravity g(q) = ∂V/∂q [N, N m], shape (nv,) (MLS's N, the notes' G).
 
         On a batch q of shape (N, nq): shape (N, nv), RNEA at v = a = 0 on ``threads`` threads.
@@ -415,7 +417,7 @@ class Robot:
             return self.parallel(threads).rnea(Q, zeros, zeros)
         return _gravity(self.model, self.data, self._q(q))
 
-    def force_element_force(self, q: Any, v: Any) -> np.ndarray:
+    def force_element_force(self, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """f_e(q, v): springs, dampers and joint friction [N, N m], shape (nv,)."""
         q = self._q(q)
         v = vector(v, self._nv, "v")
@@ -423,7 +425,7 @@ class Robot:
             return np.zeros(self._nv)
         return self._fe.force(q, v)
 
-    def nle(self, q: Any, v: Any, threads: int | None = None) -> np.ndarray:
+    def nle(self, q: ArrayLike, v: ArrayLike, threads: int | None = None) -> NDArray[np.float64]:
         """Nonlinear effects C(q, v) v + g(q) + f_e(q, v) [N, N m], shape (nv,).
 
         On a batch (q shape (N, nq), v shape (N, nv)): shape (N, nv), on ``threads`` threads.
@@ -432,7 +434,7 @@ class Robot:
             if self._plain:
                 out = _nle(self.model, self.data, q, v)
                 if self._fe is not None:
-                    out += self._fe.force(q, v)
+                    out += self._fe.force(q, v)  # type: ignore[arg-type]
                 if _isfinite(sum(out.tolist())):
                     return out
         except _REFUSED:
@@ -449,7 +451,9 @@ class Robot:
             out += self._fe.force(q, v)
         return out
 
-    def rnea(self, q: Any, v: Any, a: Any, threads: int | None = None) -> np.ndarray:
+    def rnea(
+        self, q: ArrayLike, v: ArrayLike, a: ArrayLike, threads: int | None = None
+    ) -> NDArray[np.float64]:
         """Inverse dynamics M(q) a + C(q, v) v + g(q) + f_e(q, v) [N, N m], shape (nv,).
 
         Pinocchio's recursive Newton–Euler algorithm (MLS §2.4), plus the force elements. On a
@@ -460,7 +464,7 @@ class Robot:
             if self._plain:
                 out = _rnea(self.model, self.data, q, v, a)
                 if self._fe is not None:
-                    out += self._fe.force(q, v)
+                    out += self._fe.force(q, v)  # type: ignore[arg-type]
                 if _isfinite(sum(out.tolist())):
                     return out
         except _REFUSED:
@@ -477,12 +481,14 @@ class Robot:
             out += self._fe.force(q, v)
         return out
 
-    def generalized_force(self, tau: Any) -> np.ndarray:
+    def generalized_force(self, tau: ArrayLike) -> NDArray[np.float64]:
         """S tau: the joint-space force of the actuator efforts tau, shape (nu,) -> (nv,)."""
         tau = vector(tau, self.nu, "tau")
         return tau.copy() if self._fully_actuated else self._S @ tau
 
-    def aba(self, q: Any, v: Any, tau: Any, threads: int | None = None) -> np.ndarray:
+    def aba(
+        self, q: ArrayLike, v: ArrayLike, tau: ArrayLike, threads: int | None = None
+    ) -> NDArray[np.float64]:
         """Forward dynamics a = M⁻¹ (S tau − C v − g − f_e) [m/s², rad/s²], shape (nv,).
 
         Pinocchio's articulated-body algorithm. ``tau`` has one entry per actuated coordinate
@@ -491,8 +497,8 @@ class Robot:
         is singular (e.g. the spherical pendulum at θ = 0), where the result would be inf or NaN.
         """
         try:
-            if self._plain_aba and len(tau) == self._nv:
-                force = tau if self._fe is None else tau - self._fe.force(q, v)
+            if self._plain_aba and len(tau) == self._nv:  # type: ignore[arg-type]
+                force = tau if self._fe is None else tau - self._fe.force(q, v)  # type: ignore[arg-type]
                 out = _aba(self.model, self.data, q, v, force)
                 if _isfinite(sum(out.tolist())):
                     return out
@@ -518,13 +524,13 @@ class Robot:
             )
         return a
 
-    def kinetic_energy(self, q: Any, v: Any) -> float:
+    def kinetic_energy(self, q: ArrayLike, v: ArrayLike) -> float:
         """T = ½ vᵀ M(q) v [J] (MLS eq. (4.18))."""
         q = self._q(q)
         v = vector(v, self._nv, "v")
         return float(pin.computeKineticEnergy(self.model, self.data, q, v))
 
-    def potential_energy(self, q: Any) -> float:
+    def potential_energy(self, q: ArrayLike) -> float:
         """V = gravity potential − Σ m gravity·p_c + spring potential [J]."""
         q = self._q(q)
         energy = float(pin.computePotentialEnergy(self.model, self.data, q))
@@ -532,24 +538,24 @@ class Robot:
             energy += self._fe.potential(q)
         return energy
 
-    def energy(self, q: Any, v: Any) -> float:
+    def energy(self, q: ArrayLike, v: ArrayLike) -> float:
         """Total mechanical energy T + V [J]."""
         return self.kinetic_energy(q, v) + self.potential_energy(q)
 
-    def dissipated_power(self, v: Any) -> float:
+    def dissipated_power(self, v: ArrayLike) -> float:
         """Power the force elements dissipate, vᵀ D v + F_c·|v| >= 0 [W]."""
         v = vector(v, self._nv, "v")
         return 0.0 if self._fe is None else self._fe.dissipation(v)
 
     # ---------------------------------------------------------------------- kinematics
-    def frame_placement(self, q: Any, frame: str | None = None) -> np.ndarray:
+    def frame_placement(self, q: ArrayLike, frame: str | None = None) -> NDArray[np.float64]:
         """Homogeneous transform of a frame (default: the tip) in the base, shape (4, 4) [m]."""
         q = self._q(q)
         fid = self._frame(frame)
         pin.forwardKinematics(self.model, self.data, q)
         return pin.updateFramePlacement(self.model, self.data, fid).homogeneous
 
-    def frame_position(self, q: Any, frame: str | None = None) -> np.ndarray:
+    def frame_position(self, q: ArrayLike, frame: str | None = None) -> NDArray[np.float64]:
         """Position of a frame's origin in the base [m], shape (3,)."""
         q = self._q(q)
         fid = self._frame(frame)
@@ -562,8 +568,8 @@ class Robot:
         return _REFERENCES[reference]
 
     def frame_jacobian(
-        self, q: Any, frame: str | None = None, reference: str = "local_world_aligned"
-    ) -> np.ndarray:
+        self, q: ArrayLike, frame: str | None = None, reference: str = "local_world_aligned"
+    ) -> NDArray[np.float64]:
         """Frame Jacobian J(q), rows (linear, angular), shape (6, nv).
 
         ``reference``: ``"local_world_aligned"`` (velocity of the frame's origin in base axes),
@@ -575,8 +581,12 @@ class Robot:
         return pin.computeFrameJacobian(self.model, self.data, q, fid, rf)
 
     def frame_bias_acceleration(
-        self, q: Any, v: Any, frame: str | None = None, reference: str = "local_world_aligned"
-    ) -> np.ndarray:
+        self,
+        q: ArrayLike,
+        v: ArrayLike,
+        frame: str | None = None,
+        reference: str = "local_world_aligned",
+    ) -> NDArray[np.float64]:
         """J̇(q, v) v, shape (6,): d/dt (J v) = J a + J̇ v for the Jacobian of the same reference.
 
         For ``local_world_aligned`` the linear part is the classical acceleration of the frame's
@@ -593,15 +603,15 @@ class Robot:
             motion = pin.getFrameAcceleration(self.model, self.data, fid, rf)
         return np.array(motion.vector)
 
-    def tip_position(self, q: Any) -> np.ndarray:
+    def tip_position(self, q: ArrayLike) -> NDArray[np.float64]:
         """Position of the tip frame's origin in the base [m], shape (3,)."""
         return self.frame_position(q, None)
 
-    def tip_jacobian(self, q: Any) -> np.ndarray:
+    def tip_jacobian(self, q: ArrayLike) -> NDArray[np.float64]:
         """Translational Jacobian of the tip position, ∂p/∂q·(velocity map), shape (3, nv)."""
         return self.frame_jacobian(q, None)[:3]
 
-    def tip_bias_acceleration(self, q: Any, v: Any) -> np.ndarray:
+    def tip_bias_acceleration(self, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """J̇ v of the tip position: p̈ = J a + J̇ v [m/s²], shape (3,)."""
         return self.frame_bias_acceleration(q, v, None)[:3]
 

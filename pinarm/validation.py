@@ -16,6 +16,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.errors import InputError
 
@@ -35,7 +36,7 @@ def describe(x: Any) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-def floats(x: Any, name: str, expected: str = "an array of numbers") -> np.ndarray:
+def floats(x: ArrayLike, name: str, expected: str = "an array of numbers") -> NDArray[np.float64]:
     """``x`` as a float64 array (any shape, any values; no copy when it is one already).
 
     Raises InputError naming ``name`` (with ``expected``) for strings, None and anything numpy
@@ -50,7 +51,7 @@ def floats(x: Any, name: str, expected: str = "an array of numbers") -> np.ndarr
     return arr
 
 
-def array(x: Any, ndim: int, name: str, *, read_only: bool = False) -> np.ndarray:
+def array(x: ArrayLike, ndim: int, name: str, *, read_only: bool = False) -> NDArray[np.float64]:
     """A new float64 array of ``x`` with ``ndim`` dimensions (any shape, any values).
 
     With ``read_only`` the copy is frozen (``flags.writeable = False``). Raises InputError
@@ -67,14 +68,14 @@ def array(x: Any, ndim: int, name: str, *, read_only: bool = False) -> np.ndarra
     return arr
 
 
-def frozen(x: Any) -> np.ndarray:
+def frozen(x: ArrayLike) -> NDArray[np.float64]:
     """A read-only float64 copy of ``x`` (trusted values: no checks)."""
     arr = np.array(x, dtype=np.float64)
     arr.flags.writeable = False
     return arr
 
 
-def _convert(x: Any, name: str) -> np.ndarray:
+def _convert(x: ArrayLike, name: str) -> NDArray[np.float64]:
     if isinstance(x, np.ndarray):
         if x.dtype.kind not in "biuf":
             raise InputError(name, "a real numeric array", describe(x))
@@ -96,7 +97,7 @@ def _out_of_range(arr: np.ndarray, name: str) -> InputError:
     return InputError(name, expected, f"norm {math.hypot(*arr.ravel().tolist()):.3g}")
 
 
-def vector(x: Any, n: int, name: str) -> np.ndarray:
+def vector(x: ArrayLike, n: int, name: str) -> NDArray[np.float64]:
     """``x`` as a finite float64 vector of shape (n,); raise InputError otherwise."""
     if type(x) is np.ndarray and x.dtype is FLOAT64 and x.shape == (n,):
         if _hypot(*x.tolist()) <= MAGNITUDE:
@@ -112,7 +113,7 @@ def vector(x: Any, n: int, name: str) -> np.ndarray:
     return arr
 
 
-def rows(x: Any, n: int, name: str) -> np.ndarray:
+def rows(x: ArrayLike, n: int, name: str) -> NDArray[np.float64]:
     """``x`` as a float64 array of shape (N, n), every row finite and of norm <= ``MAGNITUDE``.
 
     The batch form of :func:`vector` (N >= 0 states, one per row). A float64 array is returned
@@ -143,7 +144,7 @@ def fast_path(*sizes: int) -> Callable[..., bool]:
     if len(shapes) == 1:
         (s1,) = shapes
 
-        def ok1(x: Any) -> bool:
+        def ok1(x: ArrayLike) -> bool:
             return (
                 type(x) is nd and x.dtype is f64 and x.shape == s1 and hypot(*x.tolist()) <= bound
             )
@@ -152,7 +153,7 @@ def fast_path(*sizes: int) -> Callable[..., bool]:
     if len(shapes) == 2:
         s1, s2 = shapes
 
-        def ok2(x: Any, y: Any) -> bool:
+        def ok2(x: ArrayLike, y: ArrayLike) -> bool:
             return (
                 type(x) is nd
                 and type(y) is nd
@@ -167,7 +168,7 @@ def fast_path(*sizes: int) -> Callable[..., bool]:
     if len(shapes) == 3:
         s1, s2, s3 = shapes
 
-        def ok3(x: Any, y: Any, z: Any) -> bool:
+        def ok3(x: ArrayLike, y: ArrayLike, z: ArrayLike) -> bool:
             return (
                 type(x) is nd
                 and type(y) is nd
@@ -185,7 +186,7 @@ def fast_path(*sizes: int) -> Callable[..., bool]:
     raise ValueError(f"fast_path takes 1 to 3 sizes, got {len(sizes)}")
 
 
-def matrix(x: Any, shape: tuple[int, int], name: str) -> np.ndarray:
+def matrix(x: ArrayLike, shape: tuple[int, int], name: str) -> NDArray[np.float64]:
     """``x`` as a finite float64 array of the given 2-D shape."""
     arr = _convert(x, name)
     if arr.shape != shape:
@@ -195,7 +196,7 @@ def matrix(x: Any, shape: tuple[int, int], name: str) -> np.ndarray:
     return arr
 
 
-def scalar(x: Any, name: str, *, positive: bool = False, nonnegative: bool = False) -> float:
+def scalar(x: ArrayLike, name: str, *, positive: bool = False, nonnegative: bool = False) -> float:
     """``x`` as a finite float, optionally > 0 or >= 0."""
     if isinstance(x, bool) or not isinstance(x, int | float | np.integer | np.floating):
         raise InputError(name, "a real number", describe(x))

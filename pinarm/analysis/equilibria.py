@@ -104,7 +104,7 @@ def forced_equilibrium(
             float(np.max(np.abs(a))),
             f"the unactuated rows of g + K x are {unactuated_residual(robot, q).tolist()}",
         )
-    return tau
+    return np.asarray(tau, dtype=np.float64)
 
 
 def _is_revolute(robot: Robot, index: int) -> bool:

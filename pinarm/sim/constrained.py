@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.constraints import HolonomicConstraint, Slot, reduced_dynamics
 from pinarm.errors import InputError, SimulationError
@@ -111,7 +112,7 @@ class ConstrainedDynamics:
             raise_for_status(result, self._qp.problem, f"at q = {q.tolist()}")
         return result.x, result.y, h
 
-    def kkt(self, q: Any, v: Any, tau: Any) -> tuple[np.ndarray, np.ndarray]:
+    def kkt(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """(a, λ) from the KKT system ``[[M, Gᵀ], [G, 0]] [a; λ] = [τ − n; rhs]``, solved by numpy.
 
         The same problem as :meth:`__call__`, by a direct linear solve (for checks).
@@ -165,7 +166,7 @@ class ConstrainedTrajectory:
     velocity_residual: np.ndarray
 
     @property
-    def t(self) -> np.ndarray:
+    def t(self) -> NDArray[np.float64]:
         """Sample times [s], shape (N,)."""
         return self.trajectory.t
 
@@ -188,8 +189,8 @@ def simulate_constrained(
     robot: Robot,
     controller: Callable[[float, np.ndarray, np.ndarray], Any] | None,
     constraint: HolonomicConstraint,
-    q0: Any,
-    v0: Any,
+    q0: ArrayLike,
+    v0: ArrayLike,
     t_final: float,
     dt: float,
     integrator: str = "rk4",

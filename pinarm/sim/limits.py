@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from pinarm.errors import InputError, LimitWarning, UnknownNameError
 from pinarm.robot import Robot
@@ -218,7 +219,9 @@ def warn(violations: tuple[LimitViolation, ...], stacklevel: int = 2) -> None:
             )
 
 
-def effort_bounds(torque_limits: Any, policy: str, plant: Robot) -> np.ndarray | None:
+def effort_bounds(
+    torque_limits: ArrayLike | str | None, policy: str, plant: Robot
+) -> np.ndarray | None:
     """The symmetric saturation |tau_i| <= bound_i [N m, N], shape (nu,), of a simulation, or
     None when nothing is clipped.
 

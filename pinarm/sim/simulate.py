@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.errors import InputError, SimulationError, SingularityError
 from pinarm.force_elements import force_function
@@ -79,7 +80,7 @@ def _diagnose(
     return divergence
 
 
-def _effort(tau: Any, nu: int, t: float, joints: tuple[str, ...]) -> np.ndarray:
+def _effort(tau: ArrayLike, nu: int, t: float, joints: tuple[str, ...]) -> NDArray[np.float64]:
     """A controller's output as float64 of shape (nu,), or InputError naming ``controller``."""
     expected = f"efforts tau of shape ({nu},), one per actuated joint ({', '.join(joints)})"
     if tau is None or isinstance(tau, str | bytes):
@@ -96,8 +97,8 @@ def _effort(tau: Any, nu: int, t: float, joints: tuple[str, ...]) -> np.ndarray:
 def simulate(
     robot: Robot,
     controller: Controller | Callable[[float, np.ndarray, np.ndarray], Any] | None,
-    q0: Any,
-    v0: Any,
+    q0: ArrayLike,
+    v0: ArrayLike,
     t_final: float,
     dt: float,
     integrator: str = "rk4",
@@ -297,11 +298,11 @@ def closed_loop(
         ):
             minus_damping = (-diagonal).__mul__
 
-            def minus_fe(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+            def minus_fe(q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
                 return minus_damping(v)
         else:
 
-            def minus_fe(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+            def minus_fe(q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
                 return -fe(q, v)
 
     def passive(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -318,7 +319,7 @@ def closed_loop(
             raise _diagnose(t, q, v, zero, minus_damping(v))  # type: ignore[misc]
         return zero, a
 
-    def efforts(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def efforts(t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
         q.setflags(write=False)
         v.setflags(write=False)
         try:
@@ -406,7 +407,7 @@ def control_of(controller: Any, nu: int) -> Callable[[float, np.ndarray, np.ndar
         zero = np.zeros(nu)
         zero.flags.writeable = False
 
-        def control(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        def control(t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
             return zero
 
         return control

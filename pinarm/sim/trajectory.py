@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.errors import InputError
 from pinarm.files import writer
@@ -85,7 +86,9 @@ def read_npz(path: str | os.PathLike[str], max_bytes: float = MAX_MEMORY) -> dic
     return out
 
 
-def _read_member(archive: zipfile.ZipFile, info: zipfile.ZipInfo, path: Path) -> np.ndarray:
+def _read_member(
+    archive: zipfile.ZipFile, info: zipfile.ZipInfo, path: Path
+) -> NDArray[np.float64]:
     """One ``.npy`` member, its header checked against its declared size before reading."""
     fmt = np.lib.format
     with archive.open(info) as member:
@@ -267,10 +270,10 @@ class Trajectory:
     def from_samples(
         cls,
         t: Any,
-        q: Any,
-        v: Any = None,
-        a: Any = None,
-        tau: Any = None,
+        q: ArrayLike,
+        v: ArrayLike | None = None,
+        a: ArrayLike | None = None,
+        tau: ArrayLike | None = None,
         robot: Robot | None = None,
     ) -> Trajectory:
         """A trajectory from logged samples; missing derivatives by finite differences.
@@ -526,7 +529,7 @@ class Trajectory:
         return trajectory
 
 
-def _read_only(x: Any, ndim: int, name: str) -> np.ndarray:
+def _read_only(x: ArrayLike, ndim: int, name: str) -> NDArray[np.float64]:
     """``x`` itself when it is a read-only float64 array of ``ndim`` dimensions (the
     simulators' own samples: no copy), else a read-only float64 copy (InputError naming
     ``name`` for values that are not numbers or have another number of dimensions)."""
@@ -544,6 +547,7 @@ def _names(
         limits = robot.limits
         actuated = np.argmax(np.asarray(robot.S), axis=0) if robot.nu else []
         return limits.q_names, limits.v_names, tuple(limits.v_names[i] for i in actuated)
+
     def numbers(count: int | None) -> tuple[str, ...] | None:
         return None if count is None else tuple(str(i) for i in range(count))
 
@@ -559,7 +563,7 @@ def _column_index(header: list[str], path: Path) -> dict[str, int]:
     return index
 
 
-def _rows(stream: Any, width: int, max_rows: int, path: Path) -> np.ndarray:
+def _rows(stream: Any, width: int, max_rows: int, path: Path) -> NDArray[np.float64]:
     """The numeric rows after the header, shape (N, width); InputError for a malformed row."""
     values: list[list[float]] = []
     for line_number, row in enumerate(csv.reader(stream), start=2):
@@ -585,8 +589,8 @@ def _rows(stream: Any, width: int, max_rows: int, path: Path) -> np.ndarray:
 
 
 def _finite(
-    x: Any, ndim: int, name: str, rows: int | None = None, columns: int | None = None
-) -> np.ndarray:
+    x: ArrayLike, ndim: int, name: str, rows: int | None = None, columns: int | None = None
+) -> NDArray[np.float64]:
     """``x`` as a float64 array of ``ndim`` dimensions, ``rows`` × ``columns`` when given, with
     finite values; InputError naming ``name`` otherwise."""
     arr = array(x, ndim, name)
@@ -607,7 +611,7 @@ def _excerpt(x: np.ndarray) -> str:
     return str(x[:6].tolist())[:-1] + (", ...]" if x.shape[0] > 6 else "]")
 
 
-def _derivative(t: np.ndarray, x: np.ndarray, model: pin.Model | None) -> np.ndarray:
+def _derivative(t: np.ndarray, x: np.ndarray, model: pin.Model | None) -> NDArray[np.float64]:
     """dx/dt at the sample times, shape (N, nv): second-order differences (``np.gradient``) on
     a vector space; on a manifold the same three-point formula applied to the tangent vectors
     d_i = x_j ⊖ x_k (``pinocchio.difference``): with offsets s1, s2 of the two neighbours,
