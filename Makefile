@@ -37,6 +37,7 @@ chromium:
 
 test: setup chromium
 	$(BIN)/ruff check pinarm tests benchmarks docs
+	$(BIN)/mypy
 	$(BIN)/python -m pytest -q
 
 bench: setup
@@ -47,6 +48,7 @@ bench-quick: setup
 
 lint: setup
 	$(BIN)/ruff check pinarm tests benchmarks docs
+	$(BIN)/mypy
 
 # The site: the tour's output folder (rerun when the package or its robots changed), then a
 # strict MkDocs build into site/ that fails on warnings, broken links and network references.
@@ -59,4 +61,4 @@ docs: setup tour/results.json
 	NO_MKDOCS_2_WARNING=1 PINARM_DOCS_TOUR=tour $(BIN)/mkdocs build --strict --site-dir site
 
 clean:
-	rm -rf $(VENV) build dist *.egg-info .pytest_cache .ruff_cache tour site
+	rm -rf $(VENV) build dist *.egg-info .pytest_cache .ruff_cache .mypy_cache tour site
