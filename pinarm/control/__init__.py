@@ -23,6 +23,7 @@ from pinarm.control.references import (
     Reference,
     Sinusoid,
     Step,
+    Waypoints,
     as_reference,
     notes_reference,
 )
@@ -46,6 +47,7 @@ __all__ = [
     "Step",
     "TaskAccelerationQP",
     "TipTask",
+    "Waypoints",
     "WorkspaceComputedTorque",
     "as_reference",
     "closed_form_acceleration",

@@ -11,15 +11,17 @@ The classes here return read-only float64 arrays and are trusted by the controll
 
 from __future__ import annotations
 
+import bisect
 import math
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
+from scipy.interpolate import make_interp_spline
 
 from pinarm.errors import InputError
-from pinarm.validation import describe, frozen, scalar, vector
+from pinarm.validation import array, describe, frozen, matrix, scalar, vector
 
 Triple = tuple[np.ndarray, np.ndarray, np.ndarray]
 
@@ -316,4 +318,132 @@ def as_reference(reference: Any, nq: int, nv: int | None = None) -> Reference:
             f"shapes ({nq},), ({nv},), ({nv},)",
             f"{q_d.shape}, {v_d.shape}, {a_d.shape}",
         )
+    return out
+
+
+class Waypoints(Reference):
+    """A C² reference through joint waypoints, at rest at both ends.
+
+    q_d(t) is a spline with q_d(times[i]) = positions[i] and zero velocity and acceleration at
+    ``times[0]`` and ``times[-1]``; before the first time it holds the first waypoint, after the
+    last one the last waypoint (with zero rates: C² across both ends too).
+
+    - ``kind="quintic"`` (default): the quintic B-spline interpolant with those four end
+      conditions (scipy's ``make_interp_spline``, k = 5, two derivatives given at each end),
+      C⁴; through two waypoints it is the minimum-jerk :class:`Quintic`.
+    - ``kind="cubic"``: a cubic B-spline, C², with one extra knot at the middle of the first and
+      of the last interval (at a third and two thirds of it with two waypoints): a cubic
+      interpolant has room for one end condition per end, the two knots give the second one
+      (the classical two free points of L. Biagiotti and C. Melchiorri, *Trajectory Planning
+      for Automatic Machines and Robots*, Springer 2008, §4.4).
+
+    Each interval's polynomial is stored in a power basis about its middle, so that a call is
+    one small matrix product (the spline's values agree with scipy's to rounding).
+
+    Args:
+        times: waypoint times [s], shape (m,), m >= 2, strictly increasing.
+        positions: waypoints [rad, m], shape (m, n).
+        kind: ``"quintic"`` or ``"cubic"``.
+
+    Raises:
+        InputError: times not strictly increasing, fewer than two waypoints, shapes that do not
+            match, NaN or inf, an unknown kind.
+    """
+
+    KINDS = ("quintic", "cubic")
+
+    def __init__(
+        self,
+        times: Sequence[float] | np.ndarray,
+        positions: Sequence[Sequence[float]] | np.ndarray,
+        kind: str = "quintic",
+    ) -> None:
+        if kind not in self.KINDS:
+            raise InputError("kind", "'quintic' or 'cubic'", describe(kind))
+        t = array(times, 1, "times")
+        if t.shape[0] < 2:
+            raise InputError("times", "at least two waypoint times", describe(times))
+        t = vector(t, t.shape[0], "times")
+        steps = np.diff(t)
+        if not (steps > 0).all():
+            i = int(np.flatnonzero(steps <= 0)[0]) + 1
+            raise InputError(
+                "times",
+                "strictly increasing times [s]",
+                f"times[{i}] = {t[i]:g} after times[{i - 1}] = {t[i - 1]:g}",
+            )
+        p = array(positions, 2, "positions")
+        if p.shape[0] != t.shape[0] or p.shape[1] == 0:
+            raise InputError(
+                "positions",
+                f"an array of shape ({t.shape[0]}, n): one row per time, n >= 1",
+                describe(positions),
+            )
+        p = matrix(p, p.shape, "positions")
+        self.kind = kind
+        self.times = frozen(t)
+        self.positions = frozen(p)
+        self.nq = self.nv = p.shape[1]
+        spline = _end_at_rest_spline(t, p, 5 if kind == "quintic" else 3)
+        self._spline = spline
+        knots = np.unique(spline.t)
+        self._breaks = knots[1:-1].tolist()  # interval i: knots[i] <= t < knots[i + 1]
+        middles = (knots[:-1] + knots[1:]) / 2
+        self._middles = middles.tolist()
+        self._coefficients = _power_basis(spline, middles)
+        self._degree = spline.k
+        zero = frozen(np.zeros(self.nv))
+        self._before = (self.positions[0], zero, zero)
+        self._after = (self.positions[-1], zero, zero)
+        self._t0, self._t1 = float(t[0]), float(t[-1])
+
+    @property
+    def spline(self) -> Any:
+        """The scipy ``BSpline`` of q_d on [times[0], times[-1]] (vector-valued, shape (n,))."""
+        return self._spline
+
+    def __call__(self, t: float) -> Triple:
+        if t <= self._t0:
+            return self._before
+        if t >= self._t1:
+            return self._after
+        i = bisect.bisect_right(self._breaks, t)
+        tau = t - self._middles[i]
+        powers = [1.0]
+        for _ in range(self._degree):
+            powers.append(powers[-1] * tau)
+        out = np.dot(powers, self._coefficients[i])
+        n = self.nq
+        return out[:n], out[n : 2 * n], out[2 * n :]
+
+
+def _end_at_rest_spline(t: np.ndarray, p: np.ndarray, k: int) -> Any:
+    """The B-spline of degree k (3 or 5) through (t, p) with zero first and second derivatives
+    at both ends."""
+    zero = np.zeros(p.shape[1])
+    at_rest = [(1, zero), (2, zero)]
+    knots = None
+    if k == 3:
+        if t.shape[0] == 2:
+            extra = [t[0] + (t[1] - t[0]) / 3, t[0] + 2 * (t[1] - t[0]) / 3]
+        else:
+            extra = [(t[0] + t[1]) / 2, (t[-2] + t[-1]) / 2]
+        inner = np.sort(np.concatenate([t[1:-1], extra]))
+        knots = np.concatenate([[t[0]] * 4, inner, [t[-1]] * 4])
+    return make_interp_spline(t, p, k=k, t=knots, bc_type=(at_rest, at_rest))
+
+
+def _power_basis(spline: Any, middles: np.ndarray) -> np.ndarray:
+    """Per interval, the coefficients of τ^j (τ = t − middle) of q_d, v_d and a_d side by side:
+    shape (intervals, k + 1, 3n), from the spline's derivatives at the middles (Taylor)."""
+    k = spline.k
+    derivatives = np.stack([spline(middles, nu=j) for j in range(k + 1)], axis=1)  # (I, k+1, n)
+    intervals, _, n = derivatives.shape
+    out = np.zeros((intervals, k + 1, 3 * n))
+    factorial = [math.factorial(j) for j in range(k + 1)]
+    for j in range(k + 1):
+        for order in range(3):
+            if j + order <= k:
+                out[:, j, order * n : (order + 1) * n] = derivatives[:, j + order] / factorial[j]
+    out.flags.writeable = False
     return out

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -15,6 +16,7 @@ from pinarm.control import (
     Quintic,
     Sinusoid,
     Step,
+    Waypoints,
     as_reference,
     notes_reference,
 )
@@ -125,3 +127,111 @@ def test_reference_turning_bad_later_is_refused_by_the_controller() -> None:
     with pytest.raises(InputError) as info:
         controller(1.5, np.zeros(2), np.zeros(2))
     assert info.value.argument == "reference"
+
+
+TIMES = np.array([0.5, 1.0, 2.5, 3.0, 4.2])
+POSITIONS = np.array(
+    [[0.0, 1.0, -0.5], [1.0, 0.0, 0.2], [0.5, 2.0, 0.2], [2.0, 2.0, -1.0], [0.3, -0.4, 0.0]]
+)
+
+
+def knots(reference: Waypoints) -> np.ndarray:
+    return np.unique(reference.spline.t)
+
+
+@pytest.mark.parametrize("kind", ["quintic", "cubic"])
+def test_waypoints_pass_through_and_rest_at_both_ends(kind: str) -> None:
+    reference = Waypoints(TIMES, POSITIONS, kind=kind)
+    assert (reference.nq, reference.nv, reference.kind) == (3, 3, kind)
+    for t, p in zip(TIMES, POSITIONS, strict=True):
+        assert np.allclose(reference(t)[0], p, rtol=0, atol=1e-14)
+    for t, p in (
+        (TIMES[0], POSITIONS[0]),
+        (0.0, POSITIONS[0]),
+        (TIMES[-1], POSITIONS[-1]),
+        (9.0, POSITIONS[-1]),
+    ):
+        q, v, a = reference(t)
+        assert np.array_equal(q, p) and not v.any() and not a.any()
+    # just inside the ends q − p, v and a vanish like h³, h² and h (zero v and a, finite jerk)
+    for end, sign, p in ((TIMES[0], 1.0, POSITIONS[0]), (TIMES[-1], -1.0, POSITIONS[-1])):
+        near, nearer = reference(end + sign * 1e-3), reference(end + sign * 1e-4)
+        for order, (x, y) in enumerate(zip(near, nearer, strict=True)):
+            offset = p if order == 0 else 0.0
+            ratio = np.abs(x - offset).max() / np.abs(y - offset).max()
+            assert ratio == pytest.approx(10.0 ** (3 - order), rel=0.05)
+
+
+@pytest.mark.parametrize("kind", ["quintic", "cubic"])
+def test_waypoints_derivatives_and_continuity(kind: str) -> None:
+    reference = Waypoints(TIMES, POSITIONS, kind=kind)
+    inside = np.linspace(TIMES[0] + 0.01, TIMES[-1] - 0.01, 37)
+    check_derivatives(reference, inside, h=1e-6, tol=1e-5)
+    # position, velocity and acceleration are continuous at every knot (C²)
+    for knot in knots(reference)[1:-1]:
+        left, right = reference(knot - 1e-9), reference(knot + 1e-9)
+        for x, y in zip(left, right, strict=True):
+            assert np.allclose(x, y, rtol=0, atol=1e-5)
+    # the power-basis evaluation against scipy's B-spline
+    for t in inside:
+        for order, value in enumerate(reference(t)):
+            assert np.allclose(value, reference.spline(t, nu=order), rtol=0, atol=1e-11)
+
+
+@pytest.mark.parametrize(("kind", "degree"), [("quintic", 5), ("cubic", 3)])
+def test_waypoints_are_piecewise_polynomials_of_their_degree(kind: str, degree: int) -> None:
+    """With the C² joins and the end conditions, this pins the spline down (an independent
+    check of the interpolant: a least-squares fit of that degree reproduces each piece)."""
+    reference = Waypoints(TIMES, POSITIONS, kind=kind)
+    edges = knots(reference)
+    assert len(edges) == len(TIMES) + (0 if kind == "quintic" else 2)
+    for a, b in itertools.pairwise(edges):
+        s = np.linspace(a, b, degree + 4)[1:-1]
+        values = np.array([reference(t)[0] for t in s])
+        fit = np.polynomial.polynomial.Polynomial.fit(s, values[:, 0], degree)
+        assert np.abs(fit(s) - values[:, 0]).max() < 1e-12
+        lower = np.polynomial.polynomial.Polynomial.fit(s, values[:, 0], degree - 1)
+        assert np.abs(lower(s) - values[:, 0]).max() > 1e-9  # and not of a lower one
+
+
+def test_two_waypoints_quintic_is_the_minimum_jerk_quintic() -> None:
+    start, goal = np.array([0.0, 1.0]), np.array([1.0, -1.0])
+    waypoints = Waypoints([0.5, 2.5], [start, goal])
+    quintic = Quintic(start, goal, duration=2.0, t0=0.5)
+    for t in np.linspace(0.0, 3.0, 31):
+        for x, y in zip(waypoints(t), quintic(t), strict=True):
+            assert np.allclose(x, y, rtol=0, atol=1e-13)
+    cubic = Waypoints([0.5, 2.5], [start, goal], kind="cubic")  # extra knots at 1/3 and 2/3
+    assert np.allclose(knots(cubic), [0.5, 0.5 + 2 / 3, 0.5 + 4 / 3, 2.5])
+    assert np.allclose(cubic(1.5)[0], (start + goal) / 2)  # symmetric data, symmetric knots
+    check_derivatives(cubic, [0.7, 1.2, 1.6, 2.3], tol=1e-5)
+
+
+def test_waypoints_drive_a_controller() -> None:
+    r = robot("planar_2r")
+    reference = Waypoints([0.0, 1.0, 2.0], [[0.0, 0.0], [0.5, -0.3], [1.0, 0.2]])
+    assert as_reference(reference, 2) is reference
+    tau = ComputedTorque(r, reference, 10.0, 5.0)(0.7, np.zeros(2), np.zeros(2))
+    assert tau.shape == (2,) and np.isfinite(tau).all()
+
+
+@pytest.mark.parametrize(
+    ("times", "positions", "kind", "argument"),
+    [
+        ([0.0, 1.0, 1.0], [[0.0], [1.0], [2.0]], "quintic", "times"),  # repeated time
+        ([0.0, 2.0, 1.0], [[0.0], [1.0], [2.0]], "quintic", "times"),  # decreasing
+        ([0.0], [[0.0]], "quintic", "times"),  # one waypoint
+        ([[0.0, 1.0]], [[0.0], [1.0]], "quintic", "times"),  # 2-D times
+        ([0.0, np.nan], [[0.0], [1.0]], "quintic", "times"),
+        ([0.0, 1.0], [[0.0], [1.0], [2.0]], "quintic", "positions"),  # rows ≠ times
+        ([0.0, 1.0], [0.0, 1.0], "quintic", "positions"),  # 1-D positions
+        ([0.0, 1.0], np.zeros((2, 0)), "quintic", "positions"),
+        ([0.0, 1.0], [[0.0], [np.inf]], "quintic", "positions"),
+        ([0.0, 1.0], [["a"], ["b"]], "quintic", "positions"),
+        ([0.0, 1.0], [[0.0], [1.0]], "linear", "kind"),
+    ],
+)
+def test_waypoints_refuse_bad_input(times, positions, kind: str, argument: str) -> None:
+    with pytest.raises(InputError) as info:
+        Waypoints(times, positions, kind=kind)
+    assert info.value.argument == argument
