@@ -55,6 +55,8 @@ STALL = 0.5
 _QP_EPS_ABS = 1e-14
 _QP_EPS_REL = 1e-6
 _QP_MAX_ITER = 100
+_POLISH_SLACK = 1e-9
+_SQRT2 = math.sqrt(2.0)
 # A 4×4 target's rotation must be orthonormal to this tolerance.
 _ORTHONORMAL = 1e-9
 
@@ -220,7 +222,7 @@ def solve(
 
     def pose_error(q: np.ndarray) -> tuple[pin.SE3, pin.SE3 | None, np.ndarray, float]:
         pin.forwardKinematics(model, data, q)
-        oMf = pin.updateFramePlacement(model, data, fid).copy()
+        oMf = pin.updateFramePlacement(model, data, fid)
         if position_only:
             e = oMf.translation - p_t
             return oMf, None, e, math.sqrt(float(e @ e))
@@ -236,7 +238,9 @@ def solve(
     while True:
         if error < best_error:
             best_error, best_q = error, q
-            if _errors(oMf, p_t, R_t, position_only) <= tolerance:
+            # both errors are at most ‖e‖ (the angle is ‖ω‖ of e = (v, ω); the distance is
+            # ‖J_l(ω) v‖ <= ‖v‖): only ‖e‖ <= √2 · tolerance can pass
+            if error <= _SQRT2 * tolerance and _errors(oMf, p_t, R_t, position_only) <= tolerance:
                 break
         if time.perf_counter() - start > time_budget:
             break
@@ -269,7 +273,7 @@ def solve(
         attempt_steps += 1
         q = pin.integrate(model, q, step)
         if k:
-            q[iq] = np.clip(q[iq], lower, upper)
+            q[iq] = np.minimum(np.maximum(q[iq], lower), upper)
         oMf, iMd, e, error = pose_error(q)
         history.append(error)
 
@@ -299,24 +303,25 @@ def _polish(
     QP's stopping test is on residuals, ‖H x + g‖ small, which near a singular target leaves
     the step wrong by up to 100 % along a direction where H's eigenvalue is about 1e-9 (there
     the residual is a billion times smaller than the error); the factorization is exact to
-    cond(H) · 1e-16. The polished step is kept only if it satisfies every bound.
+    cond(H) · 1e-16. The polished step is kept only if it satisfies every bound (to 1e-9: the
+    configuration is clipped to the limits after the step anyway); otherwise the QP's x is.
     """
-    fixed = np.zeros(x.shape[0], dtype=bool)
-    polished = np.zeros(x.shape[0])
-    if z is not None and z.any():
-        at_upper, at_lower = z > 0, z < 0
-        fixed[iv[at_upper]] = True
-        fixed[iv[at_lower]] = True
-        polished[iv[at_upper]] = upper[at_upper]
-        polished[iv[at_lower]] = lower[at_lower]
-        free = ~fixed
-        rhs = -(g_vec[free] + H[np.ix_(free, fixed)] @ polished[fixed])
-        polished[free] = np.linalg.solve(H[np.ix_(free, free)], rhs)
-    else:
+    if z is None or not z.any():
         polished = np.linalg.solve(H, -g_vec)
+    else:
+        active = z != 0.0
+        fixed = iv[active]
+        values = np.where(z[active] > 0.0, upper[active], lower[active])
+        K = H.copy()
+        rhs = -g_vec - H[:, fixed] @ values
+        K[fixed, :] = 0.0
+        K[:, fixed] = 0.0
+        K[fixed, fixed] = 1.0
+        rhs[fixed] = values
+        polished = np.linalg.solve(K, rhs)
     if lower is not None:
-        slack = 1e-12 * (1.0 + np.abs(polished[iv]))
-        if ((polished[iv] < lower - slack) | (polished[iv] > upper + slack)).any():
+        step = polished[iv]
+        if (step < lower - _POLISH_SLACK).any() or (step > upper + _POLISH_SLACK).any():
             return x
     return polished
 
