@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg.lapack import dposv as _dposv
 
 from pinarm.errors import InputError
 from pinarm.qp import DenseQP
@@ -299,15 +300,16 @@ def _polish(
     """The QP's minimizer solved exactly on the active set the QP found.
 
     The bounds with a non-zero multiplier z are held at their value and the other variables
-    solve H_FF x_F = −(g_F + H_FA x_A) by a dense factorization (OSQP's solution polishing). The
-    QP's stopping test is on residuals, ‖H x + g‖ small, which near a singular target leaves
-    the step wrong by up to 100 % along a direction where H's eigenvalue is about 1e-9 (there
-    the residual is a billion times smaller than the error); the factorization is exact to
-    cond(H) · 1e-16. The polished step is kept only if it satisfies every bound (to 1e-9: the
-    configuration is clipped to the limits after the step anyway); otherwise the QP's x is.
+    solve H_FF x_F = −(g_F + H_FA x_A) by a Cholesky factorization (LAPACK's dposv; OSQP's
+    solution polishing). The QP's stopping test is on residuals, ‖H x + g‖ small, which near a
+    singular target leaves the step wrong by up to 100 % along a direction where H's eigenvalue
+    is about 1e-9 (there the residual is a billion times smaller than the error); the
+    factorization is exact to cond(H) · 1e-16. The polished step is kept only if it satisfies
+    every bound (to 1e-9: the configuration is clipped to the limits after the step anyway);
+    otherwise, or when the factorization fails, the QP's x is.
     """
     if z is None or not z.any():
-        polished = np.linalg.solve(H, -g_vec)
+        _, polished, info = _dposv(H, -g_vec)
     else:
         active = z != 0.0
         fixed = iv[active]
@@ -318,7 +320,9 @@ def _polish(
         K[:, fixed] = 0.0
         K[fixed, fixed] = 1.0
         rhs[fixed] = values
-        polished = np.linalg.solve(K, rhs)
+        _, polished, info = _dposv(K, rhs)
+    if info != 0:  # not positive definite to working precision
+        return x
     if lower is not None:
         step = polished[iv]
         if (step < lower - _POLISH_SLACK).any() or (step > upper + _POLISH_SLACK).any():
