@@ -23,7 +23,8 @@ def test_all_names_resolve_and_are_sorted() -> None:
 def test_every_error_is_a_pinarm_error() -> None:
     for name in pinarm.__all__:
         obj = getattr(pinarm, name)
-        if isinstance(obj, type) and issubclass(obj, Exception):
+        # warnings (LimitWarning) are Exception subclasses too, but not errors
+        if isinstance(obj, type) and issubclass(obj, Exception) and not issubclass(obj, Warning):
             assert issubclass(obj, pinarm.PinarmError)
 
 
