@@ -8,6 +8,8 @@ same start:
 
 * ``pinarm``: ``pinarm.ik.solve`` as a user calls it (time budget 20 ms, random restarts);
 * ``pinarm, one start``: the same with ``max_restarts=0``: the local solver alone;
+* ``pinarm, 100 ms budget``: the same with five times the time budget (what the default
+  budget cuts off on a loaded machine);
 * ``pink, one start`` (when ``pin-pink`` is installed: the ``bench`` extra): pink's
   differential IK, one ``FrameTask`` (position and orientation costs 1), its
   ``ConfigurationLimit`` (the URDF position limits), ``solve_ik`` with proxsuite's proxqp
@@ -160,6 +162,7 @@ def _robot(bench: Benchmark, name: str, n: int, rounds: int, pink: Any) -> None:
     solvers: dict[str, Callable[..., Outcome]] = {
         "pinarm": pinarm_solver(robot),
         "pinarm, one start": pinarm_solver(robot, max_restarts=0),
+        "pinarm, 100 ms budget": pinarm_solver(robot, time_budget=0.1),
     }
     if pink is not None:
         solvers["pink, one start"] = pink_solver(robot, pink)
@@ -325,19 +328,29 @@ def report(data: dict[str, Any]) -> str:
 def _statements(data: dict[str, Any]) -> list[str]:
     fmt = harness.fmt_ns
     lines = []
+    machine = data.get("machine", {})
+    start, end = machine.get("load_average_at_start"), machine.get("load_average")
+    if start and end:
+        lines.append(
+            f"- The time budget is wall time: the machine's load average (1 min) went from "
+            f"{start[0]:.1f} to {end[0]:.1f} during the run, on "
+            f"{machine.get('cores_available', machine.get('cores', '?'))} available cores; "
+            "the `100 ms budget` rows show what the default budget cut off."
+        )
     for name in ROBOTS:
         entry = data["extra"].get(name)
         if entry is None:
             continue
         v = entry["variants"]
-        main, one = v["pinarm"], v["pinarm, one start"]
+        main, one, longer = v["pinarm"], v["pinarm, one start"], v["pinarm, 100 ms budget"]
         text = (
             f"- `{name}`: from one start the local solver reaches {one['success_percent']:.0f} % "
             f"(the issue's local solvers {min(ISSUE_SUCCESS[name].values())}–"
             f"{max(ISSUE_SUCCESS[name].values())} %); with restarts "
             f"{main['success_percent']:.1f} % in a median {fmt(main['median_ns'])} "
             f"(p95 {fmt(main['p95_ns'])}, {main['mean_restarts']:.2f} restarts on average), "
-            f"{fmt(main['per_iteration_ns'])} per iteration"
+            f"{fmt(main['per_iteration_ns'])} per iteration; with a 100 ms budget "
+            f"{longer['success_percent']:.1f} %"
         )
         pink = v.get("pink, one start")
         if pink is not None:

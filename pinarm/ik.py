@@ -13,9 +13,10 @@ One step, at configuration q with frame placement ``oMf`` and target ``oMt``:
   the translational Jacobian in the base axes;
 - the step δq minimizes ½‖e + J_e δq‖² + ½ λ ‖δq‖², λ = 10⁻² ‖e‖² + 10⁻⁹ (Levenberg–Marquardt
   damping on the error: T. Sugihara, "Solvability-unconcerned inverse kinematics by the
-  Levenberg–Marquardt method", IEEE T-RO 27(5), 2011, eq. (20)), subject to
+  Levenberg–Marquardt method", IEEE T-RO 27(5), 2011), subject to
   lower − q <= δq <= upper − q for every joint with position limits (the differential-IK bounds
-  of pink), a proxsuite QP (:class:`pinarm.qp.DenseQP`);
+  of pink): a proxsuite QP (:class:`pinarm.qp.DenseQP`), whose answer is then solved exactly on
+  the bounds it found active (:func:`_polish`);
 - q ← integrate(q, δq) (``pinocchio.integrate``: unbounded revolute joints stored as (cos, sin)
   stay on their circle), the bounded coordinates clipped to their limits.
 
@@ -49,10 +50,11 @@ MAX_STEPS = 30
 #: A start is abandoned when its error has not fallen below STALL × its value PATIENCE steps ago.
 PATIENCE = 4
 STALL = 0.5
-# The step QP's tolerances: absolute 1e-14 and relative 1e-6, so that the step stays accurate
-# when the error, and with it the QP's linear term, is tiny (an absolute 1e-10 stopped the
-# convergence at about 1e-7 near singular targets); at most 100 proxsuite iterations a step
-# (with 1000, a badly conditioned step could take milliseconds; its x is still a useful step).
+# The step QP's tolerances: absolute 1e-14 and relative 1e-6, so that the QP's active set stays
+# right when the error, and with it the QP's linear term, is tiny (its default absolute 1e-10
+# alone, before the polish existed, stopped the convergence at about 1e-7 near singular
+# targets); at most 100 proxsuite iterations a step (with 1000, a badly conditioned step could
+# take milliseconds; its x is still a useful step).
 _QP_EPS_ABS = 1e-14
 _QP_EPS_REL = 1e-6
 _QP_MAX_ITER = 100
@@ -216,7 +218,9 @@ def solve(
     k = iq.size
     q = _start(robot, q0, limits)
 
-    identity = np.eye(model.nv)
+    diagonal = slice(None, None, model.nv + 1)  # H.flat[diagonal]: H's diagonal
+    if iq.tolist() == list(range(model.nq)):  # every coordinate bounded: views, not copies
+        iq = slice(None)
     p_t, R_t = oMt.translation, oMt.rotation
     local = pin.ReferenceFrame.LOCAL
     aligned = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -260,7 +264,8 @@ def solve(
         else:
             J = -pin.Jlog6(iMd.inverse()) @ pin.computeFrameJacobian(model, data, q, fid, local)
         Jte = J.T @ e
-        H = J.T @ J + (DAMPING * error * error + DAMPING_FLOOR) * identity
+        H = J.T @ J
+        H.flat[diagonal] += DAMPING * error * error + DAMPING_FLOOR
         if k:
             lower_step, upper_step = lower - q[iq], upper - q[iq]
             if qp.initialized:

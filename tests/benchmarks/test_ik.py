@@ -17,7 +17,7 @@ def test_short_ik_benchmark_and_its_report(tmp_path):
     entry = data["extra"]["ur5"]
     assert entry["targets"] == 6 and entry["nq"] == 6
     variants = entry["variants"]
-    assert {"pinarm", "pinarm, one start"} <= set(variants)
+    assert {"pinarm", "pinarm, one start", "pinarm, 100 ms budget"} <= set(variants)
     for summary in variants.values():
         assert summary["solves"] == 6 and len(summary["times_us"]) == 6
         assert 0.0 <= summary["success_percent"] <= 100.0
