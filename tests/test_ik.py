@@ -17,15 +17,10 @@ BUDGET = 2.0
 
 
 def reachable(r, n: int, seed: int) -> list[np.ndarray]:
-    """n configurations within the limits, angles clipped to ±3 rad (the benchmark's targets)."""
+    """n configurations within the limits, angles clipped to ±3 rad (the benchmark's targets;
+    a clip leaves the (cos, sin) pairs of unbounded joints as they are)."""
     rng = np.random.default_rng(seed)
-    limits = ik.position_limits(r)
-    out = []
-    for _ in range(n):
-        q = r.random_configuration(rng)
-        q[limits.iq] = np.clip(q[limits.iq], -3.0, 3.0)
-        out.append(q)
-    return out
+    return [np.clip(r.random_configuration(rng), -3.0, 3.0) for _ in range(n)]
 
 
 def raw_placement(r, q: np.ndarray, frame: str | None = None) -> pin.SE3:
