@@ -50,13 +50,14 @@ MAX_STEPS = 30
 #: A start is abandoned when its error has not fallen below STALL × its value PATIENCE steps ago.
 PATIENCE = 4
 STALL = 0.5
-# The step QP's tolerances: absolute 1e-14 and relative 1e-6, so that the QP's active set stays
-# right when the error, and with it the QP's linear term, is tiny (its default absolute 1e-10
-# alone, before the polish existed, stopped the convergence at about 1e-7 near singular
-# targets); at most 100 proxsuite iterations a step (with 1000, a badly conditioned step could
-# take milliseconds; its x is still a useful step).
-_QP_EPS_ABS = 1e-14
-_QP_EPS_REL = 1e-6
+# The step QP's tolerances: the polish (:func:`_polish`) makes the step exact on the QP's active
+# set, so the QP is asked for little more than that set: absolute 1e-9, relative 1e-2 (on 300
+# targets per arm: mean proxsuite iterations 1.2 instead of 3.1 with 1e-14 / 1e-6, about 11 %
+# less time per step, the same successes and step counts); a step that leaves the bounds by up
+# to that tolerance is clipped with the configuration. At most 100 proxsuite iterations a step
+# (with 1000, a badly conditioned step could take milliseconds; its x is still a useful step).
+_QP_EPS_ABS = 1e-9
+_QP_EPS_REL = 1e-2
 _QP_MAX_ITER = 100
 _POLISH_SLACK = 1e-9
 _SQRT2 = math.sqrt(2.0)
