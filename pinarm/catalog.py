@@ -64,6 +64,10 @@ class RobotInfo:
             configuration values (one per configuration coordinate of the joint).
         notes: how the parameters were chosen, and known deviations from the source.
         bundled: whether the robot ships with pinarm.
+        urdf_limits: whether the URDF's ``<limit>`` values are the robot's limits. ``False``
+            for the textbook robots, whose sources give no joint or actuator limits: their
+            URDFs carry placeholder values only because the format requires them, and
+            :attr:`pinarm.Robot.limits` then declares none.
     """
 
     name: str
@@ -83,6 +87,7 @@ class RobotInfo:
     locked_joints: tuple[tuple[str, tuple[float, ...]], ...] = ()
     notes: str = ""
     bundled: bool = False
+    urdf_limits: bool = True
 
     def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
         # MappingProxyType does not pickle: send plain dicts, wrap them again on arrival.
@@ -205,6 +210,11 @@ def _bundled_info(name: str, entry: Mapping[str, Any], folder: Path) -> RobotInf
         raise MetadataError(f"robots.toml {where} gravity: expected 3 numbers, got {gravity}")
     parameters = {k: float(v) for k, v in entry.get("parameters", {}).items()}
     actuated = entry.get("actuated")
+    urdf_limits = entry.get("urdf_limits", True)
+    if not isinstance(urdf_limits, bool):
+        raise MetadataError(
+            f"robots.toml {where} urdf_limits: expected true or false, got {urdf_limits!r}"
+        )
     return RobotInfo(
         name=name,
         urdf=folder / entry["urdf"],
@@ -223,6 +233,7 @@ def _bundled_info(name: str, entry: Mapping[str, Any], folder: Path) -> RobotInf
         ),
         notes=entry.get("notes", ""),
         bundled=True,
+        urdf_limits=urdf_limits,
     )
 
 

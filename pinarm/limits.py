@@ -73,19 +73,20 @@ def coordinate_names(model: pin.Model) -> tuple[tuple[str, ...], tuple[str, ...]
     return tuple(q_names), tuple(v_names)
 
 
-def joint_limits(model: pin.Model) -> JointLimits:
-    """The :class:`JointLimits` of a ``pin.Model`` built from a URDF."""
+def joint_limits(model: pin.Model, declared: bool = True) -> JointLimits:
+    """The :class:`JointLimits` of a ``pin.Model`` built from a URDF; with ``declared=False``
+    (a URDF whose ``<limit>`` values are placeholders) every limit is undeclared."""
     lower = np.array(model.lowerPositionLimit, dtype=np.float64)
     upper = np.array(model.upperPositionLimit, dtype=np.float64)
     scalar_q = np.zeros(model.nq, dtype=bool)
     for jid in range(1, model.njoints):
         if model.nqs[jid] == 1 and model.nvs[jid] == 1:
             scalar_q[model.idx_qs[jid]] = True
-    position = scalar_q & np.isfinite(lower) & np.isfinite(upper) & (lower < upper)
+    position = scalar_q & np.isfinite(lower) & np.isfinite(upper) & (lower < upper) & declared
     velocity = np.array(model.velocityLimit, dtype=np.float64)
     effort = np.array(model.effortLimit, dtype=np.float64)
-    velocity_declared = np.isfinite(velocity) & (velocity > 0)
-    effort_declared = np.isfinite(effort) & (effort > 0)
+    velocity_declared = np.isfinite(velocity) & (velocity > 0) & declared
+    effort_declared = np.isfinite(effort) & (effort > 0) & declared
     q_names, v_names = coordinate_names(model)
     return JointLimits(
         lower=frozen(np.where(position, lower, -np.inf)),

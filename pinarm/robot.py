@@ -196,8 +196,9 @@ class Robot:
     @functools.cached_property
     def limits(self) -> JointLimits:
         """The URDF's position, velocity and effort limits and which of them it declares
-        (:class:`pinarm.limits.JointLimits`)."""
-        return joint_limits(self.model)
+        (:class:`pinarm.limits.JointLimits`); none for a robot whose metadata says its URDF's
+        ``<limit>`` values are placeholders (``urdf_limits = false``: the textbook robots)."""
+        return joint_limits(self.model, declared=self.info.urdf_limits)
 
     @property
     def masses(self) -> np.ndarray:
