@@ -215,8 +215,9 @@ def solve(
     rng = np.random.default_rng(rng)
     work = _workspace(robot)
     limits, qp, selection = work.limits, work.qp, work.selection
+    iq: np.ndarray | slice
     iq, lower, upper = limits.iq, limits.lower, limits.upper
-    k = iq.size
+    k = limits.iq.size
     q = _start(robot, q0, limits)
 
     diagonal = slice(None, None, model.nv + 1)  # H.flat[diagonal]: H's diagonal
@@ -263,6 +264,7 @@ def solve(
         if position_only:
             J = pin.computeFrameJacobian(model, data, q, fid, aligned)[:3]
         else:
+            assert iMd is not None  # the full pose error carries the error placement
             J = -pin.Jlog6(iMd.inverse()) @ pin.computeFrameJacobian(model, data, q, fid, local)
         Jte = J.T @ e
         H = J.T @ J
@@ -317,6 +319,7 @@ def _polish(
     if z is None or not z.any():
         _, polished, info = _dposv(H, -g_vec)
     else:
+        assert lower is not None and upper is not None  # multipliers come with bounds
         active = z != 0.0
         fixed = iv[active]
         values = np.where(z[active] > 0.0, upper[active], lower[active])
@@ -329,7 +332,7 @@ def _polish(
         _, polished, info = _dposv(K, rhs)
     if info != 0:  # not positive definite to working precision
         return x
-    if lower is not None:
+    if lower is not None and upper is not None:
         step = polished[iv]
         if (step < lower - _POLISH_SLACK).any() or (step > upper + _POLISH_SLACK).any():
             return x

@@ -18,6 +18,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.interpolate import make_interp_spline
 
 from pinarm.errors import InputError
@@ -355,8 +356,8 @@ class Waypoints(Reference):
 
     def __init__(
         self,
-        times: Sequence[float] | np.ndarray,
-        positions: Sequence[Sequence[float]] | np.ndarray,
+        times: ArrayLike,
+        positions: ArrayLike,
         kind: str = "quintic",
     ) -> None:
         if kind not in self.KINDS:

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import warnings
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -33,7 +34,7 @@ import pinarm
 from pinarm import ik
 from pinarm.control import ComputedTorque, Quintic, RedundancyController, TipTask, Waypoints
 from pinarm.errors import LimitWarning
-from pinarm.examples.report import Motion, Report, computed
+from pinarm.examples.report import Motion, Report, computed, tip_positions
 from pinarm.sim import Trajectory, simulate
 
 KEY = "panda_reach"
@@ -52,7 +53,7 @@ TASK_KP, TASK_KD, NULL_KV = 100.0, 20.0, 10.0
 SETTLE = 0.5  # simulated time after each reference ends [s]
 DT = 2e-3  # [s]
 ZOOM = 0.15  # the effort figure's close-up of the high-gain start [s]
-IK_OPTIONS = {"time_budget": 1.0, "max_restarts": 50, "rng": 0}  # reproducible answers
+IK_OPTIONS: dict[str, Any] = {"time_budget": 1.0, "max_restarts": 50, "rng": 0}  # reproducible
 
 
 def effort_ratio(trajectory: Trajectory, effort: np.ndarray) -> np.ndarray:
@@ -110,7 +111,7 @@ def _figures(
         )
     made.append(
         plots.tip_path(
-            line.tip,
+            tip_positions(line),
             out / "line_tip_path.png",
             desired=line_desired,
             title="workspace computed torque: tip path pre-grasp → grasp",
@@ -119,7 +120,7 @@ def _figures(
     made.append(
         plots.task_tracking(
             line.t,
-            line.tip,
+            tip_positions(line),
             line_desired,
             out / "line_tip_error.png",
             title="workspace computed torque: tip error along the line",
@@ -136,7 +137,9 @@ def _effort_figure(robot: pinarm.Robot, runs: dict[str, Trajectory], path: Path)
     import matplotlib.pyplot as plt
 
     effort = robot.limits.effort
-    panels = [(name, trajectory, None) for name, trajectory in runs.items()]
+    panels: list[tuple[str, Trajectory, float | None]] = [
+        (name, trajectory, None) for name, trajectory in runs.items()
+    ]
     panels.append(("high_gains", runs["high_gains"], ZOOM))
     fig, axes = plt.subplots(len(panels), 1, figsize=(6.4, 7.6))
     for ax, (name, trajectory, window) in zip(axes, panels, strict=True):
@@ -225,8 +228,9 @@ def run(out: Path | None = None) -> Report:
             limits="saturate",
         )
     line_desired = np.array([line_reference(t)[0] for t in line.t])
-    on_line = line_distance(line.tip, pre.translation, grasp.translation)
-    arrival = float(np.linalg.norm(line.tip[-1] - grasp.translation))
+    line_tip = tip_positions(line)
+    on_line = line_distance(line_tip, pre.translation, grasp.translation)
+    arrival = float(np.linalg.norm(line_tip[-1] - grasp.translation))
     hand = robot.frame_placement(line.q[-1])[:3, :3]
     turned = float(np.linalg.norm(pin.log3(hand.T @ DOWN)))
 
