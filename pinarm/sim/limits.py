@@ -146,7 +146,9 @@ class PlantLimits:
 
         Args:
             t: sample times [s], shape (N,).
-            Q, V, TAU: the samples, shapes (N, nq), (N, nv), (N, nu); NaN rows are skipped.
+            Q: configurations, shape (N, nq); rows with NaN are skipped (also in V, TAU).
+            V: velocities, shape (N, nv).
+            TAU: efforts, shape (N, nu).
         """
         found: list[LimitViolation] = []
         for kind, X in (("position", Q), ("velocity", V), ("effort", TAU)):
