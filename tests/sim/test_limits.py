@@ -3,6 +3,7 @@ ignore) checked against the samples by an independent numpy scan."""
 
 from __future__ import annotations
 
+import functools
 import warnings
 from pathlib import Path
 
@@ -11,6 +12,7 @@ import pytest
 from helpers import robot
 
 import pinarm
+from pinarm import catalog
 from pinarm.control import ComputedTorque, Sinusoid
 from pinarm.errors import InputError, LimitWarning, SimulationError, UnknownNameError
 from pinarm.sim import simulate
@@ -33,6 +35,14 @@ MIXED_URDF = f"""<?xml version="1.0"?>
     <axis xyz="0 0 1"/><limit lower="-0.1" upper="0.2" effort="30" velocity="0.5"/></joint>
 </robot>
 """
+
+
+@functools.cache
+def limited(name: str) -> pinarm.Robot:
+    """A bundled robot's URDF loaded as a user's file, so that its <limit> values count (the
+    bundled robot itself declares none: robots.toml urdf_limits = false)."""
+    info = catalog.info(name)
+    return pinarm.load(info.urdf, gravity=info.gravity)
 
 
 @pytest.fixture(scope="module")
@@ -134,14 +144,14 @@ def test_undeclared_limits_are_never_warned(mixed: pinarm.Robot) -> None:
 
 
 def test_a_motion_within_the_limits_has_no_records() -> None:
-    r = robot("planar_2r")
+    r = limited("planar_2r")
     trajectory, caught = collect(simulate, r, None, [0.1, 0.2], [0.0, 0.0], 0.2, 1e-3)
     assert caught == [] and trajectory.limit_violations == ()
 
 
 # ------------------------------------------------------------------------ saturate
 def test_saturate_clips_to_the_urdf_efforts_as_torque_limits_does() -> None:
-    r = robot("planar_2r_point_mass")
+    r = limited("planar_2r_point_mass")
 
     def strong(t, q, v):
         return np.array([500.0, -350.0])
@@ -160,7 +170,7 @@ def test_saturate_clips_to_the_urdf_efforts_as_torque_limits_does() -> None:
 
 # ----------------------------------------------------------------------------- stop
 def test_stop_ends_at_the_first_violation_with_the_partial_trajectory() -> None:
-    r = robot("prr")  # q1 prismatic within ±1 m
+    r = limited("prr")  # q1 prismatic within ±1 m
 
     def lift(t, q, v):
         return np.array([120.0, 0.0, 0.0])
@@ -182,7 +192,7 @@ def test_stop_ends_at_the_first_violation_with_the_partial_trajectory() -> None:
 
 
 def test_stop_on_an_effort_keeps_the_sample_that_exceeded() -> None:
-    r = robot("planar_2r")
+    r = limited("planar_2r")
 
     def late(t, q, v):
         return np.array([0.0 if t < 0.1995 else 250.0, 0.0])  # beyond 200 N m from t = 0.2 s
@@ -199,7 +209,7 @@ def test_stop_on_an_effort_keeps_the_sample_that_exceeded() -> None:
 
 
 def test_ignore_keeps_the_records_and_emits_nothing() -> None:
-    r = robot("planar_2r_point_mass")
+    r = limited("planar_2r_point_mass")
 
     def strong(t, q, v):
         return np.array([500.0, 0.0])
@@ -212,7 +222,7 @@ def test_ignore_keeps_the_records_and_emits_nothing() -> None:
 
 # ---------------------------------------------------------------------------- errors
 def test_bad_policies_are_refused() -> None:
-    r = robot("planar_2r")
+    r = limited("planar_2r")
     with pytest.raises(UnknownNameError, match="saturate"):
         simulate(r, None, [0.0, 0.0], [0.0, 0.0], 0.01, 1e-3, limits="saturat")
     with pytest.raises(InputError) as info:
@@ -221,3 +231,13 @@ def test_bad_policies_are_refused() -> None:
     with pytest.raises(InputError) as info:
         simulate(r, None, [0.0, 0.0], [0.0, 0.0], 0.01, 1e-3, torque_limits="urdf_limits")
     assert info.value.argument == "torque_limits"
+
+
+def test_textbook_robots_declare_no_limits_so_their_laws_run_unwarned() -> None:
+    r = robot("planar_2r_point_mass")
+    assert not r.limits.any_declared and np.isinf(r.limits.effort).all()
+    assert limited("planar_2r_point_mass").limits.effort_declared.all()
+    law = ComputedTorque(r, Sinusoid([1.0, 0.5]), Kp=400.0, Kv=40.0)
+    trajectory, caught = collect(simulate, r, law, [0.0, 0.0], [0.0, 0.0], 0.5, 1e-3)
+    assert np.abs(trajectory.tau).max() > 200.0  # beyond the URDF's placeholder 200 N m
+    assert not caught and trajectory.limit_violations == ()
