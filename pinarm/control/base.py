@@ -115,6 +115,34 @@ def force_element_function(
     return force_function(robot.force_elements)
 
 
+def _rebuild(cls: type, args: tuple[Any, ...], kwargs: dict[str, Any]) -> Any:
+    return cls(*args, **kwargs)
+
+
+class Rebuilt:
+    """Pickles as its class and constructor arguments, so that the copy is built anew.
+
+    Controllers hold a Pinocchio ``Data``, closures of their fast paths and solver objects
+    (proxsuite) that must not be shared between threads and do not all pickle. A pickled
+    controller is therefore its constructor call: unpickling (and ``copy.deepcopy``) runs the
+    constructor again on the unpickled arguments, which gives the copy its own Robot (a fresh
+    ``Data``, see ``Robot.__reduce__``) and its own solver; state of past calls (``last``, a QP's
+    warm start) is not carried over. The arguments must pickle themselves (references of
+    :mod:`pinarm.control.references` do; a lambda does not).
+    """
+
+    _arguments: tuple[tuple[Any, ...], dict[str, Any]]
+
+    def __new__(cls, *args: Any, **kwargs: Any) -> Any:
+        self = super().__new__(cls)
+        self._arguments = (args, kwargs)
+        return self
+
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
+        args, kwargs = self._arguments
+        return (_rebuild, (type(self), args, kwargs))
+
+
 def checked_state(model: pin.Model, q: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
     """q, shape (nq,), and v, shape (nv,), checked for ``model`` (q normalized where nq ≠ nv).
 
@@ -128,10 +156,10 @@ def checked_state(model: pin.Model, q: Any, v: Any) -> tuple[np.ndarray, np.ndar
     return q, v
 
 
-class JointSpaceController:
+class JointSpaceController(Rebuilt):
     """Shared state of the joint-space laws: the robot, its model and data, the actuation.
 
-    Subclasses compute a generalized force of shape (nv,) and return ``self._actuated(f)``.
+    They pickle as their constructor call (:class:`Rebuilt`). Subclasses compute a generalized force of shape (nv,) and return ``self._actuated(f)``.
     """
 
     def __init__(self, robot: Robot) -> None:

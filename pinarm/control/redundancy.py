@@ -39,6 +39,7 @@ import pinocchio as pin
 
 from pinarm.control.base import (
     JointSpaceController,
+    Rebuilt,
     checked_state,
     force_element_function,
     gain_matrix,
@@ -77,7 +78,7 @@ class Task(Protocol):
     def kinematics(self, q: np.ndarray, v: np.ndarray) -> TaskKinematics: ...
 
 
-class TipTask:
+class TipTask(Rebuilt):
     """Some coordinates of a frame's position (default: the tip) in the base frame.
 
     Args:
@@ -217,7 +218,7 @@ class TaskAccelerationResult(NamedTuple):
     method: str
 
 
-class TaskAccelerationQP:
+class TaskAccelerationQP(Rebuilt):
     """The task-acceleration QP of the module docstring, built once and re-solved warm-started.
 
     Args:
