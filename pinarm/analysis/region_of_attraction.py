@@ -3,66 +3,39 @@
 Each initial state of a grid or a random sample is simulated with :func:`pinarm.sim.simulate`
 for ``t_final`` seconds; it counts as attracted when its final state lies within ``tol`` of the
 equilibrium (‖x(t_final) − x̄‖∞, angle errors wrapped to [−π, π) where ``wrap`` says so), and
-as not attracted when it ends farther or the simulation fails (divergence, a singular M).
+as not attracted when it ends farther or its motion diverges (non-finite or overflowing state,
+acceleration or efforts, a singular M(q)). Every other failure is an error of the set-up and
+reaches the caller: a wrong argument or integrator name, a controller that returns a wrong shape
+or raises (the :class:`~pinarm.errors.SimulationError` chained to its exception).
 
-The simulations run on any :class:`concurrent.futures.Executor`: by default a
-``ProcessPoolExecutor`` with ``min(2, os.cpu_count())`` workers, created and shut down here;
-a ``ThreadPoolExecutor``, Dask's ``Client.get_executor()`` or another executor with
-``submit(fn, *args) -> future`` (``future.result()``) may be passed instead, and is left open.
-Work is sent in batches (``batch_size`` initial states per task). For process-based executors
-the robot and the controller are pickled: the robot travels as its Pinocchio model, metadata
-and force elements and is rebuilt in the worker; the controller must be picklable (a
-module-level class such as :class:`pinarm.analysis.StateFeedback`, not a lambda). Every batch
-builds its own Robot, so threads never share a ``pin.Data``; the controller object itself is
-shared by threads and must not keep per-call state.
+The simulations run on an executor, in chunks of initial states (:mod:`pinarm.analysis.sweep`):
+``"serial"``, a ``concurrent.futures`` executor, a ``distributed.Client`` or its executor, or
+by default a process pool of ``min(2, os.cpu_count())`` workers. Each task simulates its chunk on
+its own copy of the robot and of the controller; for executors that leave the process the
+controller must pickle (pinarm's controllers and :class:`pinarm.analysis.StateFeedback` do; a
+lambda does not). The result does not depend on the executor nor on the chunking.
 
 A rich progress bar is shown only with ``progress=True``.
 """
 
 from __future__ import annotations
 
-import concurrent.futures
-import dataclasses
-import os
-import pickle
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 
-from pinarm.catalog import RobotInfo
-from pinarm.errors import InputError, PinarmError
-from pinarm.force_elements import ForceElements
+from pinarm.analysis.sweep import diverged, private_copy, run_chunks
+from pinarm.errors import InputError, SimulationError
 from pinarm.robot import Robot
+from pinarm.sim.integrators import integrator_named
 from pinarm.validation import describe, floats, scalar, vector
 
 
 @dataclass(frozen=True)
-class _PortableRobot:
-    """What rebuilds a Robot in another process (Robot's metadata holds unpicklable proxies)."""
-
-    model: pin.Model
-    info: RobotInfo
-    force_elements: ForceElements
-
-    @classmethod
-    def of(cls, robot: Robot) -> _PortableRobot:
-        info = dataclasses.replace(
-            robot.info,
-            parameters=dict(robot.info.parameters),
-            configurations={k: tuple(v) for k, v in robot.info.configurations.items()},
-        )
-        return cls(robot.model, info, robot.force_elements)
-
-    def build(self) -> Robot:
-        return Robot(self.model.copy(), self.info, self.force_elements)
-
-
-@dataclass(frozen=True)
 class _Job:
-    robot: _PortableRobot
+    robot: Robot
     controller: Callable[[float, np.ndarray, np.ndarray], np.ndarray]
     x_eq: np.ndarray
     wrap: np.ndarray
@@ -80,25 +53,21 @@ def _error(job: _Job, x: np.ndarray) -> float:
 
 
 def _run_batch(job: _Job, states: np.ndarray) -> list[float]:
-    """Final errors ‖x(t_final) − x̄‖∞ of a batch (inf where the simulation failed)."""
+    """Final errors ‖x(t_final) − x̄‖∞ of a chunk (inf where the motion diverged)."""
     from pinarm.sim import simulate
 
-    robot = job.robot.build()
+    robot, controller = private_copy(job.robot, job.controller)
     nq = robot.nq
     out = []
     for x0 in states:
         try:
             with np.errstate(all="ignore"):  # diverging samples overflow before they are caught
                 traj = simulate(
-                    robot,
-                    job.controller,
-                    x0[:nq],
-                    x0[nq:],
-                    job.t_final,
-                    job.dt,
-                    integrator=job.integrator,
+                    robot, controller, x0[:nq], x0[nq:], job.t_final, job.dt, job.integrator
                 )
-        except PinarmError:
+        except SimulationError as exc:
+            if not diverged(exc):
+                raise
             out.append(float("inf"))
             continue
         x_end = np.concatenate([traj.q[-1], traj.v[-1]])
@@ -191,8 +160,8 @@ def region_of_attraction(
     wrap: Any = None,
     scale: Any = None,
     integrator: str = "rk4",
-    executor: concurrent.futures.Executor | None = None,
-    batch_size: int = 8,
+    executor: Any = None,
+    batch_size: int | None = None,
     progress: bool = False,
 ) -> RegionOfAttraction:
     """Simulate every initial state in ``samples`` and report which ones reach ``x_eq``.
@@ -207,10 +176,20 @@ def region_of_attraction(
         tol: attraction tolerance on ‖x(t_final) − x̄‖∞.
         wrap: mask of length nq: angle coordinates whose error is wrapped (default none).
         scale: per-coordinate scale for ``radius`` (default ones).
-        executor: where to run (default: a process pool of min(2, cpu) workers).
-        batch_size: initial states per submitted task.
+        executor: where to run: ``"serial"``, a ``concurrent.futures.Executor``, a
+            ``distributed.Client`` (or its ``get_executor()``); default None: a process pool of
+            min(2, cpu) workers, shut down at the end.
+        batch_size: initial states per task; None: four tasks per worker.
         progress: show a rich progress bar.
+
+    Raises:
+        InputError: a wrong argument, a controller that cannot travel to the tasks, or one
+            returning a wrong shape.
+        UnknownNameError: an unknown integrator.
+        SimulationError: a simulation that stopped on an error of the controller (chained to it).
     """
+    if not isinstance(robot, Robot):
+        raise InputError("robot", "a pinarm.Robot (see pinarm.load)", describe(robot))
     if robot.nq != robot.nv:
         raise InputError("robot", "a robot with nq = nv", f"nq = {robot.nq}, nv = {robot.nv}")
     n = 2 * robot.nv
@@ -223,8 +202,7 @@ def region_of_attraction(
     t_final = scalar(t_final, "t_final", positive=True)
     dt = scalar(dt, "dt", positive=True)
     tol = scalar(tol, "tol", positive=True)
-    if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
-        raise InputError("batch_size", "an integer >= 1", describe(batch_size))
+    integrator_named(integrator)
     if not callable(controller):
         raise InputError(
             "controller", "a callable controller(t, q, v) -> tau", describe(controller)
@@ -233,41 +211,17 @@ def region_of_attraction(
     if w.size not in (0, robot.nq):
         raise InputError("wrap", f"a mask of length {robot.nq}", describe(wrap))
     sc = np.ones(n) if scale is None else np.array(vector(scale, n, "scale"))
-    job = _Job(_PortableRobot.of(robot), controller, x_eq, w, t_final, dt, integrator)
-    owned = executor is None
-    if owned:
-        executor = concurrent.futures.ProcessPoolExecutor(max_workers=min(2, os.cpu_count() or 1))
-    if isinstance(executor, concurrent.futures.ProcessPoolExecutor):
-        try:
-            pickle.dumps(controller)
-        except (pickle.PicklingError, TypeError, AttributeError) as exc:
-            if owned:
-                executor.shutdown()
-            raise InputError(
-                "controller",
-                "a picklable controller for a process pool",
-                describe(controller),
-                f"{exc}; use a module-level class (e.g. pinarm.analysis.StateFeedback) or pass "
-                "executor=concurrent.futures.ThreadPoolExecutor()",
-            ) from None
-    batches = [states[i : i + batch_size] for i in range(0, states.shape[0], batch_size)]
-    errors: list[float] = []
-    try:
-        futures = [executor.submit(_run_batch, job, batch) for batch in batches]
-        if progress:
-            from rich.progress import Progress
-
-            with Progress(transient=True) as bar:
-                task = bar.add_task("region of attraction", total=states.shape[0])
-                for future, batch in zip(futures, batches, strict=True):
-                    errors.extend(future.result())
-                    bar.advance(task, batch.shape[0])
-        else:
-            for future in futures:
-                errors.extend(future.result())
-    finally:
-        if owned:
-            executor.shutdown()
+    job = _Job(robot, controller, x_eq, w, t_final, dt, integrator)
+    errors = run_chunks(
+        _run_batch,
+        job,
+        states,
+        controller=controller,
+        executor=executor,
+        batch_size=batch_size,
+        progress=progress,
+        label="region of attraction",
+    )
     final = np.array(errors)
     attracted = final <= tol
     return RegionOfAttraction(

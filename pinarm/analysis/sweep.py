@@ -1,0 +1,190 @@
+"""Many closed-loop simulations on an executor: what travels to the workers, how work is split.
+
+The sweeps of :mod:`pinarm.analysis` (:func:`~pinarm.analysis.region_of_attraction`,
+:func:`~pinarm.analysis.monte_carlo`) cut their samples into chunks and run one task per chunk on
+an executor:
+
+* ``"serial"``: in this process, one chunk after the other;
+* any :class:`concurrent.futures.Executor` (``ProcessPoolExecutor``, ``ThreadPoolExecutor``,
+  Dask's ``Client.get_executor()``), or anything with ``submit(fn, *args) -> future``;
+* a ``distributed.Client`` (the ``dask`` extra): its executor, tasks not deduplicated by hash;
+* None: a ``ProcessPoolExecutor`` of ``min(2, os.cpu_count())`` workers, created and shut down
+  here (an executor that is passed in is left open).
+
+What travels with each task is the chunk's samples and one :class:`Job`: the robot as its
+Pinocchio model, metadata and force elements (``Robot.__reduce__``; the worker builds a Robot with
+its own ``Data``), the controller (pickled: pinarm's controllers pickle as their constructor
+call, see :class:`pinarm.control.base.Rebuilt`) and the sweep's settings. Every task works on its
+own copy of the robot and of the controller, so threads never share a ``pin.Data``, a solver or a
+controller's state.
+
+The default chunking makes four tasks per worker: enough to balance the load, few enough that
+the per-task cost (pickling the job, rebuilding robot and controller, scheduling; about a
+millisecond, a few with Dask) stays far below the simulations a task runs (see
+``benchmarks/sweeps.py``). The results do not depend on the chunking nor on the executor.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import copy
+import math
+import os
+import pickle
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from pinarm.errors import InputError, SimulationError, SingularityError
+from pinarm.robot import Robot
+from pinarm.validation import describe
+
+#: Tasks per worker of the default chunking.
+TASKS_PER_WORKER = 4
+
+
+def private_copy(robot: Robot, controller: Any) -> tuple[Robot, Any]:
+    """A Robot with its own ``Data`` and a copy of ``controller`` (deep: its own robot and Data;
+    a plain function is its own copy)."""
+    return Robot(robot.model.copy(), robot.info, robot.force_elements), copy.deepcopy(controller)
+
+
+def diverged(exc: SimulationError) -> bool:
+    """True when the simulation stopped because the motion diverged (non-finite or overflowing
+    state, acceleration or efforts, or a singular M(q) met by the articulated-body algorithm),
+    False when it stopped on an error of the controller (chained to it)."""
+    cause = exc.__cause__
+    return cause is None or (isinstance(cause, SingularityError) and cause.quantity == "M(q)")
+
+
+class _Serial(concurrent.futures.Executor):
+    """Runs each task when it is submitted, in this process."""
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Any:
+        future: concurrent.futures.Future = concurrent.futures.Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except BaseException as exc:
+            future.set_exception(exc)
+        return future
+
+
+def _is_dask_client(executor: Any) -> bool:
+    return type(executor).__module__.startswith("distributed") and hasattr(
+        executor, "get_executor"
+    )
+
+
+def _workers(executor: Any) -> int:
+    if _is_dask_client(executor):
+        return max(1, sum(executor.nthreads().values()))
+    if isinstance(executor, _Serial):
+        return 1
+    count = getattr(executor, "_max_workers", None)
+    return count if isinstance(count, int) and count > 0 else os.cpu_count() or 1
+
+
+def _remote(executor: Any) -> bool:
+    """Whether tasks leave this process (their arguments are pickled)."""
+    return not isinstance(executor, _Serial | concurrent.futures.ThreadPoolExecutor)
+
+
+def check_controller(controller: Any, executor: Any) -> None:
+    """InputError naming ``controller`` when it cannot travel to (or be copied for) the tasks."""
+    try:
+        if _remote(executor):
+            pickle.dumps(controller)
+        else:
+            copy.deepcopy(controller)
+    except (pickle.PicklingError, TypeError, AttributeError) as exc:
+        remote = _remote(executor)
+        raise InputError(
+            "controller",
+            "a picklable controller (the tasks run in other processes)"
+            if remote
+            else "a controller copy.deepcopy takes (every task works on its own copy)",
+            describe(controller),
+            f"{exc}; use a module-level class (pinarm's controllers, "
+            "pinarm.analysis.StateFeedback), not a lambda or a closure"
+            + (", or executor='serial' or a ThreadPoolExecutor" if remote else ""),
+        ) from None
+
+
+def chunk_size(batch_size: Any, k: int, executor: Any) -> int:
+    """States per task: ``batch_size``, or ⌈k / (TASKS_PER_WORKER · workers)⌉ when it is None."""
+    if batch_size is None:
+        return max(1, math.ceil(k / (TASKS_PER_WORKER * _workers(executor))))
+    if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
+        raise InputError("batch_size", "an integer >= 1, or None (automatic)", describe(batch_size))
+    return batch_size
+
+
+def run_chunks(
+    task: Callable[[Any, np.ndarray], list[Any]],
+    job: Any,
+    samples: np.ndarray,
+    *,
+    controller: Any,
+    executor: Any,
+    batch_size: int | None,
+    progress: bool,
+    label: str,
+) -> list[Any]:
+    """``task(job, chunk)`` on every chunk of ``samples`` (rows), results concatenated in order.
+
+    Args:
+        task: a module-level function returning one result per row of its chunk.
+        job: what every task needs besides its rows (pickled for remote executors).
+        controller: the job's controller, checked first (:func:`check_controller`).
+        samples: shape (k, ...), cut along the first axis.
+        executor: see the module docstring.
+        batch_size: rows per task, or None (:func:`chunk_size`).
+        progress: show a rich progress bar, advanced as chunks complete.
+        label: the bar's text.
+    """
+    if not isinstance(progress, bool):
+        raise InputError("progress", "True or False", describe(progress))
+    pool, owned = resolve_executor(executor)
+    try:
+        check_controller(controller, pool)
+        size = chunk_size(batch_size, samples.shape[0], pool)
+        chunks = [samples[i : i + size] for i in range(0, samples.shape[0], size)]
+        futures = [pool.submit(task, job, chunk) for chunk in chunks]
+        results: list[Any] = []
+        if not progress:
+            for future in futures:
+                results.extend(future.result())
+            return results
+        from rich.progress import Progress
+
+        with Progress(transient=True) as bar:
+            line = bar.add_task(label, total=samples.shape[0])
+            for future, chunk in zip(futures, chunks, strict=True):
+                results.extend(future.result())
+                bar.advance(line, chunk.shape[0])
+        return results
+    finally:
+        if owned:
+            pool.shutdown(cancel_futures=True)
+
+
+def resolve_executor(executor: Any) -> tuple[Any, bool]:
+    """The executor to submit to and whether it was created here (and is to be shut down)."""
+    if executor is None:
+        return concurrent.futures.ProcessPoolExecutor(max_workers=min(2, os.cpu_count() or 1)), True
+    if isinstance(executor, str):
+        if executor != "serial":
+            raise InputError(
+                "executor", "'serial', an Executor, a distributed.Client or None", repr(executor)
+            )
+        return _Serial(), True
+    if _is_dask_client(executor):
+        return executor.get_executor(pure=False), False
+    if not callable(getattr(executor, "submit", None)):
+        raise InputError(
+            "executor",
+            "'serial', a concurrent.futures.Executor, a distributed.Client or None",
+            describe(executor),
+        )
+    return executor, False
