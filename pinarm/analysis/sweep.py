@@ -71,9 +71,7 @@ class _Serial(concurrent.futures.Executor):
 
 
 def _is_dask_client(executor: Any) -> bool:
-    return type(executor).__module__.startswith("distributed") and hasattr(
-        executor, "get_executor"
-    )
+    return type(executor).__module__.startswith("distributed") and hasattr(executor, "get_executor")
 
 
 def _workers(executor: Any) -> int:

@@ -159,7 +159,8 @@ def checked_state(model: pin.Model, q: Any, v: Any) -> tuple[np.ndarray, np.ndar
 class JointSpaceController(Rebuilt):
     """Shared state of the joint-space laws: the robot, its model and data, the actuation.
 
-    They pickle as their constructor call (:class:`Rebuilt`). Subclasses compute a generalized force of shape (nv,) and return ``self._actuated(f)``.
+    They pickle as their constructor call (:class:`Rebuilt`). Subclasses compute a generalized
+    force of shape (nv,) and return ``self._actuated(f)``.
     """
 
     def __init__(self, robot: Robot) -> None:

@@ -81,13 +81,13 @@ class _WrongShape:
         return np.zeros(3)
 
 
-class _Failure(RuntimeError):
+class _BrokenError(RuntimeError):
     pass
 
 
 class _Raises:
     def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        raise _Failure("broken controller")
+        raise _BrokenError("broken controller")
 
 
 @pytest.mark.parametrize("executor", ["serial", "threads"])
@@ -102,9 +102,11 @@ def test_errors_of_the_set_up_reach_the_caller(loop: tuple, executor: str) -> No
         with pytest.raises(pinarm.InputError) as info:
             region_of_attraction(r, _WrongShape(), x_eq, samples, t_final=0.1, executor=pool)
         assert info.value.argument == "controller"
-        with pytest.raises((_Failure, pinarm.SimulationError)) as failed:
+        with pytest.raises((_BrokenError, pinarm.SimulationError)) as failed:
             region_of_attraction(r, _Raises(), x_eq, samples, t_final=0.1, executor=pool)
-        assert isinstance(failed.value, _Failure) or isinstance(failed.value.__cause__, _Failure)
+        assert isinstance(failed.value, _BrokenError) or isinstance(
+            failed.value.__cause__, _BrokenError
+        )
     finally:
         if executor == "threads":
             pool.shutdown()
@@ -136,9 +138,7 @@ def test_chunking_and_executors_agree(loop: tuple) -> None:
     samples = random_samples(x_eq, [0.4, 0.4, 0.5, 0.5], 6, rng=4)
     runs: list[RegionOfAttraction] = [
         region_of_attraction(r, ctrl, x_eq, samples, t_final=2.0, executor="serial"),
-        region_of_attraction(
-            r, ctrl, x_eq, samples, t_final=2.0, executor="serial", batch_size=4
-        ),
+        region_of_attraction(r, ctrl, x_eq, samples, t_final=2.0, executor="serial", batch_size=4),
     ]
     with concurrent.futures.ProcessPoolExecutor(2) as pool:
         runs.append(region_of_attraction(r, ctrl, x_eq, samples, t_final=2.0, executor=pool))

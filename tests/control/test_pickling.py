@@ -113,9 +113,7 @@ def test_tasks_and_problems_pickle() -> None:
     for a, b in zip(task2.kinematics(q, v), task.kinematics(q, v), strict=True):
         np.testing.assert_array_equal(a, b)
     problem2 = pickle.loads(pickle.dumps(problem))
-    np.testing.assert_array_equal(
-        problem2.solve(q, v, [0.5]).qdd, problem.solve(q, v, [0.5]).qdd
-    )
+    np.testing.assert_array_equal(problem2.solve(q, v, [0.5]).qdd, problem.solve(q, v, [0.5]).qdd)
 
 
 def test_unpicklable_argument_is_reported() -> None:
