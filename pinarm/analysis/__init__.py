@@ -10,6 +10,9 @@ One concept per module:
   skewed Lyapunov function, a numerical LaSalle check.
 - :mod:`~pinarm.analysis.design`: controllability, LQR, pole placement, state feedback.
 - :mod:`~pinarm.analysis.region_of_attraction`: simulation-based estimates on any executor.
+- :mod:`~pinarm.analysis.monte_carlo`: robustness of a controller to drawn plant perturbations.
+- :mod:`~pinarm.analysis.sweep`: how both split their simulations into tasks for an executor
+  (serial, ``concurrent.futures``, Dask).
 - :mod:`~pinarm.analysis.regressor`: Y(q, v, a) π = tau and base parameters.
 - :mod:`~pinarm.analysis.variants`: copies of a robot with other force elements.
 - :mod:`~pinarm.analysis.exceptions`: the errors and warnings above raise.
@@ -48,6 +51,13 @@ from pinarm.analysis.lyapunov import (
     lyapunov_trace,
     power,
     skewed_lyapunov,
+)
+from pinarm.analysis.monte_carlo import (
+    MonteCarlo,
+    Perturbations,
+    PlantParameters,
+    monte_carlo,
+    perturbed_plant,
 )
 from pinarm.analysis.region_of_attraction import (
     RegionOfAttraction,
@@ -88,8 +98,11 @@ __all__ = [
     "LaSalleResult",
     "Linearization",
     "LyapunovTrace",
+    "MonteCarlo",
     "NotAnEquilibriumError",
     "NotAnEquilibriumWarning",
+    "Perturbations",
+    "PlantParameters",
     "RegionOfAttraction",
     "SkewedLyapunov",
     "Stability",
@@ -111,7 +124,9 @@ __all__ = [
     "linearize",
     "lqr",
     "lyapunov_trace",
+    "monte_carlo",
     "parameter_names",
+    "perturbed_plant",
     "place",
     "power",
     "random_samples",

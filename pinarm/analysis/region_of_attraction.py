@@ -216,7 +216,7 @@ def region_of_attraction(
         _run_batch,
         job,
         states,
-        controller=controller,
+        travelling={"controller": controller},
         executor=executor,
         batch_size=batch_size,
         progress=progress,

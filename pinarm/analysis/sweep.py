@@ -88,21 +88,21 @@ def _remote(executor: Any) -> bool:
     return not isinstance(executor, _Serial | concurrent.futures.ThreadPoolExecutor)
 
 
-def check_controller(controller: Any, executor: Any) -> None:
-    """InputError naming ``controller`` when it cannot travel to (or be copied for) the tasks."""
+def check_travelling(name: str, value: Any, executor: Any) -> None:
+    """InputError naming ``name`` when ``value`` cannot travel to (or be copied for) the tasks."""
     try:
         if _remote(executor):
-            pickle.dumps(controller)
+            pickle.dumps(value)
         else:
-            copy.deepcopy(controller)
+            copy.deepcopy(value)
     except (pickle.PicklingError, TypeError, AttributeError) as exc:
         remote = _remote(executor)
         raise InputError(
-            "controller",
-            "a picklable controller (the tasks run in other processes)"
+            name,
+            f"a picklable {name} (the tasks run in other processes)"
             if remote
-            else "a controller copy.deepcopy takes (every task works on its own copy)",
-            describe(controller),
+            else f"a {name} copy.deepcopy takes (every task works on its own copy)",
+            describe(value),
             f"{exc}; use a module-level class (pinarm's controllers, "
             "pinarm.analysis.StateFeedback), not a lambda or a closure"
             + (", or executor='serial' or a ThreadPoolExecutor" if remote else ""),
@@ -123,7 +123,7 @@ def run_chunks(
     job: Any,
     samples: np.ndarray,
     *,
-    controller: Any,
+    travelling: dict[str, Any],
     executor: Any,
     batch_size: int | None,
     progress: bool,
@@ -134,7 +134,8 @@ def run_chunks(
     Args:
         task: a module-level function returning one result per row of its chunk.
         job: what every task needs besides its rows (pickled for remote executors).
-        controller: the job's controller, checked first (:func:`check_controller`).
+        travelling: the job's user-given parts by argument name (the controller...), checked
+            first (:func:`check_travelling`).
         samples: shape (k, ...), cut along the first axis.
         executor: see the module docstring.
         batch_size: rows per task, or None (:func:`chunk_size`).
@@ -145,7 +146,8 @@ def run_chunks(
         raise InputError("progress", "True or False", describe(progress))
     pool, owned = resolve_executor(executor)
     try:
-        check_controller(controller, pool)
+        for name, value in travelling.items():
+            check_travelling(name, value, pool)
         size = chunk_size(batch_size, samples.shape[0], pool)
         chunks = [samples[i : i + size] for i in range(0, samples.shape[0], size)]
         futures = [pool.submit(task, job, chunk) for chunk in chunks]
