@@ -11,7 +11,7 @@ setup: $(STAMP)
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[test]"
+	$(BIN)/python -m pip install --quiet -e ".[test,dask]"
 	touch $(STAMP)
 
 tour: setup
@@ -38,11 +38,11 @@ test: setup chromium
 	$(BIN)/python -m pytest -q
 
 bench: setup
-	$(BIN)/python -m pip install --quiet -e ".[test,bench]"
+	$(BIN)/python -m pip install --quiet -e ".[test,dask,bench]"
 	$(BIN)/pinarm bench
 
 bench-quick: setup
-	$(BIN)/python -m pip install --quiet -e ".[test,bench]"
+	$(BIN)/python -m pip install --quiet -e ".[test,dask,bench]"
 	$(BIN)/pinarm bench --quick
 
 lint: setup
