@@ -13,7 +13,7 @@ from helpers import close, robot
 import pinarm
 from pinarm.analysis import MonteCarlo, Perturbations, monte_carlo, perturbed_plant
 from pinarm.analysis.monte_carlo import METRICS, draw_plants
-from pinarm.control import PD, ComputedTorque, Sinusoid
+from pinarm.control import ComputedTorque, Sinusoid
 
 
 def _ct(name: str = "planar_2r") -> tuple[pinarm.Robot, ComputedTorque]:
@@ -164,7 +164,7 @@ def test_divergence_is_recorded() -> None:
         t_final=10.0,
         dt=5e-3,
         reference=up,
-        q0=up + [0.01, 0.0],
+        q0=up + np.array([0.01, 0.0]),
         executor="serial",
     )
     assert mc.diverged.tolist() == [True, True]
@@ -233,7 +233,7 @@ def test_a_controller_without_reference_needs_one() -> None:
         t_final=8.0,
         dt=5e-3,
         reference=r.configuration("upright"),
-        q0=r.configuration("upright") + [0.05, 0.0],
+        q0=r.configuration("upright") + np.array([0.05, 0.0]),
         executor="serial",
     )
     assert mc.error.shape[0] == 2 and (mc.final_error < 1e-2 * mc.error[:, 0]).all()
