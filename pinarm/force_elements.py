@@ -74,6 +74,17 @@ class ForceElements:
             f += self.coulomb * np.sign(v)
         return f
 
+    def forces(self, Q: np.ndarray, V: np.ndarray) -> np.ndarray:
+        """f_e of N states, one per row: Q, shape (N, nq), V, shape (N, nv) -> shape (N, nv)
+        [N or N m]; row i is ``force(Q[i], V[i])`` (to rounding; the viscous term exactly)."""
+        F = V * self._diagonal if self._diagonal is not None else V @ self.damping.T
+        if self._springs:
+            X = Q if Q.shape[1] == self.q_index.shape[0] else Q[:, self.q_index]
+            F += X @ self.stiffness.T
+        if self._coulomb:
+            F += self.coulomb * np.sign(V)
+        return F
+
     def potential(self, q: np.ndarray) -> float:
         """Elastic potential energy ½ xᵀ K x [J]."""
         x = self._x(q)

@@ -15,7 +15,8 @@
 * :func:`place`: K with eig(A − B K) = ``poles``, from ``scipy.signal.place_poles``; an
   uncontrollable pair raises :class:`~pinarm.analysis.exceptions.UncontrollableError`.
 * :class:`StateFeedback`: the closed-loop controller ``controller(t, q, v) -> tau`` that applies
-  such a gain about an equilibrium (picklable, so that process pools can run it).
+  such a gain about an equilibrium (picklable, so that process pools can run it), with the
+  batched form ``batch(t, Q, V) -> TAU`` for N states (:func:`pinarm.sim.simulate_batch`).
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ import scipy.signal
 from pinarm.analysis._arrays import finite, square
 from pinarm.analysis.linearize import Linearization
 from pinarm.errors import InputError, UncontrollableError
-from pinarm.validation import describe, floats, matrix, vector
+from pinarm.validation import describe, floats, matrix, rows, vector
 
 
 def _pair(A: Any, B: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -262,3 +263,24 @@ class StateFeedback:
         if self.saturation is not None:
             tau = np.clip(tau, -self.saturation, self.saturation)
         return tau
+
+    def batch(self, t: float, Q: Any, V: Any) -> np.ndarray:
+        """tau = u0 − K (x − x0) for N states: Q, shape (N, nv), V, shape (N, nv) -> [N m, N],
+        shape (N, nu) (row i: ``self(t, Q[i], V[i])``).
+
+        Raises:
+            InputError: Q or V not float64-convertible arrays of shape (N, nv) with as many
+                rows, or not finite (naming the argument and the row).
+        """
+        n = self.x0.shape[0] // 2
+        Q = rows(Q, n, "Q")
+        V = rows(V, n, "V")
+        if V.shape[0] != Q.shape[0]:
+            raise InputError("V", f"{Q.shape[0]} rows, as many as Q", describe(V))
+        dQ = Q - self.x0[:n]
+        if self.wrap.size:
+            dQ = np.where(self.wrap, (dQ + np.pi) % (2 * np.pi) - np.pi, dQ)
+        TAU = self.u0 - dQ @ self.K[:, :n].T - (V - self.x0[n:]) @ self.K[:, n:].T
+        if self.saturation is not None:
+            TAU = np.clip(TAU, -self.saturation, self.saturation)
+        return TAU

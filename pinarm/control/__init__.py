@@ -5,7 +5,7 @@ give the desired (q_d, v_d, a_d) at time t.
 """
 
 from pinarm.control.augmented_pd import AugmentedPD
-from pinarm.control.base import Controller, gain_matrix
+from pinarm.control.base import BatchController, Controller, gain_matrix, vectorized
 from pinarm.control.computed_torque import ComputedTorque
 from pinarm.control.hybrid import HybridForcePosition, HybridQP
 from pinarm.control.naive import NaiveStateFeedback
@@ -32,6 +32,7 @@ __all__ = [
     "PD",
     "Analytic",
     "AugmentedPD",
+    "BatchController",
     "ComputedTorque",
     "Constant",
     "Controller",
@@ -51,4 +52,5 @@ __all__ = [
     "closed_form_acceleration",
     "gain_matrix",
     "notes_reference",
+    "vectorized",
 ]

@@ -5,6 +5,16 @@ Every controller is a callable ``controller(t, q, v) -> tau``: time t [s], confi
 tau [N m or N], shape (nu,). The simulator (:func:`pinarm.sim.simulate`) knows only this
 protocol.
 
+Batched form: a controller may also have a method ``batch(t, Q, V) -> TAU`` (the
+:class:`BatchController` protocol), the same law for N states at the same time t: Q of shape
+(N, nq), V of shape (N, nv), one state per row, returning TAU of shape (N, nu) whose row i equals
+``controller(t, Q[i], V[i])`` to rounding. It is a separate method, so the per-state ``__call__``
+keeps its fast path untouched. :func:`pinarm.sim.simulate_batch` calls ``batch`` when there is
+one and otherwise loops ``__call__`` over the rows (one Python call per state: slower). PD, PD
+with gravity compensation, computed torque (Pinocchio's ``rneaInParallel``) and
+:class:`pinarm.analysis.StateFeedback` have it; :func:`vectorized` marks a plain function that
+already takes (N, ·) arrays.
+
 The joint-space laws compute a generalized force of shape (nv,); on an underactuated robot
 (nu < nv, actuation matrix S of shape (nv, nu)) they return Sᵀ of it, the components on the
 actuated joints, so that S tau is that force with the unactuated rows removed. Exact
@@ -23,8 +33,9 @@ import pinocchio as pin
 from pinarm.control.references import as_reference
 from pinarm.errors import InputError
 from pinarm.force_elements import force_function
+from pinarm.parallel import ParallelDynamics
 from pinarm.robot import Robot
-from pinarm.validation import describe, fast_path, vector
+from pinarm.validation import describe, fast_path, rows, vector
 
 
 @runtime_checkable
@@ -41,6 +52,38 @@ class Controller(Protocol):
     """
 
     def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray: ...
+
+
+@runtime_checkable
+class BatchController(Protocol):
+    """A controller with a batched form ``TAU = controller.batch(t, Q, V)``.
+
+    Args:
+        t: time [s], the same for every row.
+        Q: configurations [rad, m], shape (N, nq).
+        V: velocities [rad/s, m/s], shape (N, nv).
+
+    Returns:
+        Actuator efforts [N m, N], shape (N, nu); row i is ``controller(t, Q[i], V[i])``.
+    """
+
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray: ...
+
+    def batch(self, t: float, Q: np.ndarray, V: np.ndarray) -> np.ndarray: ...
+
+
+class vectorized:  # noqa: N801 (used as a decorator, like functools' wrappers)
+    """A plain function ``law(t, Q, V) -> TAU`` on (N, nq), (N, nv) arrays as a
+    :class:`BatchController`: ``batch`` is ``law`` itself, and the per-state call
+    ``(t, q, v) -> tau`` runs it on one row (q, v of shapes (nq,), (nv,); tau of shape (nu,))."""
+
+    def __init__(self, law: Callable[[float, np.ndarray, np.ndarray], Any]) -> None:
+        if not callable(law):
+            raise InputError("law", "a callable law(t, Q, V) -> TAU", describe(law))
+        self.batch = law
+
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return np.asarray(self.batch(t, q[None, :], v[None, :]), dtype=np.float64)[0]
 
 
 def gain_matrix(value: Any, n: int, name: str, *, positive_definite: bool = True) -> np.ndarray:
@@ -107,6 +150,14 @@ def apply_gain(K: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
     return K.__matmul__
 
 
+def apply_gain_rows(K: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
+    """The fastest function X -> X Kᵀ on N vectors, one per row (row i: K X[i]): an elementwise
+    product when K is diagonal (the same one as :func:`apply_gain`'s)."""
+    if np.count_nonzero(K - np.diag(np.diag(K))) == 0:
+        return np.diag(K).copy().__mul__
+    return np.array(K.T).__rmatmul__
+
+
 def force_element_function(
     robot: Robot,
 ) -> Callable[[np.ndarray, np.ndarray], np.ndarray] | None:
@@ -128,6 +179,21 @@ def checked_state(model: pin.Model, q: Any, v: Any) -> tuple[np.ndarray, np.ndar
     return q, v
 
 
+def checked_states(model: pin.Model, Q: Any, V: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Q, shape (N, nq), and V, shape (N, nv), checked for ``model``: float64, as many rows,
+    each finite and of norm <= 1e100, normalized where nq ≠ nv. The batch form of
+    :func:`checked_state`; raises InputError naming ``Q`` or ``V`` (and the row)."""
+    Q = rows(Q, model.nq, "Q")
+    V = rows(V, model.nv, "V")
+    if V.shape[0] != Q.shape[0]:
+        raise InputError("V", f"{Q.shape[0]} rows, as many as Q", describe(V))
+    if model.nq != model.nv:
+        for i, q in enumerate(Q):
+            if not pin.isNormalized(model, q, 1e-9):
+                raise InputError("Q", "normalized configurations", f"row {i}: {q.tolist()}")
+    return Q, V
+
+
 class JointSpaceController:
     """Shared state of the joint-space laws: the robot, its model and data, the actuation.
 
@@ -145,7 +211,10 @@ class JointSpaceController:
         self._fast = fast_path(robot.nq, robot.nv)
         self._fully_actuated = robot.fully_actuated
         self._St = np.array(robot.S.T)
+        self._S = np.array(robot.S)
         self._fe = force_element_function(robot)
+        self._fe_rows = None if robot.force_elements.empty else robot.force_elements.forces
+        self._parallel: ParallelDynamics | None = None  # the batches' pool, built on first use
 
     def _state(self, q: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
         """q and v checked (the slow path; __call__ tests the fast path inline)."""
@@ -166,6 +235,25 @@ class JointSpaceController:
     def _actuated(self, force: np.ndarray) -> np.ndarray:
         """Sᵀ force: the efforts of the actuated joints, shape (nu,)."""
         return force if self._fully_actuated else self._St @ force
+
+    # ---- the batched forms' shared pieces (N states, one per row)
+    def _errors(self, Q: np.ndarray, q_d: np.ndarray) -> np.ndarray:
+        """E = Q ⊖ q_d row by row, shape (N, nv)."""
+        if self._euclidean:
+            return Q - q_d
+        difference, model = pin.difference, self._model
+        return np.array([difference(model, q_d, q) for q in Q]).reshape(Q.shape[0], self._nv)
+
+    def _actuated_rows(self, F: np.ndarray) -> np.ndarray:
+        """Sᵀ f of every row of F (N, nv): shape (N, nu)."""
+        return F if self._fully_actuated else F @ self._S
+
+    def _dynamics_rows(self) -> ParallelDynamics:
+        """The :class:`~pinarm.parallel.ParallelDynamics` of the model (default threads),
+        created on the first batch; a controller used by several threads needs one copy each."""
+        if self._parallel is None:
+            self._parallel = ParallelDynamics(self._model)
+        return self._parallel
 
 
 class TrackingController(JointSpaceController):
@@ -193,3 +281,11 @@ class TrackingController(JointSpaceController):
         self.Kv = gain_matrix(Kv, robot.nv, "Kv")
         self._kp = apply_gain(self.Kp)
         self._kv = apply_gain(self.Kv)
+        self._kp_rows = apply_gain_rows(self.Kp)
+        self._kv_rows = apply_gain_rows(self.Kv)
+
+    def _pd_rows(self, t: float, Q: np.ndarray, V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """−K_v (V − v_d) − K_p (Q ⊖ q_d) row by row, shape (N, nv), and the reference's a_d,
+        shape (nv,), at time t."""
+        q_d, v_d, a_d = self.reference(t)
+        return -self._kv_rows(V - v_d) - self._kp_rows(self._errors(Q, q_d)), a_d

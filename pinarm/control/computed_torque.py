@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from pinarm.control.base import TrackingController
+from pinarm.control.base import TrackingController, checked_states
 from pinarm.control.references import Constant
 from pinarm.robot import Robot
 
@@ -83,3 +83,14 @@ class ComputedTorque(TrackingController):
         if fe is not None:
             tau += fe(q, v)
         return tau if St is None else St @ tau
+
+    def batch(self, t: float, Q: Any, V: Any) -> np.ndarray:
+        """τ of eq. (4.49) for N states: Q, shape (N, nq), V, shape (N, nv) -> [N m, N],
+        shape (N, nu) (row i: ``self(t, Q[i], V[i])``); the N Newton–Euler calls run in
+        Pinocchio's ``rneaInParallel``."""
+        Q, V = checked_states(self._model, Q, V)
+        F, a_d = self._pd_rows(t, Q, V)
+        TAU = self._dynamics_rows().rnea(Q, V, a_d + F)
+        if self._fe_rows is not None:
+            TAU += self._fe_rows(Q, V)
+        return self._actuated_rows(TAU)

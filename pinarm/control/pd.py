@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from pinarm.control.base import TrackingController
+from pinarm.control.base import TrackingController, checked_states
 
 
 class PD(TrackingController):
@@ -42,6 +42,12 @@ class PD(TrackingController):
         tau = self._pd(t, q, v)
         return tau if self._fully_actuated else self._St @ tau
 
+    def batch(self, t: float, Q: Any, V: Any) -> np.ndarray:
+        """τ of eq. (4.51) for N states: Q, shape (N, nq), V, shape (N, nv) -> [N m, N],
+        shape (N, nu) (row i: ``self(t, Q[i], V[i])``)."""
+        Q, V = checked_states(self._model, Q, V)
+        return self._actuated_rows(self._pd_rows(t, Q, V)[0])
+
 
 class PDGravityCompensation(PD):
     """PD with gravity compensation: τ = g(q) − K_v ė − K_p e (arguments as :class:`PD`)."""
@@ -52,3 +58,12 @@ class PDGravityCompensation(PD):
         tau = self._pd(t, q, v)
         tau += pin.computeGeneralizedGravity(self._model, self._data, q)
         return tau if self._fully_actuated else self._St @ tau
+
+    def batch(self, t: float, Q: Any, V: Any) -> np.ndarray:
+        """τ for N states: Q, shape (N, nq), V, shape (N, nv) -> [N m, N], shape (N, nu); g of
+        every row from Pinocchio's ``rneaInParallel`` (rnea(q, 0, 0) = g(q))."""
+        Q, V = checked_states(self._model, Q, V)
+        F = self._pd_rows(t, Q, V)[0]
+        zero = np.zeros_like(V)
+        F += self._dynamics_rows().rnea(Q, zero, zero)
+        return self._actuated_rows(F)

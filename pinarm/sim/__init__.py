@@ -1,6 +1,8 @@
-"""Simulation: fixed-step integrators, :func:`simulate` and its :class:`Trajectory`, and the
-constrained simulation of a holonomic constraint (:func:`simulate_constrained`)."""
+"""Simulation: fixed-step integrators, :func:`simulate` and its :class:`Trajectory`, N copies
+stepped together (:func:`simulate_batch`, :class:`BatchTrajectory`), and the constrained
+simulation of a holonomic constraint (:func:`simulate_constrained`)."""
 
+from pinarm.sim.batch import BatchTrajectory, simulate_batch
 from pinarm.sim.constrained import (
     ConstrainedDynamics,
     ConstrainedTrajectory,
@@ -13,6 +15,7 @@ from pinarm.sim.trajectory import Trajectory, decay_rate
 
 __all__ = [
     "INTEGRATORS",
+    "BatchTrajectory",
     "ConstrainedDynamics",
     "ConstrainedTrajectory",
     "Trajectory",
@@ -20,6 +23,7 @@ __all__ = [
     "rk4",
     "semi_implicit_euler",
     "simulate",
+    "simulate_batch",
     "simulate_constrained",
     "simulate_reduced",
 ]

@@ -9,6 +9,11 @@ those of the step's initial state. Configurations are advanced with ``pinocchio.
 (q ⊕ δ), so robots whose configuration is not a vector space (nq ≠ nv: unbounded revolute
 joints, quaternions) stay on their manifold.
 
+The same steps advance a batch of N states (:func:`pinarm.sim.simulate_batch`): q, v, tau and a
+are then arrays of N rows, every coefficient multiplies row by row, and the factory's
+``integrate`` argument replaces ``pinocchio.integrate`` by the row-wise q ⊕ δ
+(``integrate(model, Q, D)``), so the batch takes exactly the per-state arithmetic.
+
 - ``semi_implicit_euler`` (symplectic Euler): v⁺ = v + h a(t, q, v), q⁺ = q ⊕ h v⁺. First
   order, one evaluation per step; for a passive conservative system its energy error stays
   bounded instead of drifting.
@@ -34,11 +39,11 @@ from pinarm.validation import describe
 Dynamics = Callable[[float, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 StepResult = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 Step = Callable[[Dynamics, float, np.ndarray, np.ndarray], StepResult]
+Integrate = Callable[[pin.Model, np.ndarray, np.ndarray], np.ndarray]
 
 
-def semi_implicit_euler(model: pin.Model, h: float) -> Step:
-    """The semi-implicit Euler step of length h [s] for ``model``."""
-    integrate = pin.integrate
+def semi_implicit_euler(model: pin.Model, h: float, integrate: Integrate = pin.integrate) -> Step:
+    """The semi-implicit Euler step of length h [s] for ``model`` (q ⊕ δ by ``integrate``)."""
     hv = np.full(model.nv, h)
 
     def step(dynamics: Dynamics, t: float, q: np.ndarray, v: np.ndarray) -> StepResult:
@@ -49,9 +54,8 @@ def semi_implicit_euler(model: pin.Model, h: float) -> Step:
     return step
 
 
-def rk4(model: pin.Model, h: float) -> Step:
-    """The classical Runge–Kutta step of length h [s] for ``model``."""
-    integrate = pin.integrate
+def rk4(model: pin.Model, h: float, integrate: Integrate = pin.integrate) -> Step:
+    """The classical Runge–Kutta step of length h [s] for ``model`` (q ⊕ δ by ``integrate``)."""
     n = model.nv
     half_h = 0.5 * h
     half = np.full(n, half_h)
@@ -74,7 +78,7 @@ def rk4(model: pin.Model, h: float) -> Step:
     return step
 
 
-INTEGRATORS: dict[str, Callable[[pin.Model, float], Step]] = {
+INTEGRATORS: dict[str, Callable[..., Step]] = {
     "rk4": rk4,
     "semi_implicit_euler": semi_implicit_euler,
 }
@@ -83,7 +87,7 @@ INTEGRATORS: dict[str, Callable[[pin.Model, float], Step]] = {
 ALIASES = {"symplectic_euler": "semi_implicit_euler"}
 
 
-def integrator_named(integrator: Any) -> Callable[[pin.Model, float], Step]:
+def integrator_named(integrator: Any) -> Callable[..., Step]:
     """The integrator factory of a name of :data:`INTEGRATORS` or :data:`ALIASES`.
 
     Raises InputError for a non-string and UnknownNameError (with close matches) for an unknown

@@ -1,0 +1,484 @@
+"""N copies of a robot simulated together: :func:`simulate_batch` and its :class:`BatchTrajectory`.
+
+Every copy obeys the plant of :func:`pinarm.sim.simulate`, M(q) a + C(q, v) v + g(q) + f_e(q, v)
+= S tau + d(t, q, v), from its own initial state, on the same time grid and under the same
+controller. The N states live in (N, nq) and (N, nv) arrays, one copy per row, and every
+evaluation of the closed loop is one call for the whole batch:
+
+* the controller's batched form ``controller.batch(t, Q, V) -> TAU``, shape (N, nu)
+  (:class:`pinarm.control.base.BatchController`: PD, PD + gravity, computed torque,
+  StateFeedback, or a plain vectorized function wrapped by :func:`pinarm.control.vectorized`);
+  a controller without one is called once per row (``controller(t, q, v)``, slower: one Python
+  call per copy and evaluation);
+* the force elements of all rows at once, the actuation S tau row by row;
+* Pinocchio's ``abaInParallel`` on the plant's :class:`~pinarm.parallel.ParallelDynamics` (C++
+  threads, ``threads`` of them);
+* the integrator steps of :mod:`pinarm.sim.integrators`, the same arithmetic as ``simulate``
+  applied to all rows (q ⊕ δ is q + δ when nq = nv, ``pinocchio.integrate`` row by row
+  otherwise).
+
+Row i therefore follows ``simulate(robot, controller, Q0[i], V0[i], ...)`` to rounding: the
+batched ABA uses Pinocchio's WORLD convention where ``pin.aba`` defaults to LOCAL (the last bits
+of a differ), and a batched controller's matrix products may round differently from its
+per-state ones; over a run the rows agree to about 1e-13 relative.
+
+A copy whose acceleration stops being finite (divergence, singular M(q), non-finite efforts)
+raises a :class:`~pinarm.errors.SimulationError` naming the copy (``divergence="raise"``, the
+default, like ``simulate``), or with ``divergence="continue"`` is taken out of the batch: its
+samples from the failing step on are NaN, ``diverged[i]`` is True and ``failures[i]`` says why
+and when, and the other copies go on (the copy is parked at the neutral configuration at rest
+so that it costs nothing more and cannot disturb the batch).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pinocchio as pin
+
+from pinarm.errors import InputError, SimulationError, SingularityError
+from pinarm.parallel import ParallelDynamics
+from pinarm.robot import Robot
+from pinarm.sim.integrators import integrator_named, time_grid
+from pinarm.sim.simulate import (
+    _DIVERGED,
+    _Bar,
+    _diagnose,
+    _effort,
+    _limits,
+    control_of,
+    plant_of,
+    record_trajectory,
+)
+from pinarm.sim.trajectory import Trajectory
+from pinarm.validation import FLOAT64, describe, rows, scalar
+
+if TYPE_CHECKING:
+    from pinarm.control.base import BatchController, Controller
+
+DIVERGENCE = ("raise", "continue")
+"""What ``simulate_batch`` does when a copy diverges."""
+
+
+@dataclass(frozen=True)
+class BatchTrajectory:
+    """The recorded samples of N simulated copies; ``q[k, i]`` is copy i at time ``t[k]``.
+
+    a[k, i] and tau[k, i] are the acceleration and the applied (saturated) efforts at that
+    state, as in a :class:`~pinarm.sim.Trajectory`. The arrays are float64 and read-only.
+    Samples of a copy after it diverged are NaN (``divergence="continue"``).
+
+    Attributes:
+        t: the recorded sample times [s], shape (n,), increasing; t[-1] = t_final.
+        q: configurations [rad, m], shape (n, N, nq).
+        v: velocities [rad/s, m/s], shape (n, N, nv).
+        a: accelerations [rad/s², m/s²], shape (n, N, nv).
+        tau: actuator efforts [N m, N], shape (n, N, nu).
+        diverged: whether each copy left the batch, shape (N,).
+        failure_time: the time of each copy's failing evaluation [s] (an RK4 stage time if it
+            happened inside a step), NaN for the others, shape (N,).
+        failures: why each copy failed, in words, or None, length N.
+        plant: the simulated robot (for :meth:`trajectory`'s tip positions and energies).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    tau: np.ndarray
+    diverged: np.ndarray
+    failure_time: np.ndarray
+    failures: tuple[str | None, ...]
+    plant: Robot = field(repr=False, compare=False)
+
+    def __repr__(self) -> str:
+        return (
+            f"BatchTrajectory(copies={self.n_copies}, samples={self.t.shape[0]}, "
+            f"t=[{self.t[0]:g}, {self.t[-1]:g}] s, diverged={int(self.diverged.sum())})"
+        )
+
+    @property
+    def n_copies(self) -> int:
+        """N, the number of simulated copies."""
+        return self.q.shape[1]
+
+    @property
+    def final_q(self) -> np.ndarray:
+        """The configurations at t_final, shape (N, nq) (NaN rows for diverged copies)."""
+        return self.q[-1]
+
+    @property
+    def final_v(self) -> np.ndarray:
+        """The velocities at t_final, shape (N, nv) (NaN rows for diverged copies)."""
+        return self.v[-1]
+
+    def trajectory(self, i: int) -> Trajectory:
+        """Copy i as a :class:`~pinarm.sim.Trajectory` of its recorded samples (up to the last
+        one it reached), with the plant's tip positions and energies."""
+        if isinstance(i, bool) or not isinstance(i, int | np.integer):
+            raise InputError("i", f"a copy index in [0, {self.n_copies})", describe(i))
+        if not -self.n_copies <= i < self.n_copies:
+            raise InputError("i", f"a copy index in [0, {self.n_copies})", i)
+        reached = np.isfinite(self.q[:, i]).all(axis=1)
+        n = int(np.argmin(reached)) if not reached.all() else reached.shape[0]
+        q, v, a, tau = (np.array(x[:n, i]) for x in (self.q, self.v, self.a, self.tau))
+        return record_trajectory(self.plant, self.t[:n].tolist(), q, v, a, tau)
+
+
+class _BatchFailureError(Exception):
+    """Raised inside the loop: a copy failed at (t, q, v) (``divergence="raise"``), or the
+    batched controller failed (q, v empty); ``__cause__`` is the SingularityError if any."""
+
+    def __init__(self, t: float, q: Any, v: Any, reason: str) -> None:
+        super().__init__(reason)
+        self.t, self.q, self.v, self.reason = t, q, v, reason
+
+
+def _add(model: pin.Model, Q: np.ndarray, D: np.ndarray) -> np.ndarray:
+    """Q ⊕ D = Q + D: the configuration update of vector-space joints (nq = nv)."""
+    return Q + D
+
+
+def _integrate_rows(model: pin.Model, Q: np.ndarray, D: np.ndarray) -> np.ndarray:
+    """Q ⊕ D row by row with ``pinocchio.integrate`` (nq ≠ nv)."""
+    integrate = pin.integrate
+    return np.array([integrate(model, q, d) for q, d in zip(Q, D, strict=True)])
+
+
+def _record_slots(record: Any, n: int) -> list[int]:
+    """The recorded sample indices of a ``record`` choice on a grid of n samples."""
+    if isinstance(record, str) and record == "all":
+        return list(range(n))
+    if isinstance(record, str) and record == "final":
+        return [n - 1]
+    if isinstance(record, int | np.integer) and not isinstance(record, bool) and record >= 1:
+        slots = list(range(0, n, int(record)))
+        if slots[-1] != n - 1:
+            slots.append(n - 1)
+        return slots
+    raise InputError(
+        "record", '"all", "final" or an integer k >= 1 (every k-th sample)', describe(record)
+    )
+
+
+def _initial(x: Any, n: int, name: str) -> np.ndarray:
+    arr = rows(x, n, name)
+    if arr.shape[0] == 0:
+        raise InputError(name, f"an array of shape (N, {n}) with N >= 1", describe(x))
+    return np.array(arr, order="C")
+
+
+def simulate_batch(
+    robot: Robot,
+    controller: BatchController | Controller | Callable[..., Any] | None,
+    Q0: Any,
+    V0: Any,
+    t_final: float,
+    dt: float,
+    integrator: str = "rk4",
+    record: str | int = "all",
+    *,
+    torque_limits: float | Any | None = None,
+    disturbance: Callable[[float, np.ndarray, np.ndarray], Any] | None = None,
+    plant: Robot | None = None,
+    threads: int | None = None,
+    divergence: str = "raise",
+    progress: bool = False,
+) -> BatchTrajectory:
+    """Simulate N copies of ``robot`` (or ``plant``) under ``controller`` over [0, t_final].
+
+    Row i of the result is ``simulate(robot, controller, Q0[i], V0[i], t_final, dt,
+    integrator, torque_limits, ...)`` to rounding (see the module docstring).
+
+    Args:
+        robot: the robot; the controller's model when ``plant`` is given.
+        controller: a batched controller (``controller.batch(t, Q, V) -> TAU`` [N m, N], shape
+            (N, nu)), a per-state one ``controller(t, q, v) -> tau`` (called once per row:
+            slower), or None for zero torque.
+        Q0: initial configurations [rad, m], shape (N, nq), N >= 1.
+        V0: initial velocities [rad/s, m/s], shape (N, nv).
+        t_final: duration [s], >= 0; dt: step [s], > 0 (the last step ends at t_final).
+        integrator: ``"rk4"`` or ``"semi_implicit_euler"`` (alias ``"symplectic_euler"``), as
+            in :func:`pinarm.sim.simulate`.
+        record: which samples are kept: ``"all"`` (0, dt, ..., t_final), an integer k (every
+            k-th sample, 0, k dt, 2k dt, ..., and t_final) or ``"final"`` (t_final only).
+        torque_limits: symmetric saturation |tau_i| <= limit_i [N m, N]: a scalar or shape
+            (nu,); the recorded tau is the saturated one.
+        disturbance: ``disturbance(t, Q, V)`` -> external generalized forces [N m, N], shape
+            (N, nv), added to S tau (batched, like the controller's ``batch``).
+        plant: the robot that is integrated (a model error); default ``robot``.
+        threads: C++ threads of the batched ABA, >= 1 (default: the cores, up to 8). A batched
+            controller's own Pinocchio calls use the default.
+        divergence: ``"raise"`` (a SimulationError at the first failing copy) or
+            ``"continue"`` (the copy leaves the batch; see :class:`BatchTrajectory`).
+        progress: show a progress bar (rich).
+
+    Returns:
+        The :class:`BatchTrajectory` of the recorded samples.
+
+    Raises:
+        InputError: a wrong argument (naming it), or a controller (disturbance) returning a
+            wrong shape, naming ``controller`` (``disturbance``).
+        UnknownNameError: an unknown integrator.
+        SimulationError: a copy diverged (``divergence="raise"``; its reason names the copy;
+            ``trajectory`` is the partial :class:`BatchTrajectory` up to the last sample
+            reached), or the controller raised SingularityError (chained) for the batch.
+    """
+    plant = plant_of(robot, plant)
+    nq, nv, nu = plant.nq, plant.nv, plant.nu
+    model = plant.model
+    Q = _initial(Q0, nq, "Q0")
+    V = _initial(V0, nv, "V0")
+    N = Q.shape[0]
+    if V.shape[0] != N:
+        raise InputError("V0", f"{N} rows, as many as Q0", describe(V0))
+    euclidean = nq == nv
+    if not euclidean:
+        for i, q in enumerate(Q):
+            if not pin.isNormalized(model, q, 1e-9):
+                raise InputError(
+                    "Q0",
+                    "configurations whose unit-complex and quaternion parts have norm 1",
+                    f"row {i}: {q.tolist()}",
+                    "use robot.normalize on each row",
+                )
+    t_final = scalar(t_final, "t_final", nonnegative=True)
+    dt = scalar(dt, "dt", positive=True)
+    make_step = integrator_named(integrator)
+    limits = _limits(torque_limits, nu)
+    if disturbance is not None and not callable(disturbance):
+        raise InputError(
+            "disturbance",
+            "a callable disturbance(t, Q, V) -> forces of shape (N, nv), or None",
+            describe(disturbance),
+        )
+    if divergence not in DIVERGENCE:
+        raise InputError("divergence", '"raise" or "continue"', describe(divergence))
+    if not isinstance(progress, bool):
+        raise InputError("progress", "True or False", describe(progress))
+    times = time_grid(t_final, dt)
+    slots = _record_slots(record, len(times))
+    parallel = ParallelDynamics(model, threads)
+    law = _batched(controller, nu, N, plant.actuated_joints)
+
+    keep_going = divergence == "continue"
+    St = np.array(plant.S.T)
+    fully_actuated = plant.fully_actuated
+    fe = None if plant.force_elements.empty else plant.force_elements.forces
+    lower = None if limits is None else -limits
+    aba, n_threads, pool = pin.abaInParallel, parallel.threads, parallel.pool
+    shape_v = (N, nv)
+    # copies that failed during the current step: row -> (t, reason, tau or None)
+    pending: dict[int, tuple[float, str, np.ndarray | None]] = {}
+    dead = np.zeros(N, dtype=bool)
+
+    def fail(
+        row: int, t: float, q: np.ndarray, v: np.ndarray, reason: str, tau: Any, cause: Any
+    ) -> None:
+        """Copy ``row`` failed at (t, q, v): raise, or take it out after this step."""
+        if not keep_going:
+            failure = _BatchFailureError(t, np.array(q), np.array(v), f"copy {row}: {reason}")
+            raise failure from cause
+        if row not in pending and not dead[row]:
+            pending[row] = (t, reason, tau)
+
+    def dynamics(t: float, Q: np.ndarray, V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The closed loop of every row at time t: TAU (N, nu) and A (N, nv)."""
+        Q.flags.writeable = False
+        V.flags.writeable = False
+        TAU = law(t, Q, V, fail)
+        if limits is not None:
+            TAU = np.minimum(np.maximum(TAU, lower), limits)
+        F = TAU if fully_actuated else TAU @ St
+        if fe is not None:
+            F = F - fe(Q, V)
+        if disturbance is not None:
+            D = disturbance(t, Q, V)
+            if type(D) is not np.ndarray or D.dtype is not FLOAT64 or D.shape != shape_v:
+                D = _forces(D, N, nv, t)
+            F = F + D
+        A = np.empty(shape_v)
+        aba(n_threads, pool, Q.T, V.T, F.T, A.T)
+        flat = A.ravel()
+        if not flat.dot(flat) <= _DIVERGED:
+            bad = np.flatnonzero(~(np.einsum("ij,ij->i", A, A) <= _DIVERGED))
+            for i in bad.tolist():
+                if not dead[i]:
+                    why = _diagnose(t, Q[i], V[i], TAU[i], F[i])
+                    fail(i, t, Q[i], V[i], why.reason, np.array(TAU[i]), why.__cause__)
+            A[bad] = 0.0  # the failed rows leave the batch after this step
+        return TAU, A
+
+    n = len(times)
+    n_slots = len(slots)
+    slot_of = [-1] * n
+    for s, k in enumerate(slots):
+        slot_of[k] = s
+    rec_t = np.array([times[k] for k in slots])
+    rec_q = np.empty((n_slots, N, nq))
+    rec_v = np.empty((n_slots, N, nv))
+    rec_a = np.full((n_slots, N, nv), np.nan)
+    rec_tau = np.full((n_slots, N, nu), np.nan)
+    failure_time = np.full(N, np.nan)
+    failures: list[str | None] = [None] * N
+    integrate = _add if euclidean else _integrate_rows
+    neutral = pin.neutral(model)
+
+    def result(upto: int) -> BatchTrajectory:
+        """The batch trajectory of the recorded samples up to sample index ``upto``."""
+        m = sum(1 for k in slots if k <= upto)
+        arrays = [x[:m] for x in (rec_t, rec_q, rec_v, rec_a, rec_tau)]
+        for x in arrays:
+            x.flags.writeable = False
+        flags = dead.copy()
+        times_failed = failure_time.copy()
+        flags.flags.writeable = times_failed.flags.writeable = False
+        return BatchTrajectory(*arrays, flags, times_failed, tuple(failures), plant)
+
+    def settle(k: int, Q_next: np.ndarray | None, V_next: np.ndarray | None, s: int) -> None:
+        """Take the copies that failed in step k (from sample k) out of the batch."""
+        for row, (t, reason, tau) in pending.items():
+            dead[row] = True
+            failure_time[row] = t
+            failures[row] = f"at t = {t:.6g} s: {reason}"
+            if s >= 0:
+                rec_a[s, row] = np.nan
+                rec_tau[s, row] = tau if tau is not None and t == times[k] else np.nan
+            if Q_next is not None and V_next is not None:
+                Q_next[row] = neutral
+                V_next[row] = 0.0
+        pending.clear()
+
+    def store(s: int, Q: np.ndarray, V: np.ndarray) -> None:
+        rec_q[s] = Q
+        rec_v[s] = V
+        if dead.any():
+            rec_q[s, dead] = np.nan
+            rec_v[s, dead] = np.nan
+
+    n_steps = n - 1
+    chunk = max(1, n_steps // 200) if progress else max(1, n_steps)
+    bar = _Bar(n_steps) if progress else None
+    step = make_step(model, dt, integrate)
+    final = n_steps - 1
+    k = 0
+    try:
+        for start in range(0, n_steps, chunk):
+            stop = min(start + chunk, n_steps)
+            for k in range(start, stop):
+                if k == final:
+                    step = make_step(model, times[-1] - times[-2], integrate)
+                Q_next, V_next, TAU, A = step(dynamics, times[k], Q, V)
+                s = slot_of[k]
+                if s >= 0:
+                    store(s, Q, V)
+                    rec_tau[s] = TAU
+                    rec_a[s] = A
+                    if dead.any():
+                        rec_tau[s, dead] = rec_a[s, dead] = np.nan
+                if pending:
+                    Q_next, V_next = np.array(Q_next), np.array(V_next)
+                    settle(k, Q_next, V_next, s)
+                Q, V = Q_next, V_next
+            if bar is not None:
+                bar.advance(stop - start)
+        k = n_steps
+        store(n_slots - 1, Q, V)
+        TAU, A = dynamics(times[k], Q, V)
+        rec_tau[-1] = TAU
+        rec_a[-1] = A
+        if dead.any():
+            rec_tau[-1, dead] = rec_a[-1, dead] = np.nan
+        if pending:
+            settle(k, None, None, n_slots - 1)
+    except _BatchFailureError as exc:
+        s = slot_of[k]
+        if s >= 0:
+            store(s, Q, V)
+        partial = result(k)
+        raise SimulationError(exc.reason, exc.t, exc.q, exc.v, partial) from exc.__cause__
+    finally:
+        if bar is not None:
+            bar.stop()
+    return result(n - 1)
+
+
+def _forces(D: Any, N: int, nv: int, t: float) -> np.ndarray:
+    """A batched disturbance's output as float64 of shape (N, nv), or InputError."""
+    expected = f"generalized forces of shape ({N}, {nv}), one row per copy"
+    try:
+        arr = np.asarray(D, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError("disturbance", expected, f"{describe(D)} at t = {t:g} s") from None
+    if arr.shape != (N, nv):
+        raise InputError("disturbance", expected, f"{describe(D)} at t = {t:g} s")
+    return arr
+
+
+Law = Callable[[float, np.ndarray, np.ndarray, Callable[..., None]], np.ndarray]
+
+
+def _batched(controller: Any, nu: int, N: int, joints: tuple[str, ...]) -> Law:
+    """The controller as ``law(t, Q, V, fail) -> TAU`` of shape (N, nu), float64.
+
+    ``fail(row, t, q, v, reason, tau, cause)`` is told of a copy whose per-state controller
+    raised SingularityError (its efforts are then zero); a batched controller raising it ends
+    the run. None is zero torque, one read-only (N, nu) array.
+    """
+    shape = (N, nu)
+    if controller is None:
+        zero = np.zeros(shape)
+        zero.flags.writeable = False
+
+        def passive(t: float, Q: np.ndarray, V: np.ndarray, fail: Callable[..., None]) -> Any:
+            return zero
+
+        return passive
+    expected = f"efforts of shape ({N}, {nu}), one row per copy ({', '.join(joints)})"
+    batch = getattr(controller, "batch", None)
+    if controller is not None and callable(batch):
+
+        def batched(t: float, Q: np.ndarray, V: np.ndarray, fail: Callable[..., None]) -> Any:
+            try:
+                TAU = batch(t, Q, V)
+            except SingularityError as exc:
+                nowhere = np.zeros(0)
+                reason = f"the batched controller failed: {exc}"
+                raise _BatchFailureError(t, nowhere, nowhere, reason) from exc
+            if type(TAU) is not np.ndarray or TAU.dtype is not FLOAT64 or TAU.shape != shape:
+                try:
+                    TAU = np.asarray(TAU, dtype=np.float64)
+                except (TypeError, ValueError):
+                    received = f"{describe(TAU)} at t = {t:g} s"
+                    raise InputError("controller", expected, received) from None
+                if TAU.shape != shape:
+                    raise InputError("controller", expected, f"{describe(TAU)} at t = {t:g} s")
+            return TAU
+
+        return batched
+
+    control = control_of(controller, nu)
+    shape_u = (nu,)
+
+    def looped(t: float, Q: np.ndarray, V: np.ndarray, fail: Callable[..., None]) -> np.ndarray:
+        TAU = np.empty(shape)
+        for i in range(N):
+            q, v = Q[i], V[i]
+            try:
+                tau = control(t, q, v)
+            except SingularityError as exc:
+                fail(i, t, q, v, f"the controller failed: {exc}", None, exc)
+                TAU[i] = 0.0
+                continue
+            if type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u:
+                tau = _effort(tau, nu, t, joints)
+            TAU[i] = tau
+        return TAU
+
+    return looped
+
+
+__all__ = ["DIVERGENCE", "BatchTrajectory", "simulate_batch"]
