@@ -55,3 +55,27 @@ def test_springs_on_robots_with_more_configuration_coordinates() -> None:
     q = np.array([1.0, 0.0, 0.5, 0.25])  # (cos, sin) of the wheel, then a, b
     assert np.allclose(fe.force(q, np.zeros(3)), [0.0, 1.0, -1.0])
     assert np.isclose(fe.potential(q), 0.5 * 4.0 * 0.25**2)
+
+
+@pytest.mark.parametrize("viscous_only", [True, False])
+def test_forces_of_rows_equal_force_of_each_state(viscous_only: bool) -> None:
+    """The batch form, with a diagonal D (viscous only) and with every kind of element, also
+    when nq != nv (the springs read their own coordinate of each row)."""
+    slots = [
+        JointSlot("wheel", 0, 0, False),
+        JointSlot("a", 2, 1, True),
+        JointSlot("b", 3, 2, True),
+    ]
+    specs = [ForceElementSpec("viscous", ("a",), 0.7)]
+    if not viscous_only:
+        specs += [
+            ForceElementSpec("spring", ("a", "b"), 4.0),
+            ForceElementSpec("damper", ("a", "b"), 2.0),
+        ]
+    fe = assemble(specs, slots, 3, {"b": (0.1, 0.3)})
+    rng = np.random.default_rng(0)
+    Q, V = rng.standard_normal((6, 4)), rng.standard_normal((6, 3))
+    V[0, 1] = 0.0  # sign(0) = 0 in both forms
+    F = fe.forces(Q, V)
+    assert F.shape == (6, 3)
+    np.testing.assert_allclose(F, [fe.force(q, v) for q, v in zip(Q, V, strict=True)], atol=1e-15)
