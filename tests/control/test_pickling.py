@@ -30,12 +30,17 @@ from pinarm.control import (
     WorkspaceComputedTorque,
     notes_reference,
 )
+from pinarm.control.base import vectorized
 
 
 def _state_feedback() -> StateFeedback:
     r = robot("pendubot")
     lin = linearize(r, r.configuration("upright"))
     return StateFeedback.about(lin, lqr(lin.A, lin.B).K, wrap=[True, True], saturation=20.0)
+
+
+def _damping(t: float, Q: np.ndarray, V: np.ndarray) -> np.ndarray:
+    return -3.0 * V - 10.0 * (Q - 0.2)
 
 
 FACTORIES: dict[type, Callable[[], object]] = {
@@ -57,6 +62,7 @@ FACTORIES: dict[type, Callable[[], object]] = {
         slot_arm(), slot(), Sinusoid([0.3], 1.0), slot_force, 625.0, 50.0, torque_bounds=80.0
     ),
     StateFeedback: _state_feedback,
+    vectorized: lambda: vectorized(_damping),
 }
 
 
@@ -95,13 +101,18 @@ def test_pickled_controller_gives_the_same_torques(cls: type) -> None:
     robot_of = getattr(original, "robot", None)
     if robot_of is not None:  # its own Robot, hence its own Data
         assert copied.robot is not robot_of and copied.robot.data is not robot_of.data
-    nq = 2 if cls is StateFeedback else robot_of.nq
-    for t, q, v in _states(5, nq, seed=hash(cls.__name__) % 1000):
+    nq = 2 if robot_of is None else robot_of.nq
+    states = _states(5, nq, seed=len(cls.__name__))
+    for t, q, v in states:
         if cls in (HybridForcePosition, HybridQP):
             q = slot().at(0.1 * t).q  # on the slot
         expected = original(t, q, v)
         np.testing.assert_array_equal(copied(t, q, v), expected)
         np.testing.assert_array_equal(deep(t, q, v), expected)
+    if hasattr(original, "batch"):  # the batched form of simulate_batch
+        Q = np.array([q for _, q, _ in states])
+        V = np.array([v for _, _, v in states])
+        np.testing.assert_array_equal(copied.batch(0.5, Q, V), original.batch(0.5, Q, V))
 
 
 def test_tasks_and_problems_pickle() -> None:
