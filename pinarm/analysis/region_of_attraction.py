@@ -1,19 +1,22 @@
 """Region of attraction of a closed-loop equilibrium, estimated by simulation.
 
-Each initial state of a grid or a random sample is simulated with :func:`pinarm.sim.simulate`
-for ``t_final`` seconds; it counts as attracted when its final state lies within ``tol`` of the
-equilibrium (‖x(t_final) − x̄‖∞, angle errors wrapped to [−π, π) where ``wrap`` says so), and
-as not attracted when it ends farther or its motion diverges (non-finite or overflowing state,
-acceleration or efforts, a singular M(q)). Every other failure is an error of the set-up and
-reaches the caller: a wrong argument or integrator name, a controller that returns a wrong shape
-or raises (the :class:`~pinarm.errors.SimulationError` chained to its exception).
+Each initial state of a grid or a random sample is simulated for ``t_final`` seconds (the
+states of a task stepped together by :func:`pinarm.sim.simulate_batch`, each row following
+:func:`pinarm.sim.simulate` to rounding); it counts as attracted when its final state lies within
+``tol`` of the equilibrium (‖x(t_final) − x̄‖∞, angle errors wrapped to [−π, π) where ``wrap``
+says so), and as not attracted when it ends farther or its motion diverges (non-finite or
+overflowing state, acceleration or efforts, a singular M(q)). Every other failure is an error
+of the set-up and reaches the caller: a wrong argument or integrator name, a controller that
+returns a wrong shape or raises (the :class:`~pinarm.errors.SimulationError` chained to its
+exception).
 
 The simulations run on an executor, in chunks of initial states (:mod:`pinarm.analysis.sweep`):
 ``"serial"``, a ``concurrent.futures`` executor, a ``distributed.Client`` or its executor, or
 by default a process pool of ``min(2, os.cpu_count())`` workers. Each task simulates its chunk on
 its own copy of the robot and of the controller; for executors that leave the process the
 controller must pickle (pinarm's controllers and :class:`pinarm.analysis.StateFeedback` do; a
-lambda does not). The result does not depend on the executor nor on the chunking.
+lambda does not). The result does not depend on the executor; another chunking (``batch_size``)
+changes the final errors by rounding only.
 
 A rich progress bar is shown only with ``progress=True``.
 """
@@ -53,25 +56,36 @@ def _error(job: _Job, x: np.ndarray) -> float:
 
 
 def _run_batch(job: _Job, states: np.ndarray) -> list[float]:
-    """Final errors ‖x(t_final) − x̄‖∞ of a chunk (inf where the motion diverged)."""
-    from pinarm.sim import simulate
+    """Final errors ‖x(t_final) − x̄‖∞ of a chunk (inf where the motion diverged), its states
+    stepped together by :func:`pinarm.sim.simulate_batch` on one thread (the executor gives the
+    parallelism), only the final state kept."""
+    from pinarm.sim import simulate_batch
 
+    if states.shape[0] == 0:
+        return []
     robot, controller = private_copy(job.robot, job.controller)
     nq = robot.nq
+    try:
+        with np.errstate(all="ignore"):  # diverging copies overflow before they are caught
+            run = simulate_batch(
+                robot,
+                controller,
+                states[:, :nq],
+                states[:, nq:],
+                job.t_final,
+                job.dt,
+                job.integrator,
+                record="final",
+                threads=1,
+                divergence="continue",
+            )
+    except SimulationError as exc:
+        if diverged(exc):  # a failure of the whole batch that is no controller's error
+            return [float("inf")] * states.shape[0]
+        raise
     out = []
-    for x0 in states:
-        try:
-            with np.errstate(all="ignore"):  # diverging samples overflow before they are caught
-                traj = simulate(
-                    robot, controller, x0[:nq], x0[nq:], job.t_final, job.dt, job.integrator
-                )
-        except SimulationError as exc:
-            if not diverged(exc):
-                raise
-            out.append(float("inf"))
-            continue
-        x_end = np.concatenate([traj.q[-1], traj.v[-1]])
-        err = _error(job, x_end)
+    for x_end, bad in zip(np.hstack([run.final_q, run.final_v]), run.diverged, strict=True):
+        err = float("inf") if bad else _error(job, x_end)
         out.append(err if np.isfinite(err) else float("inf"))
     return out
 
@@ -179,7 +193,8 @@ def region_of_attraction(
         executor: where to run: ``"serial"``, a ``concurrent.futures.Executor``, a
             ``distributed.Client`` (or its ``get_executor()``); default None: a process pool of
             min(2, cpu) workers, shut down at the end.
-        batch_size: initial states per task; None: four tasks per worker.
+        batch_size: initial states per task; None: ⌈k / 8⌉, at most 256
+            (:mod:`pinarm.analysis.sweep`).
         progress: show a rich progress bar.
 
     Raises:

@@ -18,10 +18,14 @@ call, see :class:`pinarm.control.base.Rebuilt`) and the sweep's settings. Every 
 own copy of the robot and of the controller, so threads never share a ``pin.Data``, a solver or a
 controller's state.
 
-The default chunking makes four tasks per worker: enough to balance the load, few enough that
-the per-task cost (pickling the job, rebuilding robot and controller, scheduling; about a
-millisecond, a few with Dask) stays far below the simulations a task runs (see
-``benchmarks/sweeps.py``). The results do not depend on the chunking nor on the executor.
+The default chunking depends on the number of samples only, never on the executor, so that
+every executor computes the same chunks and gives the same numbers to the bit: at least
+:data:`MIN_TASKS` tasks (work for every worker of a small pool), of at most :data:`MAX_CHUNK`
+samples (many tasks for a large cluster). A task of a region of attraction steps its chunk
+together (:func:`pinarm.sim.simulate_batch`), so the per-task cost (pickling the job,
+scheduling, rebuilding the robot and the controller: about a millisecond, a few with Dask) stays
+far below its simulations (``benchmarks/sweeps.py`` measures it). Another chunking changes a
+result only by rounding (the batched matrix products), about 1e-15.
 """
 
 from __future__ import annotations
@@ -40,8 +44,10 @@ from pinarm.errors import InputError, SimulationError, SingularityError
 from pinarm.robot import Robot
 from pinarm.validation import describe
 
-#: Tasks per worker of the default chunking.
-TASKS_PER_WORKER = 4
+#: The default chunking: at least this many tasks...
+MIN_TASKS = 8
+#: ... of at most this many samples each.
+MAX_CHUNK = 256
 
 
 def private_copy(robot: Robot, controller: Any) -> tuple[Robot, Any]:
@@ -74,15 +80,6 @@ def _is_dask_client(executor: Any) -> bool:
     return type(executor).__module__.startswith("distributed") and hasattr(executor, "get_executor")
 
 
-def _workers(executor: Any) -> int:
-    if _is_dask_client(executor):
-        return max(1, sum(executor.nthreads().values()))
-    if isinstance(executor, _Serial):
-        return 1
-    count = getattr(executor, "_max_workers", None)
-    return count if isinstance(count, int) and count > 0 else os.cpu_count() or 1
-
-
 def _remote(executor: Any) -> bool:
     """Whether tasks leave this process (their arguments are pickled)."""
     return not isinstance(executor, _Serial | concurrent.futures.ThreadPoolExecutor)
@@ -109,10 +106,10 @@ def check_travelling(name: str, value: Any, executor: Any) -> None:
         ) from None
 
 
-def chunk_size(batch_size: Any, k: int, executor: Any) -> int:
-    """States per task: ``batch_size``, or ⌈k / (TASKS_PER_WORKER · workers)⌉ when it is None."""
+def chunk_size(batch_size: Any, k: int) -> int:
+    """Samples per task: ``batch_size``, or when it is None ⌈k / MIN_TASKS⌉, at most MAX_CHUNK."""
     if batch_size is None:
-        return max(1, math.ceil(k / (TASKS_PER_WORKER * _workers(executor))))
+        return max(1, min(MAX_CHUNK, math.ceil(k / MIN_TASKS)))
     if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
         raise InputError("batch_size", "an integer >= 1, or None (automatic)", describe(batch_size))
     return batch_size
@@ -148,7 +145,7 @@ def run_chunks(
     try:
         for name, value in travelling.items():
             check_travelling(name, value, pool)
-        size = chunk_size(batch_size, samples.shape[0], pool)
+        size = chunk_size(batch_size, samples.shape[0])
         chunks = [samples[i : i + size] for i in range(0, samples.shape[0], size)]
         futures = [pool.submit(task, job, chunk) for chunk in chunks]
         results: list[Any] = []

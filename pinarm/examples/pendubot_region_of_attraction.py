@@ -28,7 +28,7 @@ from pinarm.examples.report import Report, computed
 
 KEY = "pendubot_region_of_attraction"
 ROBOT = "pendubot"
-POINTS = 4 * (pendubot.ROA_POINTS - 1) + 1  # 33: every coarse point is a fine one
+POINTS = 3 * (pendubot.ROA_POINTS - 1) + 1  # 25: every coarse point is a fine one
 
 
 def run(out: Path | None = None) -> Report:

@@ -142,8 +142,9 @@ def test_chunking_and_executors_agree(loop: tuple) -> None:
     ]
     with concurrent.futures.ProcessPoolExecutor(2) as pool:
         runs.append(region_of_attraction(r, ctrl, x_eq, samples, t_final=2.0, executor=pool))
-    for other in runs[1:]:
-        np.testing.assert_array_equal(other.final_error, runs[0].final_error)
+    # the same chunks on another executor: the same numbers; other chunks: rounding only
+    np.testing.assert_array_equal(runs[2].final_error, runs[0].final_error)
+    np.testing.assert_allclose(runs[1].final_error, runs[0].final_error, rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize(
