@@ -6,32 +6,44 @@ controller. The N states live in (N, nq) and (N, nv) arrays, one copy per row, a
 evaluation of the closed loop is one call for the whole batch:
 
 * the controller's batched form ``controller.batch(t, Q, V) -> TAU``, shape (N, nu)
-  (:class:`pinarm.control.base.BatchController`: PD, PD + gravity, computed torque,
-  StateFeedback, or a plain vectorized function wrapped by :func:`pinarm.control.vectorized`);
-  a controller without one is called once per row (``controller(t, q, v)``, slower: one Python
-  call per copy and evaluation);
-* the force elements of all rows at once, the actuation S tau row by row;
-* Pinocchio's ``abaInParallel`` on the plant's :class:`~pinarm.parallel.ParallelDynamics` (C++
-  threads, ``threads`` of them);
-* the integrator steps of :mod:`pinarm.sim.integrators`, the same arithmetic as ``simulate``
-  applied to all rows (q ⊕ δ is q + δ when nq = nv, ``pinocchio.integrate`` row by row
-  otherwise).
+  (:class:`pinarm.control.BatchController`: PD, PD + gravity, computed torque, StateFeedback,
+  or a vectorized function wrapped by :func:`pinarm.control.vectorized`); a controller without
+  one is called once per row, ``controller(t, q, v)`` (slower: one Python call per copy and
+  evaluation);
+* the force elements of all rows at once (:meth:`pinarm.force_elements.ForceElements.forces`),
+  the actuation S tau row by row;
+* Pinocchio's ``abaInParallel`` on the pool of a :class:`~pinarm.parallel.ParallelDynamics`
+  of the plant (``threads`` C++ threads);
+* the integrator steps of :mod:`pinarm.sim.integrators`, the per-state arithmetic applied to all
+  rows (q ⊕ δ is q + δ when nq = nv, ``pinocchio.integrate`` row by row otherwise).
 
 Row i therefore follows ``simulate(robot, controller, Q0[i], V0[i], ...)`` to rounding: the
 batched ABA uses Pinocchio's WORLD convention where ``pin.aba`` defaults to LOCAL (the last bits
 of a differ), and a batched controller's matrix products may round differently from its
 per-state ones; over a run the rows agree to about 1e-13 relative.
 
-A copy whose acceleration stops being finite (divergence, singular M(q), non-finite efforts)
-raises a :class:`~pinarm.errors.SimulationError` naming the copy (``divergence="raise"``, the
-default, like ``simulate``), or with ``divergence="continue"`` is taken out of the batch: its
-samples from the failing step on are NaN, ``diverged[i]`` is True and ``failures[i]`` says why
-and when, and the other copies go on (the copy is parked at the neutral configuration at rest
-so that it costs nothing more and cannot disturb the batch).
+Failures. A copy whose acceleration stops being finite (divergence, singular M(q), non-finite
+efforts), whose per-state controller raises SingularityError, or that exceeds a URDF limit with
+``limits="stop"`` raises a :class:`~pinarm.errors.SimulationError` naming the copy
+(``failure="raise"``, the default, like ``simulate``), or with ``failure="continue"`` leaves the
+batch: its samples from then on are NaN (as in simulate's partial trajectory, the state of the
+last sample it reached is kept), ``failed[i]`` is True and ``failures[i]`` says why and when; it
+is parked at the neutral configuration at rest, so that it cannot disturb the others. Any other
+exception of the controller or the disturbance (a wrong output, a bug) stops the whole batch
+with a SimulationError chained to it, whatever ``failure`` says.
+
+Limits (``limits=``, the policies of :mod:`pinarm.sim.limits`): ``"saturate"`` clips the efforts
+to the URDF effort limits at every evaluation, ``"stop"`` tests every copy after every step,
+``"ignore"`` checks nothing; ``"warn"`` (the default) and ``"saturate"`` compare the recorded
+samples with the limits after the run (with ``record`` other than ``"all"`` only those samples
+are seen) and emit one :class:`pinarm.LimitWarning` per kind summing up every copy. Each copy's
+records are in :attr:`BatchTrajectory.limit_violations`, whatever the policy.
 """
 
 from __future__ import annotations
 
+import functools
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -39,28 +51,22 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pinocchio as pin
 
-from pinarm.errors import InputError, SimulationError, SingularityError
+from pinarm.errors import InputError, LimitWarning, SimulationError, SingularityError
 from pinarm.parallel import ParallelDynamics
 from pinarm.robot import Robot
-from pinarm.sim.integrators import integrator_named, time_grid
-from pinarm.sim.simulate import (
-    _DIVERGED,
-    _Bar,
-    _diagnose,
-    _effort,
-    _limits,
-    control_of,
-    plant_of,
-    record_trajectory,
-)
+from pinarm.sim.integrators import MAX_MEMORY, integrator_named, time_grid
+from pinarm.sim.limits import KINDS, LimitViolation, PlantLimits, effort_bounds, policy_named
+from pinarm.sim.simulate import _Bar, _diagnose, _effort, control_of, plant_of, record_trajectory
 from pinarm.sim.trajectory import Trajectory
-from pinarm.validation import FLOAT64, describe, rows, scalar
+from pinarm.validation import FLOAT64, MAGNITUDE, describe, rows, scalar
 
 if TYPE_CHECKING:
     from pinarm.control.base import BatchController, Controller
 
-DIVERGENCE = ("raise", "continue")
-"""What ``simulate_batch`` does when a copy diverges."""
+FAILURE = ("raise", "continue")
+"""What ``simulate_batch`` does when a copy fails."""
+
+_SQUARED = MAGNITUDE**2  # a row of ‖a‖² beyond this (or NaN) has diverged, as in simulate
 
 
 @dataclass(frozen=True)
@@ -68,8 +74,8 @@ class BatchTrajectory:
     """The recorded samples of N simulated copies; ``q[k, i]`` is copy i at time ``t[k]``.
 
     a[k, i] and tau[k, i] are the acceleration and the applied (saturated) efforts at that
-    state, as in a :class:`~pinarm.sim.Trajectory`. The arrays are float64 and read-only.
-    Samples of a copy after it diverged are NaN (``divergence="continue"``).
+    state, as in a :class:`~pinarm.sim.Trajectory`. The arrays are float64 and read-only. The
+    samples of a failed copy after its last reached state are NaN (``failure="continue"``).
 
     Attributes:
         t: the recorded sample times [s], shape (n,), increasing; t[-1] = t_final.
@@ -77,11 +83,11 @@ class BatchTrajectory:
         v: velocities [rad/s, m/s], shape (n, N, nv).
         a: accelerations [rad/s², m/s²], shape (n, N, nv).
         tau: actuator efforts [N m, N], shape (n, N, nu).
-        diverged: whether each copy left the batch, shape (N,).
-        failure_time: the time of each copy's failing evaluation [s] (an RK4 stage time if it
-            happened inside a step), NaN for the others, shape (N,).
+        failed: whether each copy left the batch, shape (N,).
+        failure_time: when each copy failed [s] (the failing evaluation's time, an RK4 stage
+            time if it happened inside a step), NaN for the others, shape (N,).
         failures: why each copy failed, in words, or None, length N.
-        plant: the simulated robot (for :meth:`trajectory`'s tip positions and energies).
+        plant: the simulated robot (tip positions and energies of :meth:`trajectory`).
     """
 
     t: np.ndarray
@@ -89,7 +95,7 @@ class BatchTrajectory:
     v: np.ndarray
     a: np.ndarray
     tau: np.ndarray
-    diverged: np.ndarray
+    failed: np.ndarray
     failure_time: np.ndarray
     failures: tuple[str | None, ...]
     plant: Robot = field(repr=False, compare=False)
@@ -97,7 +103,20 @@ class BatchTrajectory:
     def __repr__(self) -> str:
         return (
             f"BatchTrajectory(copies={self.n_copies}, samples={self.t.shape[0]}, "
-            f"t=[{self.t[0]:g}, {self.t[-1]:g}] s, diverged={int(self.diverged.sum())})"
+            f"t=[{self.t[0]:g}, {self.t[-1]:g}] s, failed={int(self.failed.sum())})"
+        )
+
+    @functools.cached_property
+    def limit_violations(self) -> tuple[tuple[LimitViolation, ...], ...]:
+        """Per copy (length N), the :class:`~pinarm.sim.limits.LimitViolation` records of the
+        URDF limits its recorded samples exceed, in order of first time (computed when first
+        read: one vectorized test over all copies, then the records of those at fault)."""
+        checks = PlantLimits(self.plant)
+        t, Q, V, TAU = self.t, self.q, self.v, self.tau
+        hit = checks.exceeded_rows(Q, V, TAU).any(axis=0)
+        return tuple(
+            checks.violations(t, Q[:, i], V[:, i], TAU[:, i]) if hit[i] else ()
+            for i in range(self.n_copies)
         )
 
     @property
@@ -107,30 +126,30 @@ class BatchTrajectory:
 
     @property
     def final_q(self) -> np.ndarray:
-        """The configurations at t_final, shape (N, nq) (NaN rows for diverged copies)."""
+        """The configurations at t_final, shape (N, nq) (NaN rows for failed copies)."""
         return self.q[-1]
 
     @property
     def final_v(self) -> np.ndarray:
-        """The velocities at t_final, shape (N, nv) (NaN rows for diverged copies)."""
+        """The velocities at t_final, shape (N, nv) (NaN rows for failed copies)."""
         return self.v[-1]
 
     def trajectory(self, i: int) -> Trajectory:
-        """Copy i as a :class:`~pinarm.sim.Trajectory` of its recorded samples (up to the last
-        one it reached), with the plant's tip positions and energies."""
+        """Copy i as a :class:`~pinarm.sim.Trajectory` of its recorded samples up to the last
+        state it reached, with the plant's tip positions, energies and limit violations."""
         if isinstance(i, bool) or not isinstance(i, int | np.integer):
             raise InputError("i", f"a copy index in [0, {self.n_copies})", describe(i))
         if not -self.n_copies <= i < self.n_copies:
             raise InputError("i", f"a copy index in [0, {self.n_copies})", i)
         reached = np.isfinite(self.q[:, i]).all(axis=1)
-        n = int(np.argmin(reached)) if not reached.all() else reached.shape[0]
+        n = reached.shape[0] if reached.all() else int(np.argmin(reached))
         q, v, a, tau = (np.array(x[:n, i]) for x in (self.q, self.v, self.a, self.tau))
         return record_trajectory(self.plant, self.t[:n].tolist(), q, v, a, tau)
 
 
 class _BatchFailureError(Exception):
-    """Raised inside the loop: a copy failed at (t, q, v) (``divergence="raise"``), or the
-    batched controller failed (q, v empty); ``__cause__`` is the SingularityError if any."""
+    """Raised inside the loop: a copy failed at (t, q, v) with ``failure="raise"``, or the
+    batch failed (q, v empty); its ``__cause__`` is the exception behind it, if any."""
 
     def __init__(self, t: float, q: Any, v: Any, reason: str) -> None:
         super().__init__(reason)
@@ -181,17 +200,19 @@ def simulate_batch(
     integrator: str = "rk4",
     record: str | int = "all",
     *,
-    torque_limits: float | Any | None = None,
+    limits: str = "warn",
+    torque_limits: float | str | Any | None = None,
     disturbance: Callable[[float, np.ndarray, np.ndarray], Any] | None = None,
     plant: Robot | None = None,
     threads: int | None = None,
-    divergence: str = "raise",
+    failure: str = "raise",
     progress: bool = False,
+    max_memory: float = MAX_MEMORY,
 ) -> BatchTrajectory:
     """Simulate N copies of ``robot`` (or ``plant``) under ``controller`` over [0, t_final].
 
     Row i of the result is ``simulate(robot, controller, Q0[i], V0[i], t_final, dt,
-    integrator, torque_limits, ...)`` to rounding (see the module docstring).
+    integrator, limits, torque_limits, ...)`` to rounding (see the module docstring).
 
     Args:
         robot: the robot; the controller's model when ``plant`` is given.
@@ -205,27 +226,31 @@ def simulate_batch(
             in :func:`pinarm.sim.simulate`.
         record: which samples are kept: ``"all"`` (0, dt, ..., t_final), an integer k (every
             k-th sample, 0, k dt, 2k dt, ..., and t_final) or ``"final"`` (t_final only).
-        torque_limits: symmetric saturation |tau_i| <= limit_i [N m, N]: a scalar or shape
-            (nu,); the recorded tau is the saturated one.
+        limits: ``"warn"``, ``"saturate"``, ``"stop"`` or ``"ignore"`` (module docstring).
+        torque_limits: symmetric saturation |tau_i| <= limit_i [N m, N]: a scalar, shape (nu,),
+            or ``"urdf"``; the recorded tau is the saturated one.
         disturbance: ``disturbance(t, Q, V)`` -> external generalized forces [N m, N], shape
             (N, nv), added to S tau (batched, like the controller's ``batch``).
         plant: the robot that is integrated (a model error); default ``robot``.
         threads: C++ threads of the batched ABA, >= 1 (default: the cores, up to 8). A batched
             controller's own Pinocchio calls use the default.
-        divergence: ``"raise"`` (a SimulationError at the first failing copy) or
-            ``"continue"`` (the copy leaves the batch; see :class:`BatchTrajectory`).
+        failure: ``"raise"`` (a SimulationError at the first failing copy) or ``"continue"``
+            (the copy leaves the batch; see :class:`BatchTrajectory`).
         progress: show a progress bar (rich).
+        max_memory: budget of the recorded arrays [bytes] (default 1 GiB), checked before
+            anything is allocated.
 
     Returns:
         The :class:`BatchTrajectory` of the recorded samples.
 
     Raises:
-        InputError: a wrong argument (naming it), or a controller (disturbance) returning a
-            wrong shape, naming ``controller`` (``disturbance``).
-        UnknownNameError: an unknown integrator.
-        SimulationError: a copy diverged (``divergence="raise"``; its reason names the copy;
-            ``trajectory`` is the partial :class:`BatchTrajectory` up to the last sample
-            reached), or the controller raised SingularityError (chained) for the batch.
+        InputError: a wrong argument (naming it; records beyond ``max_memory`` name ``record``
+            or ``dt``), or a controller (disturbance) returning a wrong shape, naming
+            ``controller`` (``disturbance``).
+        UnknownNameError: an unknown integrator or limits policy.
+        SimulationError: a copy failed (``failure="raise"``; its reason names the copy), or the
+            controller or the disturbance raised (chained to it); ``trajectory`` is the partial
+            :class:`BatchTrajectory` up to the last sample reached.
     """
     plant = plant_of(robot, plant)
     nq, nv, nu = plant.nq, plant.nv, plant.nu
@@ -248,31 +273,45 @@ def simulate_batch(
     t_final = scalar(t_final, "t_final", nonnegative=True)
     dt = scalar(dt, "dt", positive=True)
     make_step = integrator_named(integrator)
-    limits = _limits(torque_limits, nu)
+    policy = policy_named(limits)
+    bounds = effort_bounds(torque_limits, policy, plant)
     if disturbance is not None and not callable(disturbance):
         raise InputError(
             "disturbance",
             "a callable disturbance(t, Q, V) -> forces of shape (N, nv), or None",
             describe(disturbance),
         )
-    if divergence not in DIVERGENCE:
-        raise InputError("divergence", '"raise" or "continue"', describe(divergence))
+    if not (isinstance(failure, str) and failure in FAILURE):
+        raise InputError("failure", '"raise" or "continue"', describe(failure))
     if not isinstance(progress, bool):
         raise InputError("progress", "True or False", describe(progress))
-    times = time_grid(t_final, dt)
+    max_memory = scalar(max_memory, "max_memory", positive=True)
+    per_record = 8 * N * (nq + 2 * nv + nu)
+    times = time_grid(t_final, dt, 0, max_memory)
     slots = _record_slots(record, len(times))
+    if len(slots) * per_record > max_memory:
+        raise InputError(
+            "record",
+            f"at most {max_memory / per_record:.4g} recorded samples of the {N} copies "
+            f"({per_record} bytes each within max_memory = {max_memory:.4g} bytes)",
+            f"{len(slots)} samples, about {len(slots) * per_record:.4g} bytes",
+            'record every k-th sample or "final", or raise max_memory',
+        )
     parallel = ParallelDynamics(model, threads)
     law = _batched(controller, nu, N, plant.actuated_joints)
+    checks = PlantLimits(plant)
 
-    keep_going = divergence == "continue"
+    keep_going = failure == "continue"
     St = np.array(plant.S.T)
     fully_actuated = plant.fully_actuated
     fe = None if plant.force_elements.empty else plant.force_elements.forces
-    lower = None if limits is None else -limits
+    lower = None if bounds is None else -bounds
     aba, n_threads, pool = pin.abaInParallel, parallel.threads, parallel.pool
     shape_v = (N, nv)
-    # copies that failed during the current step: row -> (t, reason, tau or None)
+    # copies that failed in the current step (row -> (t, reason, tau or None)), and those that
+    # exceeded a limit at its end (limits="stop"): they leave after their next sample
     pending: dict[int, tuple[float, str, np.ndarray | None]] = {}
+    stopping: dict[int, tuple[float, str, np.ndarray | None]] = {}
     dead = np.zeros(N, dtype=bool)
 
     def fail(
@@ -280,8 +319,8 @@ def simulate_batch(
     ) -> None:
         """Copy ``row`` failed at (t, q, v): raise, or take it out after this step."""
         if not keep_going:
-            failure = _BatchFailureError(t, np.array(q), np.array(v), f"copy {row}: {reason}")
-            raise failure from cause
+            error = _BatchFailureError(t, np.array(q), np.array(v), f"copy {row}: {reason}")
+            raise error from cause
         if row not in pending and not dead[row]:
             pending[row] = (t, reason, tau)
 
@@ -290,21 +329,25 @@ def simulate_batch(
         Q.flags.writeable = False
         V.flags.writeable = False
         TAU = law(t, Q, V, fail)
-        if limits is not None:
-            TAU = np.minimum(np.maximum(TAU, lower), limits)
+        if bounds is not None:
+            TAU = np.minimum(np.maximum(TAU, lower), bounds)
         F = TAU if fully_actuated else TAU @ St
         if fe is not None:
             F = F - fe(Q, V)
         if disturbance is not None:
-            D = disturbance(t, Q, V)
+            try:
+                D = disturbance(t, Q, V)
+            except Exception as exc:
+                reason = f"the disturbance raised {type(exc).__name__}: {exc}"
+                raise _BatchFailureError(t, np.zeros(0), np.zeros(0), reason) from exc
             if type(D) is not np.ndarray or D.dtype is not FLOAT64 or D.shape != shape_v:
                 D = _forces(D, N, nv, t)
             F = F + D
         A = np.empty(shape_v)
         aba(n_threads, pool, Q.T, V.T, F.T, A.T)
         flat = A.ravel()
-        if not flat.dot(flat) <= _DIVERGED:
-            bad = np.flatnonzero(~(np.einsum("ij,ij->i", A, A) <= _DIVERGED))
+        if not flat.dot(flat) <= _SQUARED:
+            bad = np.flatnonzero(~(np.einsum("ij,ij->i", A, A) <= _SQUARED))
             for i in bad.tolist():
                 if not dead[i]:
                     why = _diagnose(t, Q[i], V[i], TAU[i], F[i])
@@ -326,20 +369,20 @@ def simulate_batch(
     failures: list[str | None] = [None] * N
     integrate = _add if euclidean else _integrate_rows
     neutral = pin.neutral(model)
+    monitor = checks.exceeded_rows if policy == "stop" else None
 
     def result(upto: int) -> BatchTrajectory:
         """The batch trajectory of the recorded samples up to sample index ``upto``."""
         m = sum(1 for k in slots if k <= upto)
-        arrays = [x[:m] for x in (rec_t, rec_q, rec_v, rec_a, rec_tau)]
-        for x in arrays:
+        t, q, v, a, tau = (x[:m] for x in (rec_t, rec_q, rec_v, rec_a, rec_tau))
+        flags, when = dead.copy(), failure_time.copy()
+        for x in (t, q, v, a, tau, flags, when):
             x.flags.writeable = False
-        flags = dead.copy()
-        times_failed = failure_time.copy()
-        flags.flags.writeable = times_failed.flags.writeable = False
-        return BatchTrajectory(*arrays, flags, times_failed, tuple(failures), plant)
+        return BatchTrajectory(t, q, v, a, tau, flags, when, tuple(failures), plant)
 
-    def settle(k: int, Q_next: np.ndarray | None, V_next: np.ndarray | None, s: int) -> None:
-        """Take the copies that failed in step k (from sample k) out of the batch."""
+    def settle(k: int, Q_next: np.ndarray | None, V_next: np.ndarray | None) -> None:
+        """Take the copies that failed from sample k out of the batch (park them)."""
+        s = slot_of[k]
         for row, (t, reason, tau) in pending.items():
             dead[row] = True
             failure_time[row] = t
@@ -359,13 +402,41 @@ def simulate_batch(
             rec_q[s, dead] = np.nan
             rec_v[s, dead] = np.nan
 
+    def stop_exceeding(
+        k: int, Q: np.ndarray, V: np.ndarray, TAU: np.ndarray, before: tuple | None = None
+    ) -> None:
+        """limits="stop": the copies whose sample k (Q, V, with TAU, the efforts of the sample
+        ``before`` = (Q, V) of k − 1, or of sample k itself when None) exceeds a limit stop at
+        the first violation: raise, or leave the batch after sample k is recorded."""
+        hit = monitor(Q, V, TAU) & ~dead  # type: ignore[misc]
+        for row in np.flatnonzero(hit).tolist():
+            if before is None:
+                t = np.array([times[k]])
+                Qs, Vs, TAUs = Q[row : row + 1], V[row : row + 1], TAU[row : row + 1]
+            else:  # the efforts belong to sample k − 1, whose state was within its limits
+                t = np.array([times[k - 1], times[k]])
+                Qs, Vs = np.stack([before[0][row], Q[row]]), np.stack([before[1][row], V[row]])
+                TAUs = np.stack([TAU[row], np.full(nu, np.nan)])
+            first = checks.violations(t, Qs, Vs, TAUs)[0]
+            reason = f"limits='stop': the URDF {first.kind} limit was exceeded by {first}"
+            if not keep_going:
+                j = int(np.searchsorted(t, first.time))
+                error = _BatchFailureError(
+                    first.time, np.array(Qs[j]), np.array(Vs[j]), f"copy {row}: {reason}"
+                )
+                raise error
+            stopping.setdefault(row, (first.time, reason, None))
+
     n_steps = n - 1
     chunk = max(1, n_steps // 200) if progress else max(1, n_steps)
     bar = _Bar(n_steps) if progress else None
     step = make_step(model, dt, integrate)
     final = n_steps - 1
     k = 0
+    at = 0  # the sample whose state Q, V hold
     try:
+        if monitor is not None:
+            stop_exceeding(0, Q, V, np.full((N, nu), np.nan))
         for start in range(0, n_steps, chunk):
             stop = min(start + chunk, n_steps)
             for k in range(start, stop):
@@ -379,10 +450,17 @@ def simulate_batch(
                     rec_a[s] = A
                     if dead.any():
                         rec_tau[s, dead] = rec_a[s, dead] = np.nan
+                if stopping:
+                    pending.update(stopping)
+                    stopping.clear()
                 if pending:
                     Q_next, V_next = np.array(Q_next), np.array(V_next)
-                    settle(k, Q_next, V_next, s)
+                    settle(k, Q_next, V_next)
+                before = (Q, V)
                 Q, V = Q_next, V_next
+                at = k + 1
+                if monitor is not None:
+                    stop_exceeding(k + 1, Q, V, TAU, before)
             if bar is not None:
                 bar.advance(stop - start)
         k = n_steps
@@ -392,18 +470,56 @@ def simulate_batch(
         rec_a[-1] = A
         if dead.any():
             rec_tau[-1, dead] = rec_a[-1, dead] = np.nan
+        pending.update(stopping)
+        stopping.clear()
         if pending:
-            settle(k, None, None, n_slots - 1)
+            settle(k, None, None)
+        if monitor is not None:
+            stop_exceeding(k, Q, V, TAU)
+            for row, (t, reason, _) in stopping.items():  # at t_final: their samples stay
+                dead[row] = True
+                failure_time[row] = t
+                failures[row] = f"at t = {t:.6g} s: {reason}"
     except _BatchFailureError as exc:
-        s = slot_of[k]
-        if s >= 0:
-            store(s, Q, V)
-        partial = result(k)
+        if slot_of[at] >= 0:
+            store(slot_of[at], Q, V)
+        partial = result(at)
         raise SimulationError(exc.reason, exc.t, exc.q, exc.v, partial) from exc.__cause__
     finally:
         if bar is not None:
             bar.stop()
-    return result(n - 1)
+    trajectory = result(n - 1)
+    if policy != "ignore":
+        _warn(trajectory.limit_violations)
+    return trajectory
+
+
+def _warn(per_copy: tuple[tuple[LimitViolation, ...], ...]) -> None:
+    """One :class:`~pinarm.LimitWarning` per kind of limit, over all copies: per joint the
+    number of copies, the first time and the worst value among them."""
+    for kind in KINDS:
+        records = [(i, r) for i, rs in enumerate(per_copy) for r in rs if r.kind == kind]
+        if not records:
+            continue
+        joints: dict[str, list[tuple[int, LimitViolation]]] = {}
+        for i, r in records:
+            joints.setdefault(r.joint, []).append((i, r))
+        parts = []
+        for joint, hits in joints.items():
+            first = min(r.time for _, r in hits)
+            i, worst = max(hits, key=lambda h: abs(h[1].value - h[1].limit))
+            parts.append(
+                f"{joint} in {_copies(len(hits))} (first at t = {first:.6g} s, worst "
+                f"{worst.value:.6g} {worst.unit} in copy {i} against the limit "
+                f"{worst.limit:.6g} {worst.unit})"
+            )
+        copies = _copies(len({i for i, _ in records}))
+        message = f"{copies} exceeded the URDF {kind} limit: " + ", ".join(parts)
+        warnings.warn(LimitWarning(message, kind, tuple(r for _, r in records)), stacklevel=3)
+
+
+def _copies(n: int) -> str:
+    return "1 copy" if n == 1 else f"{n} copies"
 
 
 def _forces(D: Any, N: int, nv: int, t: float) -> np.ndarray:
@@ -425,8 +541,8 @@ def _batched(controller: Any, nu: int, N: int, joints: tuple[str, ...]) -> Law:
     """The controller as ``law(t, Q, V, fail) -> TAU`` of shape (N, nu), float64.
 
     ``fail(row, t, q, v, reason, tau, cause)`` is told of a copy whose per-state controller
-    raised SingularityError (its efforts are then zero); a batched controller raising it ends
-    the run. None is zero torque, one read-only (N, nu) array.
+    raised SingularityError (its efforts are then zero); any other exception, and any exception
+    of a batched controller, ends the run. None is zero torque, one read-only (N, nu) array.
     """
     shape = (N, nu)
     if controller is None:
@@ -437,25 +553,25 @@ def _batched(controller: Any, nu: int, N: int, joints: tuple[str, ...]) -> Law:
             return zero
 
         return passive
+    nowhere = np.zeros(0)
     expected = f"efforts of shape ({N}, {nu}), one row per copy ({', '.join(joints)})"
     batch = getattr(controller, "batch", None)
-    if controller is not None and callable(batch):
+    if callable(batch):
 
         def batched(t: float, Q: np.ndarray, V: np.ndarray, fail: Callable[..., None]) -> Any:
             try:
                 TAU = batch(t, Q, V)
-            except SingularityError as exc:
-                nowhere = np.zeros(0)
-                reason = f"the batched controller failed: {exc}"
+            except Exception as exc:
+                reason = f"the batched controller raised {type(exc).__name__}: {exc}"
                 raise _BatchFailureError(t, nowhere, nowhere, reason) from exc
             if type(TAU) is not np.ndarray or TAU.dtype is not FLOAT64 or TAU.shape != shape:
+                received = f"{describe(TAU)} at t = {t:g} s"
                 try:
                     TAU = np.asarray(TAU, dtype=np.float64)
                 except (TypeError, ValueError):
-                    received = f"{describe(TAU)} at t = {t:g} s"
                     raise InputError("controller", expected, received) from None
                 if TAU.shape != shape:
-                    raise InputError("controller", expected, f"{describe(TAU)} at t = {t:g} s")
+                    raise InputError("controller", expected, received)
             return TAU
 
         return batched
@@ -470,15 +586,15 @@ def _batched(controller: Any, nu: int, N: int, joints: tuple[str, ...]) -> Law:
             try:
                 tau = control(t, q, v)
             except SingularityError as exc:
-                fail(i, t, q, v, f"the controller failed: {exc}", None, exc)
+                fail(i, t, q, v, f"the controller raised SingularityError: {exc}", None, exc)
                 TAU[i] = 0.0
                 continue
+            except Exception as exc:
+                reason = f"copy {i}: the controller raised {type(exc).__name__}: {exc}"
+                raise _BatchFailureError(t, np.array(q), np.array(v), reason) from exc
             if type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u:
                 tau = _effort(tau, nu, t, joints)
             TAU[i] = tau
         return TAU
 
     return looped
-
-
-__all__ = ["DIVERGENCE", "BatchTrajectory", "simulate_batch"]

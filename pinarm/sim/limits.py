@@ -136,6 +136,18 @@ class PlantLimits:
             or (np.abs(tau[ce]) > self._effort).any()
         )
 
+    def exceeded_rows(self, Q: np.ndarray, V: np.ndarray, TAU: np.ndarray) -> np.ndarray:
+        """:meth:`exceeded` of every row: Q, V, TAU of shapes (..., nq), (..., nv), (..., nu)
+        -> bool, shape (...) (the batches of :func:`pinarm.sim.simulate_batch`)."""
+        cq, cv, ce = self._columns["position"], self._columns["velocity"], self._columns["effort"]
+        positions = Q[..., cq]
+        return (
+            (positions > self._upper).any(axis=-1)
+            | (positions < self._lower).any(axis=-1)
+            | (np.abs(V[..., cv]) > self._velocity).any(axis=-1)
+            | (np.abs(TAU[..., ce]) > self._effort).any(axis=-1)
+        )
+
     def violations(
         self, t: np.ndarray, Q: np.ndarray, V: np.ndarray, TAU: np.ndarray
     ) -> tuple[LimitViolation, ...]:

@@ -20,10 +20,18 @@ from pinarm.control import (
     Sinusoid,
     vectorized,
 )
-from pinarm.errors import InputError, SimulationError, SingularityError, UnknownNameError
+from pinarm.errors import (
+    InputError,
+    LimitWarning,
+    SimulationError,
+    SingularityError,
+    UnknownNameError,
+)
 from pinarm.sim import BatchTrajectory, simulate, simulate_batch
 
 INTEGRATORS = ("rk4", "semi_implicit_euler")
+# the equality tests run the default limits="warn" on both sides; the limits tests check warnings
+pytestmark = pytest.mark.filterwarnings("ignore::pinarm.errors.LimitWarning")
 
 
 def initial_states(r: pinarm.Robot, n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -81,7 +89,7 @@ def test_every_copy_equals_its_own_simulate_run(name: str, integrator: str) -> N
     batch = simulate_batch(r, controller, Q0, V0, 0.2, 2e-3, integrator, threads=2)
     runs = separate_runs(r, controller, Q0, V0, 0.2, 2e-3, integrator)
     assert_rows_match(batch, runs)
-    assert not batch.diverged.any() and batch.failures == (None,) * 4
+    assert not batch.failed.any() and batch.failures == (None,) * 4
     assert np.isnan(batch.failure_time).all()
 
 
@@ -220,7 +228,7 @@ def test_results_are_read_only_and_copies_give_trajectories() -> None:
     r = robot("planar_2r")
     Q0, V0 = initial_states(r, 2, seed=8)
     batch = simulate_batch(r, None, Q0, V0, 0.05, 1e-2)
-    for x in (batch.t, batch.q, batch.v, batch.a, batch.tau, batch.diverged):
+    for x in (batch.t, batch.q, batch.v, batch.a, batch.tau, batch.failed):
         assert not x.flags.writeable
     one = batch.trajectory(1)
     run = simulate(r, None, Q0[1], V0[1], 0.05, 1e-2)
@@ -263,8 +271,8 @@ def test_continue_takes_the_diverged_copy_out_and_keeps_the_others() -> None:
 
     Q0[1, 0] = 10.5
     for integrator in INTEGRATORS:
-        batch = simulate_batch(r, law, Q0, V0, 0.1, 1e-2, integrator, divergence="continue")
-        assert batch.diverged.tolist() == [False, True, False]
+        batch = simulate_batch(r, law, Q0, V0, 0.1, 1e-2, integrator, failure="continue")
+        assert batch.failed.tolist() == [False, True, False]
         assert "controller returned efforts tau = [inf, 0.0]" in batch.failures[1]
         with pytest.raises(SimulationError) as single:
             simulate(r, law, Q0[1], V0[1], 0.1, 1e-2, integrator)
@@ -291,10 +299,12 @@ def test_a_singular_per_state_controller_fails_its_copy_only() -> None:
 
     Q0 = np.array([[0.1, 0.0], [1.5, 0.0]])
     V0 = np.zeros((2, 2))
-    batch = simulate_batch(r, law, Q0, V0, 0.05, 1e-2, divergence="continue")
-    assert batch.diverged.tolist() == [False, True] and batch.failure_time[1] == 0.0
-    assert "the controller failed" in batch.failures[1]
-    with pytest.raises(SimulationError, match="copy 1: the controller failed") as info:
+    batch = simulate_batch(r, law, Q0, V0, 0.05, 1e-2, failure="continue")
+    assert batch.failed.tolist() == [False, True] and batch.failure_time[1] == 0.0
+    assert "the controller raised SingularityError" in batch.failures[1]
+    with pytest.raises(
+        SimulationError, match="copy 1: the controller raised SingularityError"
+    ) as info:
         simulate_batch(r, law, Q0, V0, 0.05, 1e-2)
     assert isinstance(info.value.__cause__, SingularityError)
 
@@ -308,12 +318,100 @@ def test_a_singular_batched_controller_stops_the_batch() -> None:
             raise SingularityError("J(q)", "the task Jacobian is singular", Q[0])
         return -Q
 
-    with pytest.raises(SimulationError, match="batched controller failed") as info:
-        simulate_batch(
-            r, law, np.zeros((2, 2)), np.zeros((2, 2)), 0.05, 1e-2, divergence="continue"
-        )
+    with pytest.raises(SimulationError, match="batched controller raised SingularityError") as info:
+        simulate_batch(r, law, np.zeros((2, 2)), np.zeros((2, 2)), 0.05, 1e-2, failure="continue")
     assert isinstance(info.value.__cause__, SingularityError)
     assert info.value.trajectory.t.tolist() == [0.0, 0.01]
+
+
+# ------------------------------------------------------------------------------ limits
+def limit_case() -> tuple[pinarm.Robot, PD, np.ndarray, np.ndarray]:
+    """planar_2r (URDF: |tau| <= 200 N m, |v| <= 10 rad/s, |q| <= 2π) under a stiff PD: copies
+    0 and 2 start far from the set-point (efforts beyond 200 N m), copy 1 near it (within)."""
+    r = robot("planar_2r")
+    Q0 = np.array([[1.5, -1.0], [0.02, 0.01], [-1.2, 0.8], [0.0, 0.0]])
+    V0 = np.array([[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 11.0]])  # copy 3: too fast
+    return r, PD(r, [0.0, 0.0], 400.0, 5.0), Q0, V0
+
+
+def same_violations(batch_records, run_records) -> None:
+    assert [(r.joint, r.kind, r.time, r.index, r.limit) for r in batch_records] == [
+        (r.joint, r.kind, r.time, r.index, r.limit) for r in run_records
+    ]
+    for a, b in zip(batch_records, run_records, strict=True):
+        assert a.value == pytest.approx(b.value, rel=1e-12)
+
+
+def test_warn_checks_every_copy_like_simulate() -> None:
+    r, pd, Q0, V0 = limit_case()
+    with pytest.warns(LimitWarning) as caught:
+        batch = simulate_batch(r, pd, Q0, V0, 0.1, 1e-2, limits="warn")
+    kinds = sorted(w.message.kind for w in caught)
+    assert kinds == ["effort", "velocity"]  # one warning per kind for the whole batch
+    effort = next(w.message for w in caught if w.message.kind == "effort")
+    assert "2 copies exceeded the URDF effort limit" in str(effort)
+    runs = separate_runs(r, pd, Q0, V0, 0.1, 1e-2, limits="ignore")
+    assert_rows_match(batch, runs)
+    for i, run in enumerate(runs):
+        same_violations(batch.limit_violations[i], run.limit_violations)
+        same_violations(batch.trajectory(i).limit_violations, run.limit_violations)
+    assert batch.limit_violations[1] == ()
+
+
+def test_ignore_warns_of_nothing_but_keeps_the_records() -> None:
+    r, pd, Q0, V0 = limit_case()
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        batch = simulate_batch(r, pd, Q0, V0, 0.1, 1e-2, limits="ignore")
+    assert len(batch.limit_violations[0]) > 0
+
+
+def test_saturate_clips_to_the_urdf_efforts_like_simulate() -> None:
+    r, pd, Q0, V0 = limit_case()
+    batch = simulate_batch(r, pd, Q0, V0, 0.1, 1e-2, "semi_implicit_euler", limits="saturate")
+    runs = separate_runs(r, pd, Q0, V0, 0.1, 1e-2, "semi_implicit_euler", limits="saturate")
+    assert_rows_match(batch, runs)
+    assert np.abs(batch.tau).max() == 200.0
+    urdf = simulate_batch(
+        r, pd, Q0, V0, 0.1, 1e-2, "semi_implicit_euler", torque_limits="urdf", limits="ignore"
+    )
+    np.testing.assert_array_equal(urdf.q, batch.q)
+
+
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_stop_takes_out_the_copies_at_their_first_violation(integrator: str) -> None:
+    r, pd, Q0, V0 = limit_case()
+    batch = simulate_batch(r, pd, Q0, V0, 0.1, 1e-2, integrator, limits="stop", failure="continue")
+    assert batch.failed.tolist() == [True, False, True, True]
+    for i in (0, 2, 3):
+        with pytest.raises(SimulationError, match="limits='stop'") as single:
+            simulate(r, pd, Q0[i], V0[i], 0.1, 1e-2, integrator, limits="stop")
+        error = single.value
+        assert batch.failure_time[i] == error.t
+        assert error.reason in batch.failures[i]
+        n = len(error.trajectory.t)
+        mine = batch.trajectory(i)
+        assert len(mine.t) == n
+        np.testing.assert_allclose(mine.q, error.trajectory.q, rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(np.isnan(mine.a), np.isnan(error.trajectory.a))
+    run = simulate(r, pd, Q0[1], V0[1], 0.1, 1e-2, integrator, limits="stop")
+    np.testing.assert_allclose(batch.q[:, 1], run.q, rtol=0, atol=1e-12)
+    with pytest.raises(SimulationError, match="copy 0: limits='stop'") as info:
+        simulate_batch(r, pd, Q0[:3], V0[:3], 0.1, 1e-2, integrator, limits="stop")
+    assert info.value.t == batch.failure_time[0]
+    assert info.value.trajectory.t.tolist() == [0.0, 0.01]
+
+
+def test_stop_at_the_start() -> None:
+    """A copy beyond its velocity limit at t = 0 stops there: one sample, a and tau NaN."""
+    r, _, Q0, V0 = limit_case()
+    batch = simulate_batch(r, None, Q0[2:], V0[2:], 0.1, 1e-2, limits="stop", failure="continue")
+    assert batch.failed.tolist() == [False, True] and batch.failure_time[1] == 0.0
+    stopped = batch.trajectory(1)
+    assert len(stopped.t) == 1 and np.isnan(stopped.a).all() and np.isnan(stopped.tau).all()
+    assert np.isnan(batch.q[1:, 1]).all() and np.isfinite(batch.q[:, 0]).all()
 
 
 # ------------------------------------------------------------------------------ errors
@@ -334,11 +432,16 @@ def test_a_singular_batched_controller_stops_the_batch() -> None:
         ({"record": True}, "record"),
         ({"record": 1.5}, "record"),
         ({"record": np.array([1, 2])}, "record"),
-        ({"divergence": "ignore"}, "divergence"),
+        ({"failure": "ignore"}, "failure"),
         ({"threads": 0}, "threads"),
         ({"torque_limits": -1.0}, "torque_limits"),
         ({"disturbance": 3.0}, "disturbance"),
         ({"progress": 1}, "progress"),
+        ({"limits": 3}, "limits"),
+        ({"torque_limits": "mjcf"}, "torque_limits"),
+        ({"max_memory": 1000.0}, "record"),
+        ({"max_memory": 100.0, "record": "final"}, "dt"),
+        ({"max_memory": 0.0}, "max_memory"),
         ({"controller": 42}, "controller"),
         ({"robot": "planar_2r"}, "robot"),
         ({"plant": robot("elbow_3r")}, "plant"),
