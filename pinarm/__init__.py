@@ -6,6 +6,7 @@
 (2, 2)
 """
 
+from pinarm import _openmp  # noqa: F401  (before anything imports pinocchio)
 from pinarm.certify import certify
 from pinarm.check import check_urdf
 from pinarm.errors import (
