@@ -6,11 +6,13 @@
 (2, 2)
 """
 
+from pinarm import _openmp  # noqa: F401  (before anything imports pinocchio)
 from pinarm.certify import certify
 from pinarm.check import check_urdf
 from pinarm.errors import (
     DependencyError,
     InputError,
+    LimitWarning,
     MetadataError,
     PinarmError,
     QPError,
@@ -28,6 +30,7 @@ __version__ = "0.1.0"
 __all__ = [
     "DependencyError",
     "InputError",
+    "LimitWarning",
     "MetadataError",
     "PinarmError",
     "QPError",

@@ -380,7 +380,7 @@ def monte_carlo(
     q_d0, v_d0, _ = reference(0.0)
     q0 = np.array(q_d0 if q0 is None else vector(q0, robot.nq, "q0"))
     v0 = np.array(v_d0 if v0 is None else vector(v0, robot.nv, "v0"))
-    grid = np.array(time_grid(t_final, dt))
+    grid = np.array(time_grid(t_final, dt, 16 * int(samples)))  # ‖e‖, ‖τ‖ of every sample
     if record_every is None:
         record_every = max(1, (grid.shape[0] - 1) // 200)
     if isinstance(record_every, bool) or not isinstance(record_every, int) or record_every < 1:

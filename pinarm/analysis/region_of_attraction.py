@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from pinarm.analysis.sweep import diverged, private_copy, run_chunks
+from pinarm.analysis.sweep import CONTROLLER_FAILURE, diverged, private_copy, run_chunks
 from pinarm.errors import InputError, SimulationError
 from pinarm.robot import Robot
 from pinarm.sim.integrators import integrator_named
@@ -55,10 +55,29 @@ def _error(job: _Job, x: np.ndarray) -> float:
     return float(np.max(np.abs(d)))
 
 
+def _run_one(job: _Job, robot: Robot, controller: Any, x0: np.ndarray) -> float:
+    """One state with :func:`pinarm.sim.simulate`: its final error, inf if its motion diverged;
+    a failure of the controller is raised (chained to the controller's exception)."""
+    from pinarm.sim import simulate
+
+    nq = robot.nq
+    try:
+        with np.errstate(all="ignore"):
+            traj = simulate(
+                robot, controller, x0[:nq], x0[nq:], job.t_final, job.dt, job.integrator
+            )
+    except SimulationError as exc:
+        if diverged(exc):
+            return float("inf")
+        raise
+    return _error(job, np.concatenate([traj.q[-1], traj.v[-1]]))
+
+
 def _run_batch(job: _Job, states: np.ndarray) -> list[float]:
     """Final errors ‖x(t_final) − x̄‖∞ of a chunk (inf where the motion diverged), its states
     stepped together by :func:`pinarm.sim.simulate_batch` on one thread (the executor gives the
-    parallelism), only the final state kept."""
+    parallelism), only the final state kept. A copy that the batch took out because its
+    controller raised is simulated alone, which raises that error with its cause."""
     from pinarm.sim import simulate_batch
 
     if states.shape[0] == 0:
@@ -77,15 +96,19 @@ def _run_batch(job: _Job, states: np.ndarray) -> list[float]:
                 job.integrator,
                 record="final",
                 threads=1,
-                divergence="continue",
+                failure="continue",
             )
     except SimulationError as exc:
         if diverged(exc):  # a failure of the whole batch that is no controller's error
             return [float("inf")] * states.shape[0]
         raise
     out = []
-    for x_end, bad in zip(np.hstack([run.final_q, run.final_v]), run.diverged, strict=True):
-        err = float("inf") if bad else _error(job, x_end)
+    finals = np.hstack([run.final_q, run.final_v])
+    for x0, x_end, failed, why in zip(states, finals, run.failed, run.failures, strict=True):
+        if failed and why is not None and CONTROLLER_FAILURE in why:
+            err = _run_one(job, robot, controller, x0)
+        else:
+            err = float("inf") if failed else _error(job, x_end)
         out.append(err if np.isfinite(err) else float("inf"))
     return out
 

@@ -44,6 +44,10 @@ from pinarm.errors import InputError, SimulationError, SingularityError
 from pinarm.robot import Robot
 from pinarm.validation import describe
 
+#: The simulators' reasons (pinarm.sim) for an exception of the controller or the disturbance
+#: say "the controller raised <Error>: ..." ("the disturbance raised ..."); divergence never does.
+RAISED = " raised "
+CONTROLLER_FAILURE = "the controller" + RAISED
 #: The default chunking: at least this many tasks...
 MIN_TASKS = 8
 #: ... of at most this many samples each.
@@ -59,8 +63,11 @@ def private_copy(robot: Robot, controller: Any) -> tuple[Robot, Any]:
 def diverged(exc: SimulationError) -> bool:
     """True when the simulation stopped because the motion diverged (non-finite or overflowing
     state, acceleration or efforts, or a singular M(q) met by the articulated-body algorithm),
-    False when it stopped on an error of the controller (chained to it)."""
+    False when it stopped on an exception of the controller (or of a disturbance), chained to
+    it."""
     cause = exc.__cause__
+    if RAISED in exc.reason:
+        return False
     return cause is None or (isinstance(cause, SingularityError) and cause.quantity == "M(q)")
 
 
