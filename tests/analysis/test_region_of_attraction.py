@@ -90,6 +90,25 @@ class _Raises:
         raise _BrokenError("broken controller")
 
 
+class _Singular:
+    """Raises SingularityError away from the equilibrium, as a workspace law at a singular J."""
+
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        if abs(q[1]) > 0.01:
+            raise pinarm.SingularityError("J(q)", f"singular at q = {q.tolist()}", q.copy())
+        return np.zeros(1)
+
+
+def test_a_controller_singularity_is_no_divergence(loop: tuple) -> None:
+    """simulate_batch takes such a copy out of the batch; the sweep raises it, with its cause."""
+    r, _, x_eq = loop
+    samples = np.vstack([x_eq + [0.0, 0.5, 0.0, 0.0], x_eq])
+    with pytest.raises(pinarm.SimulationError) as info:
+        region_of_attraction(r, _Singular(), x_eq, samples, t_final=0.1, executor="serial")
+    assert isinstance(info.value.__cause__, pinarm.SingularityError)
+    assert info.value.__cause__.quantity == "J(q)"
+
+
 @pytest.mark.parametrize("executor", ["serial", "threads"])
 def test_errors_of_the_set_up_reach_the_caller(loop: tuple, executor: str) -> None:
     """Before, each of these read as "not attracted" and the sweep returned fraction 0."""
