@@ -102,7 +102,7 @@ class _Singular:
 def test_a_controller_singularity_is_no_divergence(loop: tuple) -> None:
     """simulate_batch takes such a copy out of the batch; the sweep raises it, with its cause."""
     r, _, x_eq = loop
-    samples = np.vstack([x_eq + [0.0, 0.5, 0.0, 0.0], x_eq])
+    samples = np.vstack([x_eq + np.array([0.0, 0.5, 0.0, 0.0]), x_eq])
     with pytest.raises(pinarm.SimulationError) as info:
         region_of_attraction(r, _Singular(), x_eq, samples, t_final=0.1, executor="serial")
     assert isinstance(info.value.__cause__, pinarm.SingularityError)
