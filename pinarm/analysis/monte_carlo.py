@@ -261,11 +261,11 @@ class MonteCarlo:
         times: the recorded times [s], shape (r,) (every ``record_every``-th step and the last).
         error: ‖e(t)‖₂ per sample [rad, m], shape (k, r), e = q ⊖ q_d.
         effort: ‖τ(t)‖₂ per sample [N m, N], shape (k, r).
-        rms_error: √(mean over t of ‖e‖²) [rad, m], shape (k,).
-        max_error: max over t of ‖e‖ [rad, m], shape (k,).
+        rms_error: √(mean of ‖e‖² over the recorded times) [rad, m], shape (k,).
+        max_error: max of ‖e‖ over the recorded times [rad, m], shape (k,).
         final_error: ‖e(t_final)‖ [rad, m], shape (k,).
-        rms_effort: √(mean over t of ‖τ‖²) [N m, N], shape (k,).
-        max_effort: max over t of ‖τ‖ [N m, N], shape (k,).
+        rms_effort: √(mean of ‖τ‖² over the recorded times) [N m, N], shape (k,).
+        max_effort: max of ‖τ‖ over the recorded times [N m, N], shape (k,).
         diverged: whether each sample's motion diverged, shape (k,).
         levels: the quantile levels, shape (m,).
         quantiles: per metric name (:data:`METRICS`), its quantiles at ``levels``, shape (m,).
