@@ -1,7 +1,8 @@
 """Region of attraction on many states: serial, a process pool and a Dask LocalCluster.
 
 The Pendubot's LQR at the upright equilibrium (the ``pendubot`` tour entry's design) is simulated
-from 10 000 random initial states (400 in quick mode) with
+from 10 000 random initial states (160 in quick mode) uniform in |Δq_i| ≤ 0.3 rad,
+|Δq̇_i| ≤ 0.3 rad/s, for 3 s (0.5 s in quick mode), with
 :func:`pinarm.analysis.region_of_attraction`, on three executors started beforehand (their
 start-up is timed apart):
 
@@ -56,7 +57,7 @@ def _problem(states: int) -> dict[str, Any]:
     q_up = robot.configuration("upright")
     lin = linearize(robot, q_up, np.zeros(2), forced_equilibrium(robot, q_up))
     controller = StateFeedback.about(lin, lqr(lin.A, lin.B, Q_WEIGHT, 1.0).K, wrap=[True, True])
-    samples = random_samples(lin.x0, [0.6, 0.6, 0.5, 0.5], states, rng=0)
+    samples = random_samples(lin.x0, [0.3, 0.3, 0.3, 0.3], states, rng=0)
     return {"robot": robot, "controller": controller, "x_eq": lin.x0, "samples": samples}
 
 
@@ -71,7 +72,7 @@ def run(bench: harness.Benchmark) -> None:
     """Serial vs process pool vs LocalCluster on one region of attraction."""
     import distributed
 
-    states, t_final, rounds = (160, 0.5, 2) if bench.quick else (10_000, 2.0, 3)
+    states, t_final, rounds = (160, 0.5, 2) if bench.quick else (10_000, 3.0, 3)
     p = _problem(states)
     settings = {"t_final": t_final, "dt": 5e-3, "wrap": [True, True]}
     tasks = -(-states // chunk_size(None, states))
@@ -176,7 +177,8 @@ def report(data: dict[str, Any]) -> str:
     x = data["extra"]
     out = ["## Sweeps on executors (`benchmarks/sweeps.py`)\n"]
     out.append(
-        f"Pendubot LQR region of attraction (upright), {x['states']:,} random initial states, "
+        f"Pendubot LQR region of attraction (upright), {x['states']:,} random initial states "
+        "(|Δq_i| ≤ 0.3 rad, |Δq̇_i| ≤ 0.3 rad/s), "
         f"{x['t_final']:g} s at {x['dt'] * 1e3:g} ms (RK4), {x['tasks']} tasks of "
         f"{x['chunk']} states stepped together by `simulate_batch`, {x['workers']} workers; "
         f"median wall time of {x['rounds']} interleaved rounds. The three executors gave the "
