@@ -17,6 +17,7 @@ from pinarm import catalog
 from pinarm.constraints import Slot
 from pinarm.control.hybrid import HybridForcePosition
 from pinarm.control.references import Sinusoid
+from pinarm.errors import InputError
 
 if TYPE_CHECKING:
     from pinarm.examples.report import Report, Row
@@ -55,6 +56,14 @@ def random_states(
         )
         for _ in range(n)
     ]
+
+
+def argument_error(fn: Callable[..., object], arguments: dict, changes: dict) -> InputError:
+    """The InputError of ``fn(**arguments)`` with ``changes`` applied (the test fails when
+    there is none): check its ``argument``."""
+    with pytest.raises(InputError) as info:
+        fn(**{**arguments, **changes})
+    return info.value
 
 
 def close(actual, expected, rtol: float = 1e-12) -> None:

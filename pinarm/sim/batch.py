@@ -54,11 +54,19 @@ import pinocchio as pin
 from pinarm.errors import InputError, LimitWarning, SimulationError, SingularityError
 from pinarm.parallel import ParallelDynamics
 from pinarm.robot import Robot
-from pinarm.sim.integrators import MAX_MEMORY, integrator_named, time_grid
-from pinarm.sim.limits import KINDS, LimitViolation, PlantLimits, effort_bounds, policy_named
-from pinarm.sim.simulate import _Bar, _diagnose, _effort, control_of, plant_of, record_trajectory
+from pinarm.sim.integrators import MAX_MEMORY, time_grid
+from pinarm.sim.limits import KINDS, LimitViolation, PlantLimits
+from pinarm.sim.simulate import (
+    RunSettings,
+    _Bar,
+    _diagnose,
+    _effort,
+    control_of,
+    plant_of,
+    record_trajectory,
+)
 from pinarm.sim.trajectory import Trajectory
-from pinarm.validation import FLOAT64, MAGNITUDE, describe, rows, scalar
+from pinarm.validation import FLOAT64, MAGNITUDE, describe, rows
 
 if TYPE_CHECKING:
     from pinarm.control.base import BatchController, Controller
@@ -270,22 +278,21 @@ def simulate_batch(
                     f"row {i}: {q.tolist()}",
                     "use robot.normalize on each row",
                 )
-    t_final = scalar(t_final, "t_final", nonnegative=True)
-    dt = scalar(dt, "dt", positive=True)
-    make_step = integrator_named(integrator)
-    policy = policy_named(limits)
-    bounds = effort_bounds(torque_limits, policy, plant)
-    if disturbance is not None and not callable(disturbance):
-        raise InputError(
-            "disturbance",
-            "a callable disturbance(t, Q, V) -> forces of shape (N, nv), or None",
-            describe(disturbance),
-        )
+    run = RunSettings.checked(
+        plant,
+        t_final,
+        dt,
+        integrator,
+        limits,
+        torque_limits,
+        disturbance,
+        progress,
+        max_memory,
+        "disturbance(t, Q, V) -> forces of shape (N, nv)",
+    )
+    t_final, dt, make_step, policy, bounds, max_memory = run
     if not (isinstance(failure, str) and failure in FAILURE):
         raise InputError("failure", '"raise" or "continue"', describe(failure))
-    if not isinstance(progress, bool):
-        raise InputError("progress", "True or False", describe(progress))
-    max_memory = scalar(max_memory, "max_memory", positive=True)
     per_record = 8 * N * (nq + 2 * nv + nu)
     times = time_grid(t_final, dt, 0, max_memory)
     slots = _record_slots(record, len(times))

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -23,7 +23,7 @@ import pinocchio as pin
 from pinarm.errors import InputError, SimulationError, SingularityError
 from pinarm.force_elements import force_function
 from pinarm.robot import Robot
-from pinarm.sim.integrators import MAX_MEMORY, integrator_named, time_grid
+from pinarm.sim.integrators import MAX_MEMORY, Step, integrator_named, time_grid
 from pinarm.sim.limits import PlantLimits, effort_bounds, policy_named, warn
 from pinarm.sim.trajectory import Trajectory
 from pinarm.validation import FLOAT64, MAGNITUDE, describe, scalar, vector
@@ -160,21 +160,11 @@ def simulate(
             describe(q0),
             "use robot.normalize(q0)",
         )
-    t_final = scalar(t_final, "t_final", nonnegative=True)
-    dt = scalar(dt, "dt", positive=True)
-    make_step = integrator_named(integrator)
-    policy = policy_named(limits)
-    bounds = effort_bounds(torque_limits, policy, plant)
+    run = RunSettings.checked(
+        plant, t_final, dt, integrator, limits, torque_limits, disturbance, progress, max_memory
+    )
+    t_final, dt, make_step, policy, bounds, max_memory = run
     control = None if controller is None else control_of(controller, nu)
-    if disturbance is not None and not callable(disturbance):
-        raise InputError(
-            "disturbance",
-            "a callable disturbance(t, q, v) -> force, or None",
-            describe(disturbance),
-        )
-    if not isinstance(progress, bool):
-        raise InputError("progress", "True or False", describe(progress))
-    max_memory = scalar(max_memory, "max_memory", positive=True)
     times = time_grid(t_final, dt, 8 * (nq + 2 * nv + nu + 5), max_memory)
     dynamics = closed_loop(plant, control, bounds, disturbance)
     checks = PlantLimits(plant)
@@ -347,6 +337,47 @@ def closed_loop(
         if fully_actuated:
             return lean
     return general
+
+
+class RunSettings(NamedTuple):
+    """The checked arguments :func:`simulate` and :func:`pinarm.sim.simulate_batch` share."""
+
+    t_final: float
+    dt: float
+    make_step: Callable[..., Step]
+    policy: str
+    bounds: np.ndarray | None
+    max_memory: float
+
+    @classmethod
+    def checked(
+        cls,
+        plant: Robot,
+        t_final: Any,
+        dt: Any,
+        integrator: Any,
+        limits: Any,
+        torque_limits: Any,
+        disturbance: Any,
+        progress: Any,
+        max_memory: Any,
+        disturbance_form: str = "disturbance(t, q, v) -> force",
+    ) -> RunSettings:
+        """Check them (InputError or UnknownNameError naming the argument); the effort bounds
+        are :func:`~pinarm.sim.limits.effort_bounds` of ``torque_limits`` and the policy."""
+        t_final = scalar(t_final, "t_final", nonnegative=True)
+        dt = scalar(dt, "dt", positive=True)
+        make_step = integrator_named(integrator)
+        policy = policy_named(limits)
+        bounds = effort_bounds(torque_limits, policy, plant)
+        if disturbance is not None and not callable(disturbance):
+            raise InputError(
+                "disturbance", f"a callable {disturbance_form}, or None", describe(disturbance)
+            )
+        if not isinstance(progress, bool):
+            raise InputError("progress", "True or False", describe(progress))
+        max_memory = scalar(max_memory, "max_memory", positive=True)
+        return cls(t_final, dt, make_step, policy, bounds, max_memory)
 
 
 def plant_of(robot: Any, plant: Any) -> Robot:

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import robot
+from helpers import argument_error, robot
 from sim.test_simulate import CONTINUOUS_URDF
 
 import pinarm
@@ -456,10 +456,7 @@ def test_argument_errors_name_the_argument(kwargs: dict, name: str) -> None:
         "t_final": 0.05,
         "dt": 1e-2,
     }
-    args.update(kwargs)
-    with pytest.raises(InputError) as info:
-        simulate_batch(**args)
-    assert info.value.argument == name
+    assert argument_error(simulate_batch, args, kwargs).argument == name
 
 
 def test_unknown_integrator() -> None:
@@ -494,3 +491,11 @@ def test_a_per_state_controller_or_disturbance_returning_a_wrong_shape() -> None
     with pytest.raises(InputError) as info:
         simulate_batch(r, None, zeros, zeros, 0.05, 1e-2, disturbance=lambda t, Q, V: np.zeros(2))
     assert info.value.argument == "disturbance"
+
+
+def test_progress_bar_only_when_asked(capsys: pytest.CaptureFixture) -> None:
+    r = robot("planar_2r")
+    quiet = simulate_batch(r, None, np.zeros((2, 2)), np.ones((2, 2)), 0.05, 1e-2)
+    assert capsys.readouterr().out == ""
+    shown = simulate_batch(r, None, np.zeros((2, 2)), np.ones((2, 2)), 0.05, 1e-2, progress=True)
+    np.testing.assert_array_equal(shown.q, quiet.q)

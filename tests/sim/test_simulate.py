@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from helpers import robot
+from helpers import argument_error, robot
 from scipy.linalg import expm
 
 import pinarm
@@ -348,10 +348,7 @@ def test_bad_arguments_name_themselves(kwargs: dict, argument: str) -> None:
         "t_final": 0.01,
         "dt": 1e-3,
     }
-    args.update(kwargs)
-    with pytest.raises(InputError) as info:
-        simulate(**args)
-    assert info.value.argument == argument
+    assert argument_error(simulate, args, kwargs).argument == argument
 
 
 def test_plant_of_another_size_is_refused() -> None:
