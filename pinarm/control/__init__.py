@@ -1,7 +1,9 @@
 """Controllers of robot manipulators, one module per family (MLS ch. 4 §5, the notes §14–§19).
 
-Every controller is a callable ``controller(t, q, v) -> tau`` (:class:`Controller`); references
-give the desired (q_d, v_d, a_d) at time t.
+Every controller is a callable ``controller(t, q, v) -> tau`` (:class:`Controller`); PD, PD with
+gravity compensation and computed torque also have the batched form ``batch(t, Q, V) -> TAU``
+for N states (:class:`BatchController`, :func:`vectorized`; used by
+:func:`pinarm.sim.simulate_batch`). References give the desired (q_d, v_d, a_d) at time t.
 """
 
 from pinarm.control.augmented_pd import AugmentedPD
