@@ -1,4 +1,21 @@
-"""A peer: Robotics Toolbox for Python's inverse dynamics against pinarm's and Pinocchio's.
+"""Peers: MuJoCo, Drake and the Robotics Toolbox against pinarm and raw Pinocchio.
+
+**The Panda and the UR5** (issue 13, goal 5), every library reading the same URDF
+(:mod:`benchmarks.peer_models`: geometry and mimic tags stripped, URDF damping applied alike).
+Before timing, each peer's rnea, M and g are compared with pinarm's on random states: MuJoCo
+and Drake must agree to 1e-12 (relative) or the benchmark stops; the Robotics Toolbox's
+disagreement on the Panda (its ``rne``, ``inertia`` and ``gravload`` mishandle the joints below
+the fixed hand link, whose two fingers are sibling branches) is measured and shown, then checked
+to vanish with massless fingers (``peer_models.massless_robot``: the same URDF with the finger
+links' mass and inertia zeroed, for pinarm and RTB alike). Timed side by side per call: ``pin``
+(+ the force elements), ``robot.*``, MuJoCo (``mj_inverse`` / ``mj_crb`` + ``mj_fullM``, state
+copied into ``MjData``), Drake (``CalcInverseDynamics`` with the force elements' contribution,
+``CalcMassMatrix``, ``CalcGravityGeneralizedForces``) and RTB (on the UR5, and on the Panda with
+massless fingers, where it agrees); then a batch of 10⁴ states: ``robot.rnea(Q, V, A)``
+(``rneaInParallel``) and Python loops of ``pin.rnea``, MuJoCo and Drake (RTB's URDF robots
+compute in Python, milliseconds per state: left out of the batch).
+
+**The planar arms: Robotics Toolbox DH models.**
 
 For planar_2r_point_mass and planar_2r, an ``rtb.DHRobot`` of ``RevoluteDH`` links is built from
 the robot's Pinocchio model: standard DH with a_i the link lengths (joint to joint, the last to
@@ -25,13 +42,16 @@ import numpy as np
 import pinocchio as pin
 
 import pinarm
-from benchmarks import harness
+from benchmarks import harness, peer_models
 from benchmarks.batch import batch_states, pin_loop
 from benchmarks.harness import Benchmark, Settings, Variant
 from pinarm.closed_form import MODULES
 
 NAME = "peer"
 ROBOTS = ("planar_2r_point_mass", "planar_2r")
+ARMS = peer_models.ROBOTS
+AGREE = 1e-12
+PEERS = {"mujoco": "MuJoCo", "drake": "Drake", "rtb": "RTB"}
 GRAVITY = (0.0, -9.81, 0.0)
 TARGET = 10.0
 N_BATCH = 10_000
@@ -104,14 +124,134 @@ def frne_core(dh: Any) -> Variant | None:
     )
 
 
+# --------------------------------------------------------------------- Panda and UR5
+def _error(x: np.ndarray, ref: np.ndarray) -> float:
+    return float(np.abs(x - ref).max() / max(float(np.abs(ref).max()), 1.0))
+
+
+def agreement(robot: pinarm.Robot, arm: Any, states: Sequence[tuple]) -> dict[str, float]:
+    """Largest relative error of a peer's rnea, M and g against pinarm's over the states."""
+    worst = {"rnea": 0.0, "M": 0.0, "g": 0.0}
+    for q, v, a in states:
+        worst["rnea"] = max(worst["rnea"], _error(arm.rnea(q, v, a), robot.rnea(q, v, a)))
+        worst["M"] = max(worst["M"], _error(arm.M(q), robot.M(q)))
+        worst["g"] = max(worst["g"], _error(arm.g(q), robot.g(q)))
+    return worst
+
+
+def _per_call(robot: pinarm.Robot, arms: dict[str, Any]) -> dict[str, list[Variant]]:
+    model, data, fe = robot.model, robot.data, robot._fe
+
+    def pin_rnea(q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+        out = pin.rnea(model, data, q, v, a)
+        if fe is not None:
+            out += fe.force(q, v)
+        return out
+
+    out = {
+        "rnea": [Variant("robot.rnea", robot.rnea),
+                 Variant("pin.rnea" + (" + f_e" if fe else ""), pin_rnea)],
+        "M": [Variant("robot.M", robot.M, lambda s: (s[0],)),
+              Variant("pin.crba", pin.crba, lambda s: (model, data, s[0]))],
+        "g": [Variant("robot.g", robot.g, lambda s: (s[0],)),
+              Variant("pin.computeGeneralizedGravity", pin.computeGeneralizedGravity,
+                      lambda s: (model, data, s[0]))],
+    }  # fmt: skip
+    for key, arm in arms.items():
+        label = PEERS[key]
+        out["rnea"].append(Variant(f"{label} rnea", arm.rnea))
+        out["M"].append(Variant(f"{label} M", arm.M, lambda s: (s[0],)))
+        out["g"].append(Variant(f"{label} g", arm.g, lambda s: (s[0],)))
+    return out
+
+
+def _loop(fn: Any):
+    def loop(Q: np.ndarray, V: np.ndarray, A: np.ndarray) -> np.ndarray:
+        out = np.empty_like(V)
+        for i in range(Q.shape[0]):
+            out[i] = fn(Q[i], V[i], A[i])
+        return out
+
+    return loop
+
+
+def _batch(robot: pinarm.Robot, arms: dict[str, Any]) -> list[Variant]:
+    variants = [
+        Variant("loop over pin.rnea (+ f_e)", pin_loop(robot)),
+        Variant("robot.rnea(Q, V, A)", robot.rnea, note="rneaInParallel, default threads"),
+    ]
+    for key, arm in arms.items():
+        if key != "rtb":  # RTB's rne on (N, n) arrays loops in Python over ms-long rows
+            variants.append(Variant(f"loop over {PEERS[key]} rnea", _loop(arm.rnea)))
+    return variants
+
+
+def arms(bench: Benchmark, folder: Any) -> None:
+    """The Panda and the UR5 in every peer: agreement first, then per call and batch timings."""
+    loaded = {}
+    for key, module, make in (
+        ("mujoco", "mujoco", peer_models.mujoco_arm),
+        ("drake", "pydrake", peer_models.drake_arm),
+        ("rtb", "roboticstoolbox", peer_models.rtb_arm),
+    ):
+        found, why = harness.optional(module)
+        if found is None:
+            bench.notes.append(f"{PEERS[key]} left out: {why}")
+        else:
+            loaded[key] = make
+    n = 100 if bench.tiny else 2_000 if bench.quick else N_BATCH
+    batch_settings = Settings(repeats=1 if bench.tiny else 3 if bench.quick else 7, batch_ns=1,
+                              warmup_ns=1)  # fmt: skip
+    table: dict[str, dict[str, dict[str, float]]] = {}
+    for robot, states in bench.robots(ARMS, (5, 25), seed=9):
+        name = robot.name
+        peers = {key: make(robot) for key, make in loaded.items()}
+        table[name] = {key: agreement(robot, arm, states) for key, arm in peers.items()}
+        timed = dict(peers)
+        if name == "panda" and "rtb" in peers:
+            light = peer_models.massless_robot(robot, peer_models.FINGERS, folder)
+            rtb_light = peer_models.rtb_arm(robot, peer_models.FINGERS)
+            table[name]["rtb, massless fingers"] = agreement(light, rtb_light, states)
+            del timed["rtb"]
+            for op, variants in _per_call(light, {"rtb": rtb_light}).items():
+                bench.case(f"arm {op}", f"{name}, massless fingers", variants, states,
+                           rtol=AGREE, nv=robot.nv)  # fmt: skip
+        for key, errors in table[name].items():
+            if key != "rtb" and max(errors.values()) > AGREE:
+                raise harness.VerificationError(
+                    f"peer/{name}: {key} disagrees with pinarm: {errors} (relative, > {AGREE:g})"
+                )
+        for op, variants in _per_call(robot, timed).items():
+            bench.case(f"arm {op}", name, variants, states, rtol=AGREE, nv=robot.nv)
+        Q, V, A = batch_states(robot, n, seed=10)
+        case = bench.case(
+            "arm batch rnea", name, _batch(robot, timed), [(Q, V, A)], rtol=AGREE,
+            settings=batch_settings, nv=robot.nv, n_states=n,
+        )  # fmt: skip
+        for v in case["variants"]:
+            v["per_state_ns"] = v["median_ns"] / n
+    bench.extra["agreement"] = table
+
+
 @harness.runner(NAME)
 def run(bench: Benchmark, robots: Sequence[str] = ROBOTS) -> None:
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:
+        arms(bench, folder)
+    planar(bench, robots)
+
+
+def planar(bench: Benchmark, robots: Sequence[str]) -> None:
+    """The planar arms against RTB's DH models."""
     quick = bench.quick
     rtb, why = harness.optional("roboticstoolbox")
     if rtb is None:
-        bench.notes.append(f"peer benchmark skipped: {why}")
+        bench.notes.append(f"RTB's planar DH comparison skipped: {why}")
         return
-    batch_settings = Settings(repeats=3 if quick else 9, batch_ns=1, warmup_ns=1)
+    batch_settings = Settings(
+        repeats=1 if bench.tiny else 3 if quick else 9, batch_ns=1, warmup_ns=1
+    )
     for robot, states in bench.robots(robots, (5, 25), seed=6, gravity=GRAVITY):
         name = robot.name
         dh = dh_robot(robot, rtb)
@@ -141,7 +281,8 @@ def run(bench: Benchmark, robots: Sequence[str] = ROBOTS) -> None:
             TARGET,
             family="`robot.rnea` ≥ 10× faster than RTB's `rne`",
         )
-        batch = [batch_states(robot, N_BATCH if not quick else N_BATCH // 5, seed=7)]
+        size = 100 if bench.tiny else N_BATCH // 5 if quick else N_BATCH
+        batch = [batch_states(robot, size, seed=7)]
         module, p, gravity = MODULES[name], robot.parameters, robot.gravity
         bench.case(
             "batch rnea",
@@ -164,14 +305,79 @@ def run(bench: Benchmark, robots: Sequence[str] = ROBOTS) -> None:
 
 
 # ------------------------------------------------------------------------------ report
+def _arms_report(data: dict[str, Any]) -> list[str]:
+    fmt = harness.fmt_ns
+    table = data.get("extra", {}).get("agreement")
+    if not table:
+        return []
+    v = data["versions"]
+    out = [
+        "### The Panda and the UR5: MuJoCo, Drake, the Robotics Toolbox\n",
+        f"MuJoCo {v.get('mujoco')}, Drake {v.get('drake')}, roboticstoolbox-python "
+        f"{v.get('roboticstoolbox-python')}, each reading example-robot-data's URDF with its "
+        "meshes and mimic tag stripped and the URDF damping applied alike "
+        "(`benchmarks/peer_models.py`). Largest relative error against pinarm "
+        "(max|x − pinarm| ÷ max(max|pinarm|, 1)) over the random states, before any timing:\n",
+    ]
+    rows = []
+    for robot, peers in table.items():
+        for peer, errors in peers.items():
+            rows.append([f"`{robot}`", peer, *(f"{errors[k]:.1e}" for k in ("rnea", "M", "g"))])
+    out.append(harness.markdown_table(["robot", "peer", "rnea", "M", "g"], rows, "llrrr"))
+    panda = table.get("panda", {})
+    if "rtb" in panda:
+        light = panda.get("rtb, massless fingers", {})
+        out.append(
+            f"\nRTB gets the Panda wrong by {100 * min(panda['rtb'].values()):.1f}–"
+            f"{100 * max(panda['rtb'].values()):.1f} % of the largest entry: its `rne`, "
+            "`inertia` and "
+            "`gravload` mishandle joints below a fixed link when the tree branches there, and "
+            "the Panda's fixed hand carries two sibling finger branches. With the finger links "
+            "massless (the same URDF with their mass and inertia zeroed, loaded by pinarm and "
+            "RTB alike) it agrees to "
+            f"{max(light.values()):.0e}, so the error is the fingers' inertia handled in the "
+            "wrong frame, not the arm. On the UR5 (a plain chain) RTB agrees to rounding. "
+            "MuJoCo and Drake agree with pinarm to rounding on both arms.\n"
+        )
+    out.append("Median per call (ratio to the raw Pinocchio call):\n")
+    rows = []
+    for c in data["cases"]:
+        if not c["group"].startswith("arm ") or c["group"] == "arm batch rnea":
+            continue
+        raw = c["variants"][1]["median_ns"]
+        cells = [
+            f"{v['name']} {fmt(v['median_ns'])} ({v['median_ns'] / raw:.2f}×)"
+            for v in c["variants"]
+        ]
+        rows.append([c["group"].removeprefix("arm "), f"`{c['subject']}`", "; ".join(cells)])
+    out.append(harness.markdown_table(["op", "robot", "per call"], rows, "lll"))
+    batches = [c for c in data["cases"] if c["group"] == "arm batch rnea"]
+    if batches:
+        out.append(f"\nA batch of {batches[0]['n_states']:,} states, time per state:\n")
+        rows = []
+        for c in batches:
+            loop = c["variants"][0]["per_state_ns"]
+            cells = [
+                f"{v['name']} {fmt(v['per_state_ns'])} ({loop / v['per_state_ns']:.1f}×)"
+                for v in c["variants"]
+            ]
+            rows.append([f"`{c['subject']}`", "; ".join(cells)])
+        out.append(harness.markdown_table(["robot", "per state (speed-up over the pin loop)"],
+                                          rows, "ll"))  # fmt: skip
+    return out
+
+
 def report(data: dict[str, Any]) -> str:
     fmt, ratio = harness.fmt_ns, harness.fmt_ratio
-    out = ["## A peer: Robotics Toolbox for Python (`benchmarks/peer.py`)\n"]
+    out = ["## Peers: MuJoCo, Drake, the Robotics Toolbox (`benchmarks/peer.py`)\n"]
     for note in data.get("notes", []):
         out.append(f"> {note}\n")
+    out += _arms_report(data)
     single = [c for c in data["cases"] if c["group"] == "rnea"]
     if not single:
+        out.append(harness.targets_section(data))
         return "\n".join(out)
+    out.append("\n### The planar arms: RTB's DH models\n")
     out.append(
         f"roboticstoolbox-python {data['versions'].get('roboticstoolbox-python')}: a DH model "
         "(`rtb.DHRobot` of `RevoluteDH` links) built from each robot's Pinocchio model with the "

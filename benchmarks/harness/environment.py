@@ -43,7 +43,17 @@ def machine() -> dict[str, Any]:
     }
 
 
-VERSIONED = ("numpy", "pin", "numba", "llvmlite", "roboticstoolbox-python", "matplotlib", "pinarm")
+VERSIONED = (
+    "numpy",
+    "pin",
+    "numba",
+    "llvmlite",
+    "roboticstoolbox-python",
+    "mujoco",
+    "drake",
+    "matplotlib",
+    "pinarm",
+)
 
 
 def versions() -> dict[str, str | None]:
