@@ -230,6 +230,19 @@ def arms(bench: Benchmark, folder: Any) -> None:
         )  # fmt: skip
         for v in case["variants"]:
             v["per_state_ns"] = v["median_ns"] / n
+    for name, peers in table.items():
+        for key, errors in peers.items():
+            if key == "rtb" and name == "panda":
+                continue  # its known disagreement, shown in the report with its cause
+            label = PEERS.get(key, "RTB (massless fingers)")
+            bench.target(
+                f"{label} ↔ pinarm, rnea/M/g, {name}",
+                max(errors.values()),
+                "<=",
+                AGREE,
+                family="peers agree with pinarm (largest relative error of rnea, M, g)",
+                unit="",
+            )
     bench.extra["agreement"] = table
 
 
@@ -375,7 +388,7 @@ def report(data: dict[str, Any]) -> str:
     out += _arms_report(data)
     single = [c for c in data["cases"] if c["group"] == "rnea"]
     if not single:
-        out.append(harness.targets_section(data))
+        out.append(harness.targets_section(data, over="cases"))
         return "\n".join(out)
     out.append("\n### The planar arms: RTB's DH models\n")
     out.append(
@@ -443,7 +456,7 @@ def report(data: dict[str, Any]) -> str:
                 else ""
             )
         )
-    out.append(harness.targets_section(data, lines))
+    out.append(harness.targets_section(data, lines, over="cases"))
     return "\n".join(out)
 
 

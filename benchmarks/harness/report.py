@@ -84,7 +84,7 @@ def fmt_value(x: float | None, unit: str = "×") -> str:
         return "—"
     if unit == "ns":
         return fmt_ns(x)
-    return f"{x:.3g} {unit}"
+    return f"{x:.3g} {unit}".rstrip()
 
 
 def targets_table(targets: Iterable[dict[str, Any]]) -> str:
