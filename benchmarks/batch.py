@@ -187,13 +187,13 @@ def _raw_parallel(robot: pinarm.Robot, pool: Any, Q, V, A) -> np.ndarray:
     return out
 
 
-def robot_loop(robot: pinarm.Robot):
-    rnea = robot.rnea
+def row_loop(fn: Any):
+    """A Python loop of ``fn(q, v, a)`` over the rows of (Q, V, A), into one (N, nv) array."""
 
     def loop(Q: np.ndarray, V: np.ndarray, A: np.ndarray) -> np.ndarray:
-        out = np.empty_like(Q)
+        out = np.empty_like(V)
         for i in range(Q.shape[0]):
-            out[i] = rnea(Q[i], V[i], A[i])
+            out[i] = fn(Q[i], V[i], A[i])
         return out
 
     return loop
@@ -217,7 +217,7 @@ def run(bench: Benchmark, robots: Sequence[str] = BUNDLED, n: int = N) -> None:
         p, gravity = robot.parameters, robot.gravity
         variants = [
             Variant("loop over pin.rnea", pin_loop(robot)),
-            Variant("loop over robot.rnea", robot_loop(robot)),
+            Variant("loop over robot.rnea", row_loop(robot.rnea)),
             Variant(
                 "closed form (numpy, vectorized)",
                 module.rnea,

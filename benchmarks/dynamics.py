@@ -8,7 +8,9 @@ On planar_2r, ur5 and panda (issue 13's robots): ``robot.rnea``, ``robot.M``, ``
   like; a second case, ``rnea (rigid)``, times a copy of the robot without force elements
   against the bare ``pin.rnea``;
 * M: ``pin.crba`` (Pinocchio 4.1's binding returns the full symmetric matrix);
-* aba: ``pin.aba`` of the generalized force (tau minus the force elements);
+* aba: ``pin.aba`` of the generalized force (tau minus the force elements), in the WORLD
+  convention that robot.aba uses (abaInParallel's; a ``aba (LOCAL)`` case times Pinocchio's
+  LOCAL default beside it);
 * nle: ``pin.nonLinearEffects`` (+ f_e); g: ``pin.computeGeneralizedGravity``.
 
 Each case also times the method's body without any check (``unchecked``), so that the cost of
@@ -38,6 +40,7 @@ NAME = "dynamics"
 ROBOTS = ("planar_2r", "ur5", "panda")
 TARGETS = {"rnea": 1.3, "M": 1.2, "aba": 1.3}
 OPS = ("rnea", "M", "aba", "nle", "g")
+WORLD = pin.Convention.WORLD  # robot.aba's convention (abaInParallel's)
 M_TEST = "M's test: hypot(*q.tolist()) <= 1e100"
 
 
@@ -80,7 +83,7 @@ class Unchecked:
 
     def aba(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         force = tau if self._fe is None else tau - self._fe.force(q, v)
-        return pin.aba(self.model, self.data, q, v, force)
+        return pin.aba(self.model, self.data, q, v, force, WORLD)
 
     def nle(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         out = pin.nonLinearEffects(self.model, self.data, q, v)
@@ -105,7 +108,8 @@ def raw_functions(robot: pinarm.Robot) -> dict[str, Variant]:
         return {
             "rnea": Variant("pin.rnea", pin.rnea, lambda s: (model, data, *s)),
             "M": Variant("pin.crba", pin.crba, lambda s: (model, data, s[0])),
-            "aba": Variant("pin.aba", pin.aba, lambda s: (model, data, *binds["aba"](s))),
+            "aba": Variant("pin.aba (WORLD)", pin.aba,
+                           lambda s: (model, data, *binds["aba"](s), WORLD)),
             "nle": Variant("pin.nonLinearEffects", pin.nonLinearEffects,
                            lambda s: (model, data, *s[:2])),
             "g": Variant("pin.computeGeneralizedGravity", pin.computeGeneralizedGravity,
@@ -117,7 +121,7 @@ def raw_functions(robot: pinarm.Robot) -> dict[str, Variant]:
     return {
         "rnea": Variant("pin.rnea + f_e", unchecked.rnea, note=note),
         "M": Variant("pin.crba", pin.crba, lambda s: (model, data, s[0])),
-        "aba": Variant("pin.aba(tau − f_e)", unchecked.aba, binds["aba"], note=note),
+        "aba": Variant("pin.aba(tau − f_e) (WORLD)", unchecked.aba, binds["aba"], note=note),
         "nle": Variant("pin.nonLinearEffects + f_e", unchecked.nle, binds["nle"], note=note),
         "g": Variant("pin.computeGeneralizedGravity", pin.computeGeneralizedGravity,
                      lambda s: (model, data, s[0])),
@@ -138,6 +142,15 @@ def case_variants(robot: pinarm.Robot, op: str) -> list[Variant]:
             bind,
             note="the Robot method's body without its checks",
         ),
+    ]
+
+
+def aba_conventions(robot: pinarm.Robot) -> list[Variant]:
+    """pin.aba in its LOCAL default and in the WORLD convention that robot.aba uses."""
+    model, data, bind = robot.model, robot.data, _binds(robot)["aba"]
+    return [
+        Variant("pin.aba (LOCAL, the default)", pin.aba, lambda s: (model, data, *bind(s))),
+        Variant("pin.aba (WORLD)", pin.aba, lambda s: (model, data, *bind(s), WORLD)),
     ]
 
 
@@ -228,6 +241,15 @@ def run(bench: Benchmark, robots: Sequence[str] = ROBOTS) -> None:
         name = robot.name
         for op in OPS:
             bench.case(op, name, case_variants(robot, op), states, nv=robot.nv)
+        bench.case(
+            "aba (LOCAL)",
+            name,
+            aba_conventions(robot),
+            states,
+            rtol=1e-8,
+            nv=robot.nv,
+            note="Pinocchio's two ABA conventions (robot.aba and abaInParallel use WORLD)",
+        )
         if robot._fe is not None:
             rigid = rigid_copy(robot)
             bench.case(
@@ -282,6 +304,13 @@ def report(data: dict[str, Any]) -> str:
     for op in ops:
         headers += [f"raw {op}", f"robot.{op}", "÷"]
     out.append(harness.markdown_table(headers, rows, "lr" + "rrr" * len(ops)))
+    for c in (c for c in data["cases"] if c["group"] == "aba (LOCAL)"):
+        local, world = c["variants"]
+        out.append(
+            f"\n`{c['subject']}`: Pinocchio's default ABA (LOCAL convention) "
+            f"{fmt(local['median_ns'])}, the WORLD convention that `robot.aba` and "
+            f"`abaInParallel` run {fmt(world['median_ns'])} ({ratio(world['ratio'])}).\n"
+        )
     rigid = [c for c in data["cases"] if c["group"] == "rnea (rigid)"]
     for c in rigid:
         raw, wrapped = c["variants"][:2]

@@ -43,7 +43,7 @@ import pinocchio as pin
 
 import pinarm
 from benchmarks import harness, peer_models
-from benchmarks.batch import batch_states, pin_loop
+from benchmarks.batch import batch_states, pin_loop, row_loop
 from benchmarks.harness import Benchmark, Settings, Variant
 from pinarm.closed_form import MODULES
 
@@ -165,16 +165,6 @@ def _per_call(robot: pinarm.Robot, arms: dict[str, Any]) -> dict[str, list[Varia
     return out
 
 
-def _loop(fn: Any):
-    def loop(Q: np.ndarray, V: np.ndarray, A: np.ndarray) -> np.ndarray:
-        out = np.empty_like(V)
-        for i in range(Q.shape[0]):
-            out[i] = fn(Q[i], V[i], A[i])
-        return out
-
-    return loop
-
-
 def _batch(robot: pinarm.Robot, arms: dict[str, Any]) -> list[Variant]:
     variants = [
         Variant("loop over pin.rnea (+ f_e)", pin_loop(robot)),
@@ -182,7 +172,7 @@ def _batch(robot: pinarm.Robot, arms: dict[str, Any]) -> list[Variant]:
     ]
     for key, arm in arms.items():
         if key != "rtb":  # RTB's rne on (N, n) arrays loops in Python over ms-long rows
-            variants.append(Variant(f"loop over {PEERS[key]} rnea", _loop(arm.rnea)))
+            variants.append(Variant(f"loop over {PEERS[key]} rnea", row_loop(arm.rnea)))
     return variants
 
 

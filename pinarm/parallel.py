@@ -8,8 +8,11 @@ One :class:`ParallelDynamics` owns a ``pin.ModelPool`` (one ``Data`` per thread)
     TAU = batch.rnea(Q, V, A)                    # (N, nq), (N, nv), (N, nv) -> (N, nv)
     A = batch.aba(Q, V, F)                       # F: generalized force, (N, nv) -> (N, nv)
 
-Row i of the result is ``pin.rnea(model, data, Q[i], V[i], A[i])`` (resp. ``pin.aba``): the
-same algorithm on the same numbers, equal to rounding (ABA's may differ in the last bits). These
+Row i of the result is ``pin.rnea(model, data, Q[i], V[i], A[i])`` bit for bit, resp.
+``pin.aba(model, data, Q[i], V[i], F[i], pin.Convention.WORLD)``: ``abaInParallel`` runs ABA in
+Pinocchio's WORLD convention, which differs from ``pin.aba``'s LOCAL default by rounding
+amplified by M's conditioning (up to ~1e-10 relative on the Panda); ``robot.aba`` uses WORLD
+too. These
 are the bare algorithms: no force elements, no actuation matrix (``robot.rnea`` / ``robot.aba``
 on (N, ·) arrays add them). Inputs are checked like the single-state calls: float64 2-D arrays
 of the right widths and the same number of rows, finite, every row of norm <= 1e100,

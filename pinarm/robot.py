@@ -54,6 +54,9 @@ from pinarm.parallel import ParallelDynamics, check_normalized, thread_count
 from pinarm.validation import MAGNITUDE, describe, fast_path, rows, vector
 
 _crba, _rnea, _aba = pin.crba, pin.rnea, pin.aba
+# ABA in Pinocchio's WORLD convention: the one abaInParallel runs (so a batch row equals the
+# single-state call bit for bit), and faster than the LOCAL default here (dynamics benchmark).
+_WORLD = pin.Convention.WORLD
 _nle, _gravity = pin.nonLinearEffects, pin.computeGeneralizedGravity
 _isfinite, _hypot = math.isfinite, math.hypot
 # What Pinocchio's bindings (and the fast paths around them) raise for arguments they refuse:
@@ -455,7 +458,8 @@ class Robot:
     def aba(self, q: Any, v: Any, tau: Any, threads: int | None = None) -> np.ndarray:
         """Forward dynamics a = M⁻¹ (S tau − C v − g − f_e) [m/s², rad/s²], shape (nv,).
 
-        Pinocchio's articulated-body algorithm. ``tau`` has one entry per actuated coordinate
+        Pinocchio's articulated-body algorithm (its WORLD convention, as ``abaInParallel``:
+        a batch row equals the single call). ``tau`` has one entry per actuated coordinate
         (shape (nu,)). On a batch (q (N, nq), v (N, nv), tau (N, nu)): shape (N, nv), through
         ``pinocchio.abaInParallel`` on ``threads`` threads. Raises SingularityError where M(q)
         is singular (e.g. the spherical pendulum at θ = 0), where the result would be inf or NaN.
@@ -463,7 +467,7 @@ class Robot:
         try:
             if self._plain_aba and len(tau) == self._nv:
                 force = tau if self._fe is None else tau - self._fe.force(q, v)
-                out = _aba(self.model, self.data, q, v, force)
+                out = _aba(self.model, self.data, q, v, force, _WORLD)
                 if _isfinite(sum(out.tolist())):
                     return out
         except _REFUSED:
@@ -478,7 +482,7 @@ class Robot:
         force = tau if self._fully_actuated else self._S @ tau
         if self._fe is not None:
             force = force - self._fe.force(q, v)
-        a = _aba(self.model, self.data, q, v, force)
+        a = _aba(self.model, self.data, q, v, force, _WORLD)
         if not _hypot(*a.tolist()) < math.inf:
             raise SingularityError(
                 "M(q)",

@@ -32,10 +32,12 @@ def test_rows_equal_per_state_calls(name: str, n: int, seed: int, threads: int) 
     TAU = batch.rnea(Q, V, A)
     assert TAU.shape == (n, r.nv) and TAU.flags.c_contiguous
     for i in range(n):
-        close(TAU[i], pin.rnea(model, data, Q[i], V[i], A[i]))
+        np.testing.assert_array_equal(TAU[i], pin.rnea(model, data, Q[i], V[i], A[i]))
     ACC = batch.aba(Q, V, TAU)
+    world = pin.Convention.WORLD
     for i in range(n):
-        close(ACC[i], pin.aba(model, data, Q[i], V[i], TAU[i]))
+        np.testing.assert_array_equal(ACC[i], pin.aba(model, data, Q[i], V[i], TAU[i], world))
+        close(ACC[i], pin.aba(model, data, Q[i], V[i], TAU[i]), 1e-8)  # LOCAL: to rounding
     np.testing.assert_allclose(ACC, A, atol=1e-8 * max(1.0, float(np.abs(TAU).max(initial=0))))
 
 
