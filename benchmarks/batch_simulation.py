@@ -122,7 +122,7 @@ def bare_aba(robot: pinarm.Robot, Q0: np.ndarray, V0: np.ndarray, threads: int):
     import pinocchio as pin
 
     batch = ParallelDynamics(robot.model, threads)
-    F = -robot.force_elements.forces(Q0, V0)
+    F = -robot.force_elements.force_rows(Q0, V0)
     A = np.empty_like(V0)
     aba, pool = pin.abaInParallel, batch.pool
 

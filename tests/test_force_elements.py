@@ -76,6 +76,6 @@ def test_forces_of_rows_equal_force_of_each_state(viscous_only: bool) -> None:
     rng = np.random.default_rng(0)
     Q, V = rng.standard_normal((6, 4)), rng.standard_normal((6, 3))
     V[0, 1] = 0.0  # sign(0) = 0 in both forms
-    F = fe.forces(Q, V)
+    F = fe.force_rows(Q, V)
     assert F.shape == (6, 3)
     np.testing.assert_allclose(F, [fe.force(q, v) for q, v in zip(Q, V, strict=True)], atol=1e-15)

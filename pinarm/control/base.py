@@ -213,7 +213,7 @@ class JointSpaceController:
         self._St = np.array(robot.S.T)
         self._S = np.array(robot.S)
         self._fe = force_element_function(robot)
-        self._fe_rows = None if robot.force_elements.empty else robot.force_elements.forces
+        self._fe_rows = None if robot.force_elements.empty else robot.force_elements.force_rows
         self._parallel: ParallelDynamics | None = None  # the batches' pool, built on first use
 
     def _state(self, q: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:

@@ -10,7 +10,7 @@ evaluation of the closed loop is one call for the whole batch:
   or a vectorized function wrapped by :func:`pinarm.control.vectorized`); a controller without
   one is called once per row, ``controller(t, q, v)`` (slower: one Python call per copy and
   evaluation);
-* the force elements of all rows at once (:meth:`pinarm.force_elements.ForceElements.forces`),
+* the force elements of all rows at once (:meth:`pinarm.force_elements.ForceElements.force_rows`),
   the actuation S tau row by row;
 * Pinocchio's ``abaInParallel`` on the pool of a :class:`~pinarm.parallel.ParallelDynamics`
   of the plant (``threads`` C++ threads);
@@ -311,7 +311,7 @@ def simulate_batch(
     keep_going = failure == "continue"
     St = np.array(plant.S.T)
     fully_actuated = plant.fully_actuated
-    fe = None if plant.force_elements.empty else plant.force_elements.forces
+    fe = None if plant.force_elements.empty else plant.force_elements.force_rows
     lower = None if bounds is None else -bounds
     aba, n_threads, pool = pin.abaInParallel, parallel.threads, parallel.pool
     shape_v = (N, nv)
