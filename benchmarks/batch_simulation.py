@@ -38,7 +38,7 @@ import pinarm
 from benchmarks import harness
 from benchmarks.harness import Benchmark, Settings, Variant
 from pinarm.control import PDGravityCompensation
-from pinarm.parallel import ParallelDynamics, default_threads
+from pinarm.parallel import default_threads
 from pinarm.sim import simulate_batch
 
 NAME = "batch_simulation"
@@ -121,7 +121,7 @@ def bare_aba(robot: pinarm.Robot, Q0: np.ndarray, V0: np.ndarray, threads: int):
     """``steps`` calls of the batched ABA on (Q0, V0) with the damping force: the floor."""
     import pinocchio as pin
 
-    batch = ParallelDynamics(robot.model, threads)
+    batch = robot.parallel(threads)
     F = -robot.force_elements.force_rows(Q0, V0)
     A = np.empty_like(V0)
     aba, pool = pin.abaInParallel, batch.pool

@@ -33,7 +33,6 @@ import pinocchio as pin
 from pinarm.control.references import as_reference
 from pinarm.errors import InputError
 from pinarm.force_elements import force_function
-from pinarm.parallel import ParallelDynamics
 from pinarm.robot import Robot
 from pinarm.validation import describe, fast_path, rows, vector
 
@@ -213,8 +212,6 @@ class JointSpaceController:
         self._St = np.array(robot.S.T)
         self._S = np.array(robot.S)
         self._fe = force_element_function(robot)
-        self._fe_rows = None if robot.force_elements.empty else robot.force_elements.force_rows
-        self._parallel: ParallelDynamics | None = None  # the batches' pool, built on first use
 
     def _state(self, q: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
         """q and v checked (the slow path; __call__ tests the fast path inline)."""
@@ -247,13 +244,6 @@ class JointSpaceController:
     def _actuated_rows(self, F: np.ndarray) -> np.ndarray:
         """Sᵀ f of every row of F (N, nv): shape (N, nu)."""
         return F if self._fully_actuated else F @ self._S
-
-    def _dynamics_rows(self) -> ParallelDynamics:
-        """The :class:`~pinarm.parallel.ParallelDynamics` of the model (default threads),
-        created on the first batch; a controller used by several threads needs one copy each."""
-        if self._parallel is None:
-            self._parallel = ParallelDynamics(self._model)
-        return self._parallel
 
 
 class TrackingController(JointSpaceController):

@@ -86,11 +86,8 @@ class ComputedTorque(TrackingController):
 
     def batch(self, t: float, Q: Any, V: Any) -> np.ndarray:
         """τ of eq. (4.49) for N states: Q, shape (N, nq), V, shape (N, nv) -> [N m, N],
-        shape (N, nu) (row i: ``self(t, Q[i], V[i])``); the N Newton–Euler calls run in
-        Pinocchio's ``rneaInParallel``."""
+        shape (N, nu) (row i: ``self(t, Q[i], V[i])``): the robot's batch ``rnea`` (Pinocchio's
+        ``rneaInParallel``, force elements added)."""
         Q, V = checked_states(self._model, Q, V)
         F, a_d = self._pd_rows(t, Q, V)
-        TAU = self._dynamics_rows().rnea(Q, V, a_d + F)
-        if self._fe_rows is not None:
-            TAU += self._fe_rows(Q, V)
-        return self._actuated_rows(TAU)
+        return self._actuated_rows(self.robot.rnea(Q, V, a_d + F))

@@ -61,9 +61,8 @@ class PDGravityCompensation(PD):
 
     def batch(self, t: float, Q: Any, V: Any) -> np.ndarray:
         """τ for N states: Q, shape (N, nq), V, shape (N, nv) -> [N m, N], shape (N, nu); g of
-        every row from Pinocchio's ``rneaInParallel`` (rnea(q, 0, 0) = g(q))."""
+        every row from the robot's batch ``g`` (Pinocchio's ``rneaInParallel``)."""
         Q, V = checked_states(self._model, Q, V)
         F = self._pd_rows(t, Q, V)[0]
-        zero = np.zeros_like(V)
-        F += self._dynamics_rows().rnea(Q, zero, zero)
+        F += self.robot.g(Q)
         return self._actuated_rows(F)

@@ -12,8 +12,8 @@ evaluation of the closed loop is one call for the whole batch:
   evaluation);
 * the force elements of all rows at once (:meth:`pinarm.force_elements.ForceElements.force_rows`),
   the actuation S tau row by row;
-* Pinocchio's ``abaInParallel`` on the pool of a :class:`~pinarm.parallel.ParallelDynamics`
-  of the plant (``threads`` C++ threads);
+* Pinocchio's ``abaInParallel`` on the pool of the plant's
+  :class:`~pinarm.parallel.ParallelDynamics` (``plant.parallel(threads)``, C++ threads);
 * the integrator steps of :mod:`pinarm.sim.integrators`, the per-state arithmetic applied to all
   rows (q ⊕ δ is q + δ when nq = nv, ``pinocchio.integrate`` row by row otherwise).
 
@@ -52,7 +52,6 @@ import numpy as np
 import pinocchio as pin
 
 from pinarm.errors import InputError, LimitWarning, SimulationError, SingularityError
-from pinarm.parallel import ParallelDynamics
 from pinarm.robot import Robot
 from pinarm.sim.integrators import MAX_MEMORY, time_grid
 from pinarm.sim.limits import KINDS, LimitViolation, PlantLimits
@@ -304,7 +303,7 @@ def simulate_batch(
             f"{len(slots)} samples, about {len(slots) * per_record:.4g} bytes",
             'record every k-th sample or "final", or raise max_memory',
         )
-    parallel = ParallelDynamics(model, threads)
+    parallel = plant.parallel(threads)
     law = _batched(controller, nu, N, plant.actuated_joints)
     checks = PlantLimits(plant)
 
