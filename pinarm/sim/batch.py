@@ -54,7 +54,7 @@ import pinocchio as pin
 from pinarm.errors import InputError, LimitWarning, SimulationError, SingularityError
 from pinarm.robot import Robot
 from pinarm.sim.integrators import MAX_MEMORY, time_grid
-from pinarm.sim.limits import KINDS, LimitViolation, PlantLimits
+from pinarm.sim.limits import KINDS, LimitViolation, plant_limits
 from pinarm.sim.simulate import (
     RunSettings,
     _Bar,
@@ -62,6 +62,7 @@ from pinarm.sim.simulate import (
     _effort,
     control_of,
     plant_of,
+    raised,
     record_trajectory,
 )
 from pinarm.sim.trajectory import Trajectory
@@ -118,7 +119,7 @@ class BatchTrajectory:
         """Per copy (length N), the :class:`~pinarm.sim.limits.LimitViolation` records of the
         URDF limits its recorded samples exceed, in order of first time (computed when first
         read: one vectorized test over all copies, then the records of those at fault)."""
-        checks = PlantLimits(self.plant)
+        checks = plant_limits(self.plant)
         t, Q, V, TAU = self.t, self.q, self.v, self.tau
         hit = checks.exceeded_rows(Q, V, TAU).any(axis=0)
         return tuple(
@@ -305,7 +306,7 @@ def simulate_batch(
         )
     parallel = plant.parallel(threads)
     law = _batched(controller, nu, N, plant.actuated_joints)
-    checks = PlantLimits(plant)
+    checks = plant_limits(plant)
 
     keep_going = failure == "continue"
     St = np.array(plant.S.T)
@@ -344,7 +345,7 @@ def simulate_batch(
             try:
                 D = disturbance(t, Q, V)
             except Exception as exc:
-                reason = f"the disturbance raised {type(exc).__name__}: {exc}"
+                reason = raised("disturbance", exc)
                 raise _BatchFailureError(t, np.zeros(0), np.zeros(0), reason) from exc
             if type(D) is not np.ndarray or D.dtype is not FLOAT64 or D.shape != shape_v:
                 D = _forces(D, N, nv, t)
@@ -568,7 +569,7 @@ def _batched(controller: Any, nu: int, N: int, joints: tuple[str, ...]) -> Law:
             try:
                 TAU = batch(t, Q, V)
             except Exception as exc:
-                reason = f"the batched controller raised {type(exc).__name__}: {exc}"
+                reason = raised("batched controller", exc)
                 raise _BatchFailureError(t, nowhere, nowhere, reason) from exc
             if type(TAU) is not np.ndarray or TAU.dtype is not FLOAT64 or TAU.shape != shape:
                 received = f"{describe(TAU)} at t = {t:g} s"
@@ -592,11 +593,11 @@ def _batched(controller: Any, nu: int, N: int, joints: tuple[str, ...]) -> Law:
             try:
                 tau = control(t, q, v)
             except SingularityError as exc:
-                fail(i, t, q, v, f"the controller raised SingularityError: {exc}", None, exc)
+                fail(i, t, q, v, raised("controller", exc), None, exc)
                 TAU[i] = 0.0
                 continue
             except Exception as exc:
-                reason = f"copy {i}: the controller raised {type(exc).__name__}: {exc}"
+                reason = f"copy {i}: {raised('controller', exc)}"
                 raise _BatchFailureError(t, np.array(q), np.array(v), reason) from exc
             if type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u:
                 tau = _effort(tau, nu, t, joints)

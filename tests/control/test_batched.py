@@ -11,7 +11,7 @@ import pytest
 from helpers import robot
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from sim.test_simulate import CONTINUOUS_URDF
+from sim.conftest import CONTINUOUS_URDF
 
 import pinarm
 from pinarm.analysis import StateFeedback, linearize, lqr

@@ -4,12 +4,9 @@ record choices, divergence, and the errors of its arguments."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 from helpers import argument_error, robot
-from sim.test_simulate import CONTINUOUS_URDF
 
 import pinarm
 from pinarm.analysis import StateFeedback, linearize, lqr
@@ -166,11 +163,9 @@ def test_the_controller_sees_read_only_states() -> None:
     assert Q0.flags.writeable  # the caller's arrays are copied, never frozen
 
 
-def test_configurations_on_a_manifold(tmp_path: Path) -> None:
+def test_configurations_on_a_manifold(wheel: pinarm.Robot) -> None:
     """nq = 2, nv = 1 (a continuous joint): rows integrated with pin.integrate, normalized."""
-    path = tmp_path / "wheel_pendulum.urdf"
-    path.write_text(CONTINUOUS_URDF)
-    r = pinarm.load(path)
+    r = wheel
     angles = np.array([0.0, 1.0, -2.5])
     Q0 = np.stack([np.cos(angles), np.sin(angles)], axis=1)
     V0 = np.array([[3.0], [0.0], [-1.0]])
