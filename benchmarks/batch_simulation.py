@@ -15,7 +15,8 @@ report gives the measured growth), so the 2 s runs are timed, not compared.
 Variants, timed side by side in interleaved rounds (each call is one whole simulation):
 
 * ``mujoco.rollout`` (the reference): ``mujoco.rollout.rollout`` with one ``MjData`` per
-  thread, zero controls; it returns the full physics state of every copy at every step;
+  thread and no controls (zero); it returns the full physics state of every copy at every
+  step;
 * ``simulate_batch, record="all"``: q, v, a and tau of every copy at every sample;
 * ``simulate_batch, record="final"``: the final state only;
 * ``abaInParallel alone``: the bare batched ABA of one step times the number of steps (what
@@ -77,8 +78,7 @@ def mujoco_rollout(robot: pinarm.Robot, Q0: np.ndarray, V0: np.ndarray, threads:
     datas = [mujoco.MjData(model) for _ in range(threads)]
 
     def run(steps: int) -> np.ndarray:
-        control = np.zeros((Q0.shape[0], steps, model.nu))
-        state, _ = rollout.rollout(model, datas, initial, control)
+        state, _ = rollout.rollout(model, datas, initial, None, nstep=steps)  # zero controls
         return state
 
     run.qpos = 1 + arm.qpos  # the state starts with the time
@@ -138,47 +138,52 @@ def run(bench: Benchmark, n: int = N, t_final: float = T_FINAL) -> None:
     quick = bench.quick
     if quick:
         n, t_final = 16, 0.02
+    side = t_final / 4  # the horizon of the side cases (one thread, closed loop)
     settings = Settings(repeats=3 if quick else 5, batch_ns=1, warmup_ns=1)
     threads = default_threads()
     robot = pinarm.load("panda")
     Q0, V0 = initial_states(robot, n, seed=13)
-    steps = round(t_final / DT)
     bench.extra.update(
         n_copies=n,
         t_final=t_final,
+        side_t_final=side,
         dt=DT,
-        steps=steps,
         threads=threads,
         omp_wait_policy=os.environ.get("OMP_WAIT_POLICY"),
     )
 
-    def ours(record: str | int, controller: Any = None):
+    def ours(record: str | int, horizon: float, controller: Any = None, threads: int = threads):
         def simulate() -> Any:
             return simulate_batch(
-                robot, controller, Q0, V0, t_final, DT, INTEGRATOR, record,
+                robot, controller, Q0, V0, horizon, DT, INTEGRATOR, record,
                 limits="ignore", threads=threads,
             )  # fmt: skip
 
         return simulate
 
+    def timed(group: str, variants: list[Variant], horizon: float) -> dict[str, Any]:
+        case = bench.measure(group, "panda", variants, settings=settings, t_final=horizon)
+        for v in case["variants"]:
+            v["per_robot_step_ns"] = v["median_ns"] / (n * round(horizon / DT))
+            v["speedup"] = 1.0 / v["ratio"]
+        return case
+
+    steps = round(t_final / DT)
     variants = [
-        Variant('simulate_batch, record="all"', ours("all"), lambda s: ()),
-        Variant('simulate_batch, record="final"', ours("final"), lambda s: ()),
+        Variant('simulate_batch, record="all"', ours("all", t_final), lambda s: ()),
+        Variant('simulate_batch, record="final"', ours("final", t_final), lambda s: ()),
         Variant("abaInParallel alone", bare_aba(robot, Q0, V0, threads), lambda s: (steps,)),
     ]
     mujoco, why = harness.optional("mujoco")
     if mujoco is None:
         bench.notes.append(f"mujoco.rollout skipped: {why}")
+        timed(f"open loop, {threads} threads", variants, t_final)
     else:
         run_mujoco = mujoco_rollout(robot, Q0, V0, threads)
         bench.extra["agreement"] = agreement(robot, run_mujoco, Q0, V0)
         bench.extra["divergence_q"] = divergence(robot, run_mujoco, Q0, V0, steps)
         variants.insert(0, Variant("mujoco.rollout", run_mujoco, lambda s: (steps,)))
-    case = bench.measure("open loop", "panda", variants, settings=settings)
-    for v in case["variants"]:
-        v["per_robot_step_ns"] = v["median_ns"] / (n * steps)
-        v["speedup"] = 1.0 / v["ratio"]
-    if mujoco is not None:
+        case = timed(f"open loop, {threads} threads", variants, t_final)
         ratio = harness.find_variant(case, 'simulate_batch, record="all"')["speedup"]
         bench.target(
             f"mujoco.rollout ÷ simulate_batch per robot-step, panda, N = {n}, {t_final:g} s",
@@ -187,20 +192,27 @@ def run(bench: Benchmark, n: int = N, t_final: float = T_FINAL) -> None:
             TARGET,
             family="simulate_batch ≥ 1.5× faster per robot-step than mujoco.rollout",
         )
+        one = mujoco_rollout(robot, Q0, V0, 1)
+        side_steps = round(side / DT)
+        timed(
+            "open loop, 1 thread",
+            [
+                Variant("mujoco.rollout", one, lambda s: (side_steps,)),
+                Variant('simulate_batch, record="final"', ours("final", side, threads=1), tuple),
+            ],
+            side,
+        )
     # gains the semi-implicit Euler step keeps stable on the light wrist and the 15 g fingers
     gains = np.r_[np.full(7, 25.0), 1.0, 1.0], np.r_[np.full(7, 2.0), 0.05, 0.05]
     pdg = PDGravityCompensation(robot, robot.neutral(), *gains)
-    closed = bench.measure(
+    timed(
         "closed loop",
-        "panda",
         [
-            Variant("no torque", ours("final"), lambda s: ()),
-            Variant("PD + gravity (batched)", ours("final", pdg), lambda s: ()),
+            Variant("no torque", ours("final", side), tuple),
+            Variant("PD + gravity (batched)", ours("final", side, pdg), tuple),
         ],
-        settings=settings,
+        side,
     )
-    for v in closed["variants"]:
-        v["per_robot_step_ns"] = v["median_ns"] / (n * steps)
 
 
 # ------------------------------------------------------------------------------ report
@@ -218,13 +230,22 @@ def report(data: dict[str, Any]) -> str:
     ]
     for note in data.get("notes", []):
         out.append(f"> {note}\n")
-    rows = []
-    for case in data["cases"]:
-        for v in case["variants"]:
-            speed = f"{v['speedup']:.2f}×" if "speedup" in v else "—"
-            rows.append([case["group"], v["name"], fmt(v["per_robot_step_ns"]), speed])
+    rows = [
+        [
+            f"{case['group']}, {case['t_final']:g} s",
+            v["name"],
+            fmt(v["per_robot_step_ns"]),
+            f"{v['speedup']:.2f}×",
+        ]
+        for case in data["cases"]
+        for v in case["variants"]
+    ]
     out.append(
         harness.markdown_table(["case", "variant", "per robot-step", "speed-up"], rows, "llrr")
+    )
+    out.append(
+        "\nSpeed-ups are against the first variant of each case (mujoco.rollout; in the closed "
+        "loop, the same batch without torque).\n"
     )
     lines = []
     if "agreement" in extra:

@@ -370,8 +370,8 @@ def simulate_batch(
     rec_t = np.array([times[k] for k in slots])
     rec_q = np.empty((n_slots, N, nq))
     rec_v = np.empty((n_slots, N, nv))
-    rec_a = np.full((n_slots, N, nv), np.nan)
-    rec_tau = np.full((n_slots, N, nu), np.nan)
+    rec_a = np.empty((n_slots, N, nv))  # every slot is written, or set to NaN on a failure
+    rec_tau = np.empty((n_slots, N, nu))
     failure_time = np.full(N, np.nan)
     failures: list[str | None] = [None] * N
     integrate = _add if euclidean else _integrate_rows
@@ -488,8 +488,9 @@ def simulate_batch(
                 failure_time[row] = t
                 failures[row] = f"at t = {t:.6g} s: {reason}"
     except _BatchFailureError as exc:
-        if slot_of[at] >= 0:
+        if slot_of[at] >= 0:  # the last sample reached; its step (or evaluation) failed
             store(slot_of[at], Q, V)
+            rec_a[slot_of[at]] = rec_tau[slot_of[at]] = np.nan
         partial = result(at)
         raise SimulationError(exc.reason, exc.t, exc.q, exc.v, partial) from exc.__cause__
     finally:
