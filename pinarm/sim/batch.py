@@ -10,10 +10,10 @@ evaluation of the closed loop is one call for the whole batch:
   or a vectorized function wrapped by :func:`pinarm.control.vectorized`); a controller without
   one is called once per row, ``controller(t, q, v)`` (slower: one Python call per copy and
   evaluation);
-* the force elements of all rows at once (:meth:`pinarm.force_elements.ForceElements.forces`),
+* the force elements of all rows at once (:meth:`pinarm.force_elements.ForceElements.force_rows`),
   the actuation S tau row by row;
-* Pinocchio's ``abaInParallel`` on the pool of a :class:`~pinarm.parallel.ParallelDynamics`
-  of the plant (``threads`` C++ threads);
+* Pinocchio's ``abaInParallel`` on the pool of the plant's
+  :class:`~pinarm.parallel.ParallelDynamics` (``plant.parallel(threads)``, C++ threads);
 * the integrator steps of :mod:`pinarm.sim.integrators`, the per-state arithmetic applied to all
   rows (q ⊕ δ is q + δ when nq = nv, ``pinocchio.integrate`` row by row otherwise).
 
@@ -52,13 +52,21 @@ import numpy as np
 import pinocchio as pin
 
 from pinarm.errors import InputError, LimitWarning, SimulationError, SingularityError
-from pinarm.parallel import ParallelDynamics
 from pinarm.robot import Robot
-from pinarm.sim.integrators import MAX_MEMORY, integrator_named, time_grid
-from pinarm.sim.limits import KINDS, LimitViolation, PlantLimits, effort_bounds, policy_named
-from pinarm.sim.simulate import _Bar, _diagnose, _effort, control_of, plant_of, record_trajectory
+from pinarm.sim.integrators import MAX_MEMORY, time_grid
+from pinarm.sim.limits import KINDS, LimitViolation, plant_limits
+from pinarm.sim.simulate import (
+    RunSettings,
+    _Bar,
+    _diagnose,
+    _effort,
+    control_of,
+    plant_of,
+    raised,
+    record_trajectory,
+)
 from pinarm.sim.trajectory import Trajectory
-from pinarm.validation import FLOAT64, MAGNITUDE, describe, rows, scalar
+from pinarm.validation import FLOAT64, MAGNITUDE, describe, rows
 
 if TYPE_CHECKING:
     from pinarm.control.base import BatchController, Controller
@@ -111,7 +119,7 @@ class BatchTrajectory:
         """Per copy (length N), the :class:`~pinarm.sim.limits.LimitViolation` records of the
         URDF limits its recorded samples exceed, in order of first time (computed when first
         read: one vectorized test over all copies, then the records of those at fault)."""
-        checks = PlantLimits(self.plant)
+        checks = plant_limits(self.plant)
         t, Q, V, TAU = self.t, self.q, self.v, self.tau
         hit = checks.exceeded_rows(Q, V, TAU).any(axis=0)
         return tuple(
@@ -270,22 +278,21 @@ def simulate_batch(
                     f"row {i}: {q.tolist()}",
                     "use robot.normalize on each row",
                 )
-    t_final = scalar(t_final, "t_final", nonnegative=True)
-    dt = scalar(dt, "dt", positive=True)
-    make_step = integrator_named(integrator)
-    policy = policy_named(limits)
-    bounds = effort_bounds(torque_limits, policy, plant)
-    if disturbance is not None and not callable(disturbance):
-        raise InputError(
-            "disturbance",
-            "a callable disturbance(t, Q, V) -> forces of shape (N, nv), or None",
-            describe(disturbance),
-        )
+    run = RunSettings.checked(
+        plant,
+        t_final,
+        dt,
+        integrator,
+        limits,
+        torque_limits,
+        disturbance,
+        progress,
+        max_memory,
+        "disturbance(t, Q, V) -> forces of shape (N, nv)",
+    )
+    t_final, dt, make_step, policy, bounds, max_memory = run
     if not (isinstance(failure, str) and failure in FAILURE):
         raise InputError("failure", '"raise" or "continue"', describe(failure))
-    if not isinstance(progress, bool):
-        raise InputError("progress", "True or False", describe(progress))
-    max_memory = scalar(max_memory, "max_memory", positive=True)
     per_record = 8 * N * (nq + 2 * nv + nu)
     times = time_grid(t_final, dt, 0, max_memory)
     slots = _record_slots(record, len(times))
@@ -297,14 +304,14 @@ def simulate_batch(
             f"{len(slots)} samples, about {len(slots) * per_record:.4g} bytes",
             'record every k-th sample or "final", or raise max_memory',
         )
-    parallel = ParallelDynamics(model, threads)
+    parallel = plant.parallel(threads)
     law = _batched(controller, nu, N, plant.actuated_joints)
-    checks = PlantLimits(plant)
+    checks = plant_limits(plant)
 
     keep_going = failure == "continue"
     St = np.array(plant.S.T)
     fully_actuated = plant.fully_actuated
-    fe = None if plant.force_elements.empty else plant.force_elements.forces
+    fe = None if plant.force_elements.empty else plant.force_elements.force_rows
     lower = None if bounds is None else -bounds
     aba, n_threads, pool = pin.abaInParallel, parallel.threads, parallel.pool
     shape_v = (N, nv)
@@ -338,7 +345,7 @@ def simulate_batch(
             try:
                 D = disturbance(t, Q, V)
             except Exception as exc:
-                reason = f"the disturbance raised {type(exc).__name__}: {exc}"
+                reason = raised("disturbance", exc)
                 raise _BatchFailureError(t, np.zeros(0), np.zeros(0), reason) from exc
             if type(D) is not np.ndarray or D.dtype is not FLOAT64 or D.shape != shape_v:
                 D = _forces(D, N, nv, t)
@@ -363,8 +370,8 @@ def simulate_batch(
     rec_t = np.array([times[k] for k in slots])
     rec_q = np.empty((n_slots, N, nq))
     rec_v = np.empty((n_slots, N, nv))
-    rec_a = np.full((n_slots, N, nv), np.nan)
-    rec_tau = np.full((n_slots, N, nu), np.nan)
+    rec_a = np.empty((n_slots, N, nv))  # every slot is written, or set to NaN on a failure
+    rec_tau = np.empty((n_slots, N, nu))
     failure_time = np.full(N, np.nan)
     failures: list[str | None] = [None] * N
     integrate = _add if euclidean else _integrate_rows
@@ -481,8 +488,9 @@ def simulate_batch(
                 failure_time[row] = t
                 failures[row] = f"at t = {t:.6g} s: {reason}"
     except _BatchFailureError as exc:
-        if slot_of[at] >= 0:
+        if slot_of[at] >= 0:  # the last sample reached; its step (or evaluation) failed
             store(slot_of[at], Q, V)
+            rec_a[slot_of[at]] = rec_tau[slot_of[at]] = np.nan
         partial = result(at)
         raise SimulationError(exc.reason, exc.t, exc.q, exc.v, partial) from exc.__cause__
     finally:
@@ -562,7 +570,7 @@ def _batched(controller: Any, nu: int, N: int, joints: tuple[str, ...]) -> Law:
             try:
                 TAU = batch(t, Q, V)
             except Exception as exc:
-                reason = f"the batched controller raised {type(exc).__name__}: {exc}"
+                reason = raised("batched controller", exc)
                 raise _BatchFailureError(t, nowhere, nowhere, reason) from exc
             if type(TAU) is not np.ndarray or TAU.dtype is not FLOAT64 or TAU.shape != shape:
                 received = f"{describe(TAU)} at t = {t:g} s"
@@ -586,11 +594,11 @@ def _batched(controller: Any, nu: int, N: int, joints: tuple[str, ...]) -> Law:
             try:
                 tau = control(t, q, v)
             except SingularityError as exc:
-                fail(i, t, q, v, f"the controller raised SingularityError: {exc}", None, exc)
+                fail(i, t, q, v, raised("controller", exc), None, exc)
                 TAU[i] = 0.0
                 continue
             except Exception as exc:
-                reason = f"copy {i}: the controller raised {type(exc).__name__}: {exc}"
+                reason = f"copy {i}: {raised('controller', exc)}"
                 raise _BatchFailureError(t, np.array(q), np.array(v), reason) from exc
             if type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u:
                 tau = _effort(tau, nu, t, joints)

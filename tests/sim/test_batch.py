@@ -4,12 +4,9 @@ record choices, divergence, and the errors of its arguments."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
-from helpers import robot
-from sim.test_simulate import CONTINUOUS_URDF
+from helpers import argument_error, robot
 
 import pinarm
 from pinarm.analysis import StateFeedback, linearize, lqr
@@ -166,11 +163,9 @@ def test_the_controller_sees_read_only_states() -> None:
     assert Q0.flags.writeable  # the caller's arrays are copied, never frozen
 
 
-def test_configurations_on_a_manifold(tmp_path: Path) -> None:
+def test_configurations_on_a_manifold(wheel: pinarm.Robot) -> None:
     """nq = 2, nv = 1 (a continuous joint): rows integrated with pin.integrate, normalized."""
-    path = tmp_path / "wheel_pendulum.urdf"
-    path.write_text(CONTINUOUS_URDF)
-    r = pinarm.load(path)
+    r = wheel
     angles = np.array([0.0, 1.0, -2.5])
     Q0 = np.stack([np.cos(angles), np.sin(angles)], axis=1)
     V0 = np.array([[3.0], [0.0], [-1.0]])
@@ -456,10 +451,7 @@ def test_argument_errors_name_the_argument(kwargs: dict, name: str) -> None:
         "t_final": 0.05,
         "dt": 1e-2,
     }
-    args.update(kwargs)
-    with pytest.raises(InputError) as info:
-        simulate_batch(**args)
-    assert info.value.argument == name
+    assert argument_error(simulate_batch, args, kwargs).argument == name
 
 
 def test_unknown_integrator() -> None:
@@ -494,3 +486,11 @@ def test_a_per_state_controller_or_disturbance_returning_a_wrong_shape() -> None
     with pytest.raises(InputError) as info:
         simulate_batch(r, None, zeros, zeros, 0.05, 1e-2, disturbance=lambda t, Q, V: np.zeros(2))
     assert info.value.argument == "disturbance"
+
+
+def test_progress_bar_only_when_asked(capsys: pytest.CaptureFixture) -> None:
+    r = robot("planar_2r")
+    quiet = simulate_batch(r, None, np.zeros((2, 2)), np.ones((2, 2)), 0.05, 1e-2)
+    assert capsys.readouterr().out == ""
+    shown = simulate_batch(r, None, np.zeros((2, 2)), np.ones((2, 2)), 0.05, 1e-2, progress=True)
+    np.testing.assert_array_equal(shown.q, quiet.q)
