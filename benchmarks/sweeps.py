@@ -1,8 +1,8 @@
 """Region of attraction on many states: serial, a process pool and a Dask LocalCluster.
 
 The Pendubot's LQR at the upright equilibrium (the ``pendubot`` tour entry's design) is simulated
-from 10 000 random initial states (160 in quick mode, 24 in the tiny run) uniform in |Δq_i| ≤ 0.3 rad,
-|Δq̇_i| ≤ 0.3 rad/s, for 3 s (0.5 s in quick mode), with
+from 10 000 random initial states (160 in quick mode, 24 in the tiny run) uniform in
+|Δq_i| ≤ 0.3 rad, |Δq̇_i| ≤ 0.3 rad/s, for 3 s (0.5 s in quick mode), with
 :func:`pinarm.analysis.region_of_attraction`, on three executors started beforehand (their
 start-up is timed apart):
 
