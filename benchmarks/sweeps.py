@@ -176,6 +176,12 @@ def run(bench: harness.Benchmark) -> None:
     )
 
 
+def _load(data: dict[str, Any]) -> str:
+    start = data["machine"].get("load_average_at_start") or [float("nan")]
+    end = data["machine"].get("load_average") or [float("nan")]
+    return f"{start[0]:.1f} at the start, {end[0]:.1f} at the end"
+
+
 def report(data: dict[str, Any]) -> str:
     x = data["extra"]
     out = ["## Sweeps on executors (`benchmarks/sweeps.py`)\n"]
@@ -211,8 +217,9 @@ def report(data: dict[str, Any]) -> str:
     out.append(
         "\nParallel efficiency = T_serial / (workers · T); overhead = wall time of the same "
         "tasks with empty chunks (pickling, scheduling, rebuilding robot and controller) ÷ the "
-        "run's wall time. On this shared 2-core machine the other sessions' load takes part of "
-        "both cores, which caps the efficiency whatever the executor.\n"
+        "run's wall time. On this shared 2-core machine the other sessions' load (1-minute load "
+        f"average {_load(data)}) takes part of both cores, which caps the efficiency whatever "
+        "the executor and makes the rounds vary; the overhead is measured in the same rounds.\n"
     )
     out.append(harness.targets_section(data, over="executors"))
     return "\n".join(out)
