@@ -135,11 +135,13 @@ def bare_aba(robot: pinarm.Robot, Q0: np.ndarray, V0: np.ndarray, threads: int):
 
 @harness.runner(NAME)
 def run(bench: Benchmark, n: int = N, t_final: float = T_FINAL) -> None:
-    quick = bench.quick
-    if quick:
-        n, t_final = 16, 0.02
+    if bench.tiny:
+        n, t_final = 4, 0.008
+    elif bench.quick:
+        n, t_final = 100, 0.1
     side = t_final / 4  # the horizon of the side cases (one thread, closed loop)
-    settings = Settings(repeats=3 if quick else 5, batch_ns=1, warmup_ns=1)
+    repeats = 1 if bench.tiny else 3 if bench.quick else 5
+    settings = Settings(repeats=repeats, batch_ns=1, warmup_ns=1)
     threads = default_threads()
     robot = pinarm.load("panda")
     Q0, V0 = initial_states(robot, n, seed=13)
