@@ -22,8 +22,10 @@ Variants, timed side by side in interleaved rounds (each call is one whole simul
 * ``abaInParallel alone``: the bare batched ABA of one step times the number of steps (what
   the simulation costs without integration, records or checks).
 
-Reported: time per robot-step (run time ÷ (N × steps)) and the ratio to mujoco.rollout.
-Target: mujoco.rollout ÷ simulate_batch (record="all") >= 1.5 per robot-step.
+Reported: time per robot-step (run time ÷ (N × steps)) and the speed-up over mujoco.rollout,
+the median over the rounds of the two times measured in the same round (the load of this shared
+machine drifts by several times between rounds). Target: that speed-up of simulate_batch
+(record="all") >= 1.5.
 A second case times a batched closed loop (PD + gravity compensation through
 ``rneaInParallel``) against the open loop, as information.
 """
@@ -140,7 +142,7 @@ def run(bench: Benchmark, n: int = N, t_final: float = T_FINAL) -> None:
     elif bench.quick:
         n, t_final = 100, 0.1
     side = t_final / 4  # the horizon of the side cases (one thread, closed loop)
-    repeats = 1 if bench.tiny else 3 if bench.quick else 5
+    repeats = 1 if bench.tiny else 3 if bench.quick else 9
     settings = Settings(repeats=repeats, batch_ns=1, warmup_ns=1)
     threads = default_threads()
     robot = pinarm.load("panda")
@@ -165,9 +167,14 @@ def run(bench: Benchmark, n: int = N, t_final: float = T_FINAL) -> None:
 
     def timed(group: str, variants: list[Variant], horizon: float) -> dict[str, Any]:
         case = bench.measure(group, "panda", variants, settings=settings, t_final=horizon)
+        reference = case["variants"][0]["samples_ns"]
         for v in case["variants"]:
             v["per_robot_step_ns"] = v["median_ns"] / (n * round(horizon / DT))
-            v["speedup"] = 1.0 / v["ratio"]
+            # the median over the rounds of reference ÷ variant, both timed in the same round:
+            # the load of the shared machine drifts by several times between rounds
+            v["speedup"] = float(
+                np.median([r / x for r, x in zip(reference, v["samples_ns"], strict=True)])
+            )
         return case
 
     steps = round(t_final / DT)
@@ -226,9 +233,10 @@ def report(data: dict[str, Any]) -> str:
         f"{extra['dt'] * 1e3:g} ms (`benchmarks/batch_simulation.py`)\n",
         "Semi-implicit Euler, no torque, the same URDF in both libraries, "
         f"{extra['threads']} threads each (OMP_WAIT_POLICY = {extra['omp_wait_policy']}). "
-        "Time per robot-step = median run time ÷ (copies × steps); speed-up = mujoco.rollout's "
-        f"time ÷ the variant's; {data['cases'][0]['variants'][0]['repeats']} interleaved runs "
-        "of each.\n",
+        "Time per robot-step = median run time ÷ (copies × steps); speed-up = the median over "
+        "the rounds of mujoco.rollout's time ÷ the variant's in the same round "
+        f"({data['cases'][0]['variants'][0]['repeats']} interleaved rounds, one run of each "
+        "variant per round).\n",
     ]
     for note in data.get("notes", []):
         out.append(f"> {note}\n")
