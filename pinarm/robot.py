@@ -5,11 +5,11 @@ Equation of motion (MLS eq. (4.24), the notes' eq. (1), the exam's eqs. (7)–(8
     M(q) a + C(q, v) v + g(q) + f_e(q, v) = S tau
 
 with M from ``crba`` (Pinocchio 4.1's Python ``crba`` returns the full symmetric matrix), C the
-Christoffel-consistent Coriolis matrix of
-``computeCoriolisMatrix`` (MLS eq. (4.23), so that Ṁ − 2C is skew), g the generalized gravity,
-f_e the force elements (:mod:`pinarm.force_elements`: springs, dampers, joint friction) and S the
-actuation matrix (nv × nu). ``rnea(q, v, a)`` returns the left-hand side, ``nle(q, v)`` the same
-with a = 0, and ``aba(q, v, tau)`` solves for a.
+Christoffel-consistent Coriolis matrix of ``computeCoriolisMatrix`` (MLS eq. (4.23), so that
+Ṁ − 2C is skew), g the generalized gravity, f_e the force elements (:mod:`pinarm.force_elements`:
+springs, dampers, joint friction) and S the actuation matrix (nv × nu). ``rnea(q, v, a)``
+returns the left-hand side, ``nle(q, v)`` the same with a = 0, and ``aba(q, v, tau)`` solves
+for a.
 
 ``rnea``, ``aba``, ``nle`` and ``g`` also take batches, one state per row ((N, nq) and (N, nv)
 arrays in, (N, nv) out; ``M``: (N, nv, nv)), computed in C++ threads by
@@ -23,7 +23,9 @@ refused, the full diagnosis of :mod:`pinarm.validation` runs on the arguments an
 InputError naming the argument at fault (or converts a list and computes). ``M`` tests its
 argument instead (``math.hypot(*q.tolist()) <= 1e100``): ``crba`` works in local frames, so a NaN
 in a coordinate that M does not depend on (the first joint's angle) would not reach its result.
-Pinocchio's converter reads an (n, 1) column as a vector; so does the fast path.
+What the result test gives up: a magnitude beyond 1e100 that overflows nothing (an angle of
+1e150 rad) is computed, not refused; and Pinocchio's converter reads an (n, 1) column as a
+vector, so the fast path does too.
 
 A Robot owns one ``pin.Data``: its methods are not thread-safe; use one Robot per thread.
 """
