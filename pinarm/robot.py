@@ -345,8 +345,10 @@ class Robot:
         batch q of shape (N, nq): shape (N, nv, nv).
         """
         try:
-            if self._plain and _hypot(*q.tolist()) <= MAGNITUDE:
-                return _crba(self.model, self.data, q)
+            if self._plain:  # crba first: it refuses batches and lists before any tolist()
+                out = _crba(self.model, self.data, q)
+                if _hypot(*q.tolist()) <= MAGNITUDE:
+                    return out
         except _REFUSED:
             pass
         if _is_batch(q):
