@@ -25,7 +25,7 @@ argument instead (``math.hypot(*q.tolist()) <= 1e100``): ``crba`` works in local
 in a coordinate that M does not depend on (the first joint's angle) would not reach its result.
 What the result test gives up: a magnitude beyond 1e100 that overflows nothing (an angle of
 1e150 rad) is computed, not refused; and Pinocchio's converter reads an (n, 1) column as a
-vector, so the fast path does too.
+vector, so the fast paths of rnea, aba, nle and g do too (M refuses it).
 
 A Robot owns one ``pin.Data``: its methods are not thread-safe; use one Robot per thread.
 """
