@@ -33,6 +33,7 @@ import pinocchio as pin
 from pinarm.control.references import as_reference
 from pinarm.errors import InputError
 from pinarm.force_elements import force_function
+from pinarm.parallel import check_normalized
 from pinarm.robot import Robot
 from pinarm.validation import describe, fast_path, rows, vector
 
@@ -187,9 +188,7 @@ def checked_states(model: pin.Model, Q: Any, V: Any) -> tuple[np.ndarray, np.nda
     if V.shape[0] != Q.shape[0]:
         raise InputError("V", f"{Q.shape[0]} rows, as many as Q", describe(V))
     if model.nq != model.nv:
-        for i, q in enumerate(Q):
-            if not pin.isNormalized(model, q, 1e-9):
-                raise InputError("Q", "normalized configurations", f"row {i}: {q.tolist()}")
+        check_normalized(model, Q, "Q")
     return Q, V
 
 

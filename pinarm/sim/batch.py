@@ -52,6 +52,7 @@ import numpy as np
 import pinocchio as pin
 
 from pinarm.errors import InputError, LimitWarning, SimulationError, SingularityError
+from pinarm.parallel import check_normalized
 from pinarm.robot import Robot
 from pinarm.sim.integrators import MAX_MEMORY, time_grid
 from pinarm.sim.limits import KINDS, LimitViolation, plant_limits
@@ -270,14 +271,7 @@ def simulate_batch(
         raise InputError("V0", f"{N} rows, as many as Q0", describe(V0))
     euclidean = nq == nv
     if not euclidean:
-        for i, q in enumerate(Q):
-            if not pin.isNormalized(model, q, 1e-9):
-                raise InputError(
-                    "Q0",
-                    "configurations whose unit-complex and quaternion parts have norm 1",
-                    f"row {i}: {q.tolist()}",
-                    "use robot.normalize on each row",
-                )
+        check_normalized(model, Q, "Q0")
     run = RunSettings.checked(
         plant,
         t_final,
