@@ -1,8 +1,8 @@
 """Region of attraction on many states: serial, a process pool and a Dask LocalCluster.
 
 The Pendubot's LQR at the upright equilibrium (the ``pendubot`` tour entry's design) is simulated
-from 10 000 random initial states (160 in quick mode, 24 in the tiny run) uniform in
-|Δq_i| ≤ 0.3 rad, |Δq̇_i| ≤ 0.3 rad/s, for 3 s (0.5 s in quick mode), with
+from 10 000 random initial states (96 in quick mode, 24 in the tiny run) uniform in
+|Δq_i| ≤ 0.3 rad, |Δq̇_i| ≤ 0.3 rad/s, for 3 s (0.3 s in quick mode), with
 :func:`pinarm.analysis.region_of_attraction`, on three executors started beforehand (their
 start-up is timed apart):
 
@@ -75,7 +75,7 @@ def run(bench: harness.Benchmark) -> None:
     if bench.tiny:
         states, t_final, rounds = 24, 0.1, 1
     else:
-        states, t_final, rounds = (160, 0.5, 2) if bench.quick else (10_000, 3.0, 3)
+        states, t_final, rounds = (96, 0.3, 2) if bench.quick else (10_000, 3.0, 3)
     p = _problem(states)
     settings = {"t_final": t_final, "dt": 5e-3, "wrap": [True, True]}
     tasks = -(-states // chunk_size(None, states))
