@@ -5,11 +5,11 @@ Equation of motion (MLS eq. (4.24), the notes' eq. (1), the exam's eqs. (7)–(8
     M(q) a + C(q, v) v + g(q) + f_e(q, v) = S tau
 
 with M from ``crba`` (Pinocchio 4.1's Python ``crba`` returns the full symmetric matrix), C the
-Christoffel-consistent Coriolis matrix of
-``computeCoriolisMatrix`` (MLS eq. (4.23), so that Ṁ − 2C is skew), g the generalized gravity,
-f_e the force elements (:mod:`pinarm.force_elements`: springs, dampers, joint friction) and S the
-actuation matrix (nv × nu). ``rnea(q, v, a)`` returns the left-hand side, ``nle(q, v)`` the same
-with a = 0, and ``aba(q, v, tau)`` solves for a.
+Christoffel-consistent Coriolis matrix of ``computeCoriolisMatrix`` (MLS eq. (4.23), so that
+Ṁ − 2C is skew), g the generalized gravity, f_e the force elements (:mod:`pinarm.force_elements`:
+springs, dampers, joint friction) and S the actuation matrix (nv × nu). ``rnea(q, v, a)``
+returns the left-hand side, ``nle(q, v)`` the same with a = 0, and ``aba(q, v, tau)`` solves
+for a.
 
 ``rnea``, ``aba``, ``nle`` and ``g`` also take batches, one state per row ((N, nq) and (N, nv)
 arrays in, (N, nv) out; ``M``: (N, nv, nv)), computed in C++ threads by
@@ -23,7 +23,9 @@ refused, the full diagnosis of :mod:`pinarm.validation` runs on the arguments an
 InputError naming the argument at fault (or converts a list and computes). ``M`` tests its
 argument instead (``math.hypot(*q.tolist()) <= 1e100``): ``crba`` works in local frames, so a NaN
 in a coordinate that M does not depend on (the first joint's angle) would not reach its result.
-Pinocchio's converter reads an (n, 1) column as a vector; so does the fast path.
+What the result test gives up: a magnitude beyond 1e100 that overflows nothing (an angle of
+1e150 rad) is computed, not refused; and Pinocchio's converter reads an (n, 1) column as a
+vector, so the fast paths of rnea, aba, nle and g do too (M refuses it).
 
 A Robot owns one ``pin.Data``: its methods are not thread-safe; use one Robot per thread.
 """
@@ -58,6 +60,9 @@ from pinarm.parallel import ParallelDynamics, check_normalized, thread_count
 from pinarm.validation import MAGNITUDE, describe, fast_path, rows, scalar, vector
 
 _crba, _rnea, _aba = pin.crba, pin.rnea, pin.aba
+# ABA in Pinocchio's WORLD convention: the one abaInParallel runs (so a batch row equals the
+# single-state call bit for bit), and faster than the LOCAL default here (dynamics benchmark).
+_WORLD = pin.Convention.WORLD
 _nle, _gravity = pin.nonLinearEffects, pin.computeGeneralizedGravity
 _isfinite, _hypot = math.isfinite, math.hypot
 # What Pinocchio's bindings (and the fast paths around them) raise for arguments they refuse:
@@ -369,8 +374,10 @@ class Robot:
         batch q of shape (N, nq): shape (N, nv, nv).
         """
         try:
-            if self._plain and _hypot(*q.tolist()) <= MAGNITUDE:
-                return _crba(self.model, self.data, q)
+            if self._plain:  # crba first: it refuses batches and lists before any tolist()
+                out = _crba(self.model, self.data, q)
+                if _hypot(*q.tolist()) <= MAGNITUDE:
+                    return out
         except _REFUSED:
             pass
         if _is_batch(q):
@@ -484,7 +491,8 @@ class Robot:
     def aba(self, q: Any, v: Any, tau: Any, threads: int | None = None) -> np.ndarray:
         """Forward dynamics a = M⁻¹ (S tau − C v − g − f_e) [m/s², rad/s²], shape (nv,).
 
-        Pinocchio's articulated-body algorithm. ``tau`` has one entry per actuated coordinate
+        Pinocchio's articulated-body algorithm (its WORLD convention, as ``abaInParallel``:
+        a batch row equals the single call). ``tau`` has one entry per actuated coordinate
         (shape (nu,)). On a batch (q (N, nq), v (N, nv), tau (N, nu)): shape (N, nv), through
         ``pinocchio.abaInParallel`` on ``threads`` threads. Raises SingularityError where M(q)
         is singular (e.g. the spherical pendulum at θ = 0), where the result would be inf or NaN.
@@ -492,7 +500,7 @@ class Robot:
         try:
             if self._plain_aba and len(tau) == self._nv:
                 force = tau if self._fe is None else tau - self._fe.force(q, v)
-                out = _aba(self.model, self.data, q, v, force)
+                out = _aba(self.model, self.data, q, v, force, _WORLD)
                 if _isfinite(sum(out.tolist())):
                     return out
         except _REFUSED:
@@ -507,7 +515,7 @@ class Robot:
         force = tau if self._fully_actuated else self._S @ tau
         if self._fe is not None:
             force = force - self._fe.force(q, v)
-        a = _aba(self.model, self.data, q, v, force)
+        a = _aba(self.model, self.data, q, v, force, _WORLD)
         if not _hypot(*a.tolist()) < math.inf:
             raise SingularityError(
                 "M(q)",

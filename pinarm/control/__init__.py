@@ -1,11 +1,13 @@
 """Controllers of robot manipulators, one module per family (MLS ch. 4 §5, the notes §14–§19).
 
-Every controller is a callable ``controller(t, q, v) -> tau`` (:class:`Controller`); references
-give the desired (q_d, v_d, a_d) at time t.
+Every controller is a callable ``controller(t, q, v) -> tau`` (:class:`Controller`); PD, PD with
+gravity compensation and computed torque also have the batched form ``batch(t, Q, V) -> TAU``
+for N states (:class:`BatchController`, :func:`vectorized`; used by
+:func:`pinarm.sim.simulate_batch`). References give the desired (q_d, v_d, a_d) at time t.
 """
 
 from pinarm.control.augmented_pd import AugmentedPD
-from pinarm.control.base import Controller, gain_matrix
+from pinarm.control.base import BatchController, Controller, gain_matrix, vectorized
 from pinarm.control.computed_torque import ComputedTorque
 from pinarm.control.hybrid import HybridForcePosition, HybridQP
 from pinarm.control.naive import NaiveStateFeedback
@@ -33,6 +35,7 @@ __all__ = [
     "PD",
     "Analytic",
     "AugmentedPD",
+    "BatchController",
     "ComputedTorque",
     "Constant",
     "Controller",
@@ -53,4 +56,5 @@ __all__ = [
     "closed_form_acceleration",
     "gain_matrix",
     "notes_reference",
+    "vectorized",
 ]

@@ -1,7 +1,9 @@
-"""Simulation: fixed-step integrators, :func:`simulate` and its :class:`Trajectory`, the URDF
-limit policies (:mod:`pinarm.sim.limits`, :class:`LimitViolation`), and the constrained
+"""Simulation: fixed-step integrators, :func:`simulate` and its :class:`Trajectory`, N copies
+stepped together (:func:`simulate_batch`, :class:`BatchTrajectory`), the URDF limit policies
+(:mod:`pinarm.sim.limits`, :class:`LimitViolation`), and the constrained
 simulation of a holonomic constraint (:func:`simulate_constrained`)."""
 
+from pinarm.sim.batch import BatchTrajectory, simulate_batch
 from pinarm.sim.constrained import (
     ConstrainedDynamics,
     ConstrainedTrajectory,
@@ -16,6 +18,7 @@ from pinarm.sim.trajectory import Trajectory, decay_rate
 __all__ = [
     "INTEGRATORS",
     "POLICIES",
+    "BatchTrajectory",
     "ConstrainedDynamics",
     "ConstrainedTrajectory",
     "LimitViolation",
@@ -24,6 +27,7 @@ __all__ = [
     "rk4",
     "semi_implicit_euler",
     "simulate",
+    "simulate_batch",
     "simulate_constrained",
     "simulate_reduced",
 ]
