@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from pinarm.control.base import TrackingController
+from pinarm.control.base import TrackingController, checked_states
 from pinarm.control.references import Constant
 from pinarm.robot import Robot
 
@@ -83,3 +83,11 @@ class ComputedTorque(TrackingController):
         if fe is not None:
             tau += fe(q, v)
         return tau if St is None else St @ tau
+
+    def batch(self, t: float, Q: Any, V: Any) -> np.ndarray:
+        """τ of eq. (4.49) for N states: Q, shape (N, nq), V, shape (N, nv) -> [N m, N],
+        shape (N, nu) (row i: ``self(t, Q[i], V[i])``): the robot's batch ``rnea`` (Pinocchio's
+        ``rneaInParallel``, force elements added)."""
+        Q, V = checked_states(self._model, Q, V)
+        F, a_d = self._pd_rows(t, Q, V)
+        return self._actuated_rows(self.robot.rnea(Q, V, a_d + F))

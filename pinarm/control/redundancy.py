@@ -39,6 +39,7 @@ import pinocchio as pin
 
 from pinarm.control.base import (
     JointSpaceController,
+    Rebuilt,
     checked_state,
     force_element_function,
     gain_matrix,
@@ -78,7 +79,7 @@ class Task(Protocol):
         """The task's r, J and J̇ q̇ at (q, v)."""
 
 
-class TipTask:
+class TipTask(Rebuilt):
     """Some coordinates of a frame's position (default: the tip) in the base frame.
 
     Args:
@@ -221,7 +222,7 @@ class TaskAccelerationResult(NamedTuple):
     method: str
 
 
-class TaskAccelerationQP:
+class TaskAccelerationQP(Rebuilt):
     """The task-acceleration QP of the module docstring, built once and re-solved warm-started.
 
     Args:
