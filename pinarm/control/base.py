@@ -58,20 +58,24 @@ class Controller(Protocol):
 
 @runtime_checkable
 class BatchController(Protocol):
-    """A controller with a batched form ``TAU = controller.batch(t, Q, V)``.
+    """A controller with a batched form ``TAU = controller.batch(t, Q, V)``."""
 
-    Args:
-        t: time [s], the same for every row.
-        Q: configurations [rad, m], shape (N, nq).
-        V: velocities [rad/s, m/s], shape (N, nv).
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """The efforts of one state, as :class:`Controller`."""
+        ...
 
-    Returns:
-        Actuator efforts [N m, N], shape (N, nu); row i is ``controller(t, Q[i], V[i])``.
-    """
+    def batch(self, t: float, Q: np.ndarray, V: np.ndarray) -> np.ndarray:
+        """The efforts of N states at once.
 
-    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray: ...
+        Args:
+            t: time [s], the same for every row.
+            Q: configurations [rad, m], shape (N, nq).
+            V: velocities [rad/s, m/s], shape (N, nv).
 
-    def batch(self, t: float, Q: np.ndarray, V: np.ndarray) -> np.ndarray: ...
+        Returns:
+            Actuator efforts [N m, N], shape (N, nu); row i is ``controller(t, Q[i], V[i])``.
+        """
+        ...
 
 
 class vectorized:  # noqa: N801 (used as a decorator, like functools' wrappers)

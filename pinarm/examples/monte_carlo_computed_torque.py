@@ -13,6 +13,7 @@ payload is the error that the arm feels most: the effort grows with it.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -36,7 +37,7 @@ def run(out: Path | None = None) -> Report:
     robot = pinarm.load(ROBOT)
     reference = Sinusoid(np.full(7, AMPLITUDE), OMEGA, offset=READY)
     controller = ComputedTorque(robot, reference, KP, KV)
-    settings = {"t_final": T_FINAL, "dt": DT, "seed": SEED}
+    settings: dict[str, Any] = {"t_final": T_FINAL, "dt": DT, "seed": SEED}
     study = monte_carlo(robot, controller, PERTURBATIONS, samples=SAMPLES, **settings)
     baseline = monte_carlo(
         robot, controller, Perturbations(), samples=1, executor="serial", **settings

@@ -25,6 +25,8 @@ import numpy as np
 
 import pinarm
 from pinarm.analysis import (
+    Linearization,
+    RegionOfAttraction,
     StateFeedback,
     classify,
     controllability,
@@ -86,7 +88,7 @@ def exam_state_space(M: np.ndarray, G: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return A, np.array([[0.0], [0.0], [1.0], [0.0]])
 
 
-def _pair(lin: object) -> tuple[np.ndarray, np.ndarray]:
+def _pair(lin: Linearization) -> tuple[np.ndarray, np.ndarray]:
     return lin.A, lin.B
 
 
@@ -94,7 +96,7 @@ def _eig_pairs(values: np.ndarray) -> list[list[float]]:
     return [[float(z.real), float(z.imag)] for z in values]
 
 
-def _figure(roa: object, out: Path) -> Path:
+def _figure(roa: RegionOfAttraction, out: Path) -> Path:
     import matplotlib
 
     matplotlib.use("Agg")

@@ -11,6 +11,7 @@ with other chunks, other workers and other neighbours in the batch.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -39,7 +40,12 @@ def run(out: Path | None = None) -> Report:
     design = lqr(lin.A, lin.B, pendubot.Q_WEIGHT, pendubot.R_WEIGHT)
     controller = StateFeedback.about(lin, design.K, wrap=[True, True])
     span = pendubot.ROA_SPAN
-    settings = {"t_final": pendubot.ROA_T, "dt": 5e-3, "tol": pendubot.ROA_TOL, "wrap": [1, 1]}
+    settings: dict[str, Any] = {
+        "t_final": pendubot.ROA_T,
+        "dt": 5e-3,
+        "tol": pendubot.ROA_TOL,
+        "wrap": [1, 1],
+    }
     fine = region_of_attraction(
         robot,
         controller,

@@ -122,7 +122,7 @@ class BatchTrajectory:
         read: one vectorized test over all copies, then the records of those at fault)."""
         checks = plant_limits(self.plant)
         t, Q, V, TAU = self.t, self.q, self.v, self.tau
-        hit = checks.exceeded_rows(Q, V, TAU).any(axis=0)
+        hit = np.atleast_1d(np.asarray(checks.exceeded_rows(Q, V, TAU)).any(axis=0))
         return tuple(
             checks.violations(t, Q[:, i], V[:, i], TAU[:, i]) if hit[i] else ()
             for i in range(self.n_copies)
@@ -306,7 +306,7 @@ def simulate_batch(
     St = np.array(plant.S.T)
     fully_actuated = plant.fully_actuated
     fe = None if plant.force_elements.empty else plant.force_elements.force_rows
-    lower = None if bounds is None else -bounds
+    lower = -np.inf if bounds is None else -bounds
     aba, n_threads, pool = pin.abaInParallel, parallel.threads, parallel.pool
     shape_v = (N, nv)
     # copies that failed in the current step (row -> (t, reason, tau or None)), and those that
