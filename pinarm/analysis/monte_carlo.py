@@ -338,10 +338,13 @@ def monte_carlo(
         reference: the desired motion the error is measured against: a set-point, a
             :class:`~pinarm.control.references.Reference` or a callable t -> (q_d, v_d, a_d);
             default the controller's ``reference`` (joint-space controllers have one).
-        q0, v0: initial state [rad, m; rad/s, m/s] (default: the reference at t = 0).
+        q0: initial configuration [rad, m] (default: the reference at t = 0).
+        v0: initial velocity [rad/s, m/s] (default: the reference at t = 0).
         record_every: keep ‖e‖ and ‖τ‖ at every k-th step (default: about 200 points).
         levels: quantile levels in [0, 1].
-        executor, batch_size, progress: as for :func:`~pinarm.analysis.region_of_attraction`.
+        executor: as for :func:`~pinarm.analysis.region_of_attraction`.
+        batch_size: as for :func:`~pinarm.analysis.region_of_attraction`.
+        progress: as for :func:`~pinarm.analysis.region_of_attraction`.
 
     Raises:
         InputError: a wrong argument (naming it), a controller that cannot travel to the tasks or

@@ -11,7 +11,7 @@ an executor:
 * None: a ``ProcessPoolExecutor`` of ``min(2, os.cpu_count())`` workers, created and shut down
   here (an executor that is passed in is left open).
 
-What travels with each task is the chunk's samples and one :class:`Job`: the robot as its
+What travels with each task is the chunk's samples and one job description: the robot as its
 Pinocchio model, metadata and force elements (``Robot.__reduce__``; the worker builds a Robot with
 its own ``Data``), the controller (pickled: pinarm's controllers pickle as their constructor
 call, see :class:`pinarm.control.base.Rebuilt`) and the sweep's settings. Every task works on its

@@ -90,7 +90,8 @@ def attraction_map(
         y: the second coordinate, shape (ny,).
         attracted: shape (nx, ny), True where the state was attracted.
         path: the PNG to write.
-        xlabel, ylabel: axis labels with units (``"Δq1 [rad]"``).
+        xlabel: the x axis label with its unit (``"Δq1 [rad]"``).
+        ylabel: the y axis label with its unit.
     """
     x = array(x, 1, "x")
     y = array(y, 1, "y")
