@@ -258,6 +258,21 @@ def report(data: dict[str, Any]) -> str:
         "loop, the same batch without torque).\n"
     )
     lines = []
+    open_loop = data["cases"][0]
+    names = {v["name"]: v for v in open_loop["variants"]}
+    if "mujoco.rollout" in names:
+        bare = names["abaInParallel alone"]["speedup"]
+        every, final = (names[f'simulate_batch, record="{r}"'] for r in ("all", "final"))
+        samples = round(extra["t_final"] / extra["dt"]) + 1
+        lines.append(
+            f"- The bare batched ABA of Pinocchio, one call per step and nothing else, is "
+            f"{bare:.2f}× faster than MuJoCo's whole step at the same threads here: that is "
+            "the bound of any simulator stepping through `abaInParallel` from Python. "
+            f'simulate_batch with record="final" reaches {final["speedup"]:.2f}×; '
+            f'record="all" ({every["speedup"]:.2f}×) also writes q, v, a and tau of every copy '
+            f"at every sample ({8 * 36 * extra['n_copies'] * samples / 1e6:.0f} MB for the Panda's "
+            "9 joints; MuJoCo's rollout returns its 19-number state)."
+        )
     if "agreement" in extra:
         agree = extra["agreement"]
         lines.append(
