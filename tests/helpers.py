@@ -74,6 +74,14 @@ def robot(name: str) -> pinarm.Robot:
     return pinarm.load(name)
 
 
+@functools.cache
+def limited(name: str) -> pinarm.Robot:
+    """A bundled robot's URDF loaded as a user's file, so that its <limit> values count (the
+    bundled robot itself declares none: robots.toml urdf_limits = false)."""
+    info = catalog.info(name)
+    return pinarm.load(info.urdf, gravity=info.gravity, tip=info.tip)
+
+
 def random_states(
     r: pinarm.Robot, n: int, seed: int = 0, scale: float = 2.0
 ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:

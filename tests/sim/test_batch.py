@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from helpers import argument_error, robot
+from helpers import argument_error, limited, robot
 
 import pinarm
 from pinarm.analysis import StateFeedback, linearize, lqr
@@ -323,7 +323,7 @@ def test_a_singular_batched_controller_stops_the_batch() -> None:
 def limit_case() -> tuple[pinarm.Robot, PD, np.ndarray, np.ndarray]:
     """planar_2r (URDF: |tau| <= 200 N m, |v| <= 10 rad/s, |q| <= 2π) under a stiff PD: copies
     0 and 2 start far from the set-point (efforts beyond 200 N m), copy 1 near it (within)."""
-    r = robot("planar_2r")
+    r = limited("planar_2r")
     Q0 = np.array([[1.5, -1.0], [0.02, 0.01], [-1.2, 0.8], [0.0, 0.0]])
     V0 = np.array([[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 11.0]])  # copy 3: too fast
     return r, PD(r, [0.0, 0.0], 400.0, 5.0), Q0, V0

@@ -3,16 +3,14 @@ ignore) checked against the samples by an independent numpy scan."""
 
 from __future__ import annotations
 
-import functools
 import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import robot
+from helpers import limited, robot
 
 import pinarm
-from pinarm import catalog
 from pinarm.control import ComputedTorque, Sinusoid
 from pinarm.errors import InputError, LimitWarning, SimulationError, UnknownNameError
 from pinarm.sim import simulate
@@ -35,14 +33,6 @@ MIXED_URDF = f"""<?xml version="1.0"?>
     <axis xyz="0 0 1"/><limit lower="-0.1" upper="0.2" effort="30" velocity="0.5"/></joint>
 </robot>
 """
-
-
-@functools.cache
-def limited(name: str) -> pinarm.Robot:
-    """A bundled robot's URDF loaded as a user's file, so that its <limit> values count (the
-    bundled robot itself declares none: robots.toml urdf_limits = false)."""
-    info = catalog.info(name)
-    return pinarm.load(info.urdf, gravity=info.gravity)
 
 
 @pytest.fixture(scope="module")

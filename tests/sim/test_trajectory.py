@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import robot
+from helpers import limited, robot
 
 import pinarm
 from pinarm.control import ComputedTorque, notes_reference
@@ -130,7 +130,7 @@ def test_tip_and_energy_are_computed_when_first_read() -> None:
 
 
 def test_short_repr() -> None:
-    r = robot("planar_2r")
+    r = limited("planar_2r")
     trajectory = simulate(r, None, r.neutral(), np.zeros(2), 5.0, 1e-3)
     assert repr(trajectory) == "Trajectory(n=5001, t=[0, 5] s, nq=2, robot='planar_2r')"
     strong = simulate(
@@ -162,7 +162,7 @@ def test_from_samples_differences_match_the_analytic_derivatives() -> None:
 
 
 def test_from_samples_of_a_simulation_recovers_it_with_a_robot() -> None:
-    r = robot("planar_2r_point_mass")
+    r = limited("planar_2r_point_mass")
     controller = ComputedTorque(r, notes_reference(), 100.0, 20.0)
     run = simulate(r, controller, [0.0, 0.0], [0.0, 0.0], 0.5, 1e-4, limits="ignore")
     rebuilt = Trajectory.from_samples(run.t, run.q, robot=r)
