@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.errors import InputError, SingularityError
 from pinarm.validation import describe, rows
@@ -91,7 +92,7 @@ class ParallelDynamics:
     def __repr__(self) -> str:
         return f"ParallelDynamics({self.model.name!r}, nq={self._nq}, threads={self.threads})"
 
-    def _states(self, Q: Any, V: Any, W: Any, third: str) -> tuple[np.ndarray, ...]:
+    def _states(self, Q: ArrayLike, V: ArrayLike, W: Any, third: str) -> tuple[np.ndarray, ...]:
         Q = rows(Q, self._nq, "Q")
         V = rows(V, self._nv, "V")
         W = rows(W, self._nv, third)
@@ -103,7 +104,7 @@ class ParallelDynamics:
             check_normalized(self.model, Q, "Q")
         return Q, V, W
 
-    def rnea(self, Q: Any, V: Any, A: Any) -> np.ndarray:
+    def rnea(self, Q: ArrayLike, V: ArrayLike, A: ArrayLike) -> NDArray[np.float64]:
         """Inverse dynamics M(q) a + C(q, v) v + g(q) of every row [N, N m], shape (N, nv).
 
         Args:
@@ -117,7 +118,7 @@ class ParallelDynamics:
             pin.rneaInParallel(self.threads, self.pool, Q.T, V.T, A.T, out.T)
         return out
 
-    def aba(self, Q: Any, V: Any, F: Any) -> np.ndarray:
+    def aba(self, Q: ArrayLike, V: ArrayLike, F: Any) -> NDArray[np.float64]:
         """Forward dynamics a = M(q)⁻¹ (f − C(q, v) v − g(q)) of every row, shape (N, nv).
 
         Args:

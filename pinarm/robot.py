@@ -275,7 +275,7 @@ class Robot:
         model.gravity.linear = gravity
         return Robot(model, self.info, self.force_elements)
 
-    def with_scaled_inertias(self, scale: float | Sequence[float] | np.ndarray) -> Robot:
+    def with_scaled_inertias(self, scale: ArrayLike) -> Robot:
         """A copy whose link masses and rotational inertias are multiplied by ``scale``.
 
         ``scale`` is one factor for every body or one per joint (shape (njoints − 1,)); the

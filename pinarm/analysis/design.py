@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 import scipy.linalg
 import scipy.signal
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.analysis._arrays import finite, square
 from pinarm.analysis.linearize import Linearization
@@ -34,7 +35,7 @@ from pinarm.errors import InputError, UncontrollableError
 from pinarm.validation import describe, floats, matrix, rows, vector
 
 
-def _pair(A: Any, B: Any) -> tuple[np.ndarray, np.ndarray]:
+def _pair(A: ArrayLike, B: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     a = square(A, "A")
     n = a.shape[0]
     b = floats(B, "B", f"a matrix of shape ({n}, m)")
@@ -92,7 +93,7 @@ def _staircase_dimension(a: np.ndarray, b: np.ndarray, rtol: float) -> int:
     return min(basis.shape[1], n)
 
 
-def controllability(A: Any, B: Any, rtol: float = 1e-10) -> Controllability:
+def controllability(A: ArrayLike, B: ArrayLike, rtol: float = 1e-10) -> Controllability:
     """Controllability matrix, controllable-subspace dimension and conditioning of (A, B).
 
     Args:
@@ -144,7 +145,7 @@ class LQR:
     closed_loop_eigenvalues: np.ndarray
 
 
-def _weights(W: Any, k: int, name: str) -> np.ndarray:
+def _weights(W: Any, k: int, name: str) -> NDArray[np.float64]:
     w = floats(W, name, f"a number, a vector of length {k} or a ({k}, {k}) matrix")
     if w.ndim == 0:
         w = float(w) * np.eye(k)
@@ -156,7 +157,7 @@ def _weights(W: Any, k: int, name: str) -> np.ndarray:
     return 0.5 * (w + w.T)
 
 
-def lqr(A: Any, B: Any, Q: Any = 1.0, R: Any = 1.0) -> LQR:
+def lqr(A: ArrayLike, B: ArrayLike, Q: ArrayLike = 1.0, R: Any = 1.0) -> LQR:
     """LQR gain from the continuous algebraic Riccati equation AᵀP + PA − PBR⁻¹BᵀP + Q = 0.
 
     Args:
@@ -187,7 +188,7 @@ def lqr(A: Any, B: Any, Q: Any = 1.0, R: Any = 1.0) -> LQR:
     return LQR(K=K, P=0.5 * (P + P.T), closed_loop_eigenvalues=np.linalg.eigvals(a - b @ K))
 
 
-def place(A: Any, B: Any, poles: Any) -> np.ndarray:
+def place(A: ArrayLike, B: ArrayLike, poles: ArrayLike) -> NDArray[np.float64]:
     """Gain K (shape (m, n)) with eig(A − B K) = ``poles``, from ``scipy.signal.place_poles``.
 
     Args:
@@ -245,8 +246,8 @@ class StateFeedback:
     def about(
         cls,
         lin: Linearization,
-        K: Any,
-        wrap: Any = None,
+        K: ArrayLike,
+        wrap: ArrayLike | None = None,
         saturation: float | None = None,
     ) -> StateFeedback:
         """Feedback with gain ``K`` about the point ``lin`` was taken at."""
@@ -254,7 +255,7 @@ class StateFeedback:
         w = np.zeros(0, dtype=bool) if wrap is None else np.asarray(wrap, dtype=bool)
         return cls(K=k, x0=lin.x0.copy(), u0=lin.u0.copy(), wrap=w, saturation=saturation)
 
-    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
         n = q.shape[0]
         dq = q - self.x0[:n]
         if self.wrap.size:
@@ -264,7 +265,7 @@ class StateFeedback:
             tau = np.clip(tau, -self.saturation, self.saturation)
         return tau
 
-    def batch(self, t: float, Q: Any, V: Any) -> np.ndarray:
+    def batch(self, t: float, Q: ArrayLike, V: ArrayLike) -> NDArray[np.float64]:
         """tau = u0 − K (x − x0) for N states: Q, shape (N, nv), V, shape (N, nv) -> [N m, N],
         shape (N, nu) (row i: ``self(t, Q[i], V[i])``).
 

@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.analysis.sweep import diverged, private_copy, run_chunks
 from pinarm.analysis.variants import with_force_elements
@@ -150,7 +151,7 @@ def draw_plants(
 
 def perturbed_plant(
     robot: Robot,
-    scale: Any,
+    scale: ArrayLike,
     com_shift: Any,
     viscous: Any,
     coulomb: Any,
@@ -303,7 +304,7 @@ class MonteCarlo:
         )
 
 
-def _quantiles(x: np.ndarray, levels: np.ndarray) -> np.ndarray:
+def _quantiles(x: np.ndarray, levels: np.ndarray) -> NDArray[np.float64]:
     return np.quantile(x, levels, axis=0, method="inverted_cdf")
 
 
@@ -317,8 +318,8 @@ def monte_carlo(
     t_final: float = 2.0,
     dt: float = 1e-3,
     reference: Any = None,
-    q0: Any = None,
-    v0: Any = None,
+    q0: ArrayLike | None = None,
+    v0: ArrayLike | None = None,
     integrator: str = "rk4",
     record_every: int | None = None,
     levels: Sequence[float] = LEVELS,

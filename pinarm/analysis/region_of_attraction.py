@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.analysis.sweep import CONTROLLER_FAILURE, diverged, private_copy, run_chunks
 from pinarm.errors import InputError, SimulationError
@@ -142,8 +143,8 @@ class RegionOfAttraction:
 
 
 def grid_samples(
-    x_eq: Any, axes: Sequence[int], spans: Sequence[float], n: int | Sequence[int]
-) -> np.ndarray:
+    x_eq: ArrayLike, axes: Sequence[int], spans: Sequence[float], n: int | Sequence[int]
+) -> NDArray[np.float64]:
     """States x̄ + δ with δ on a regular grid over the coordinates ``axes`` (others zero).
 
     Args:
@@ -168,8 +169,8 @@ def grid_samples(
 
 
 def random_samples(
-    x_eq: Any, radius: Any, k: int, rng: np.random.Generator | int | None = 0
-) -> np.ndarray:
+    x_eq: ArrayLike, radius: ArrayLike, k: int, rng: np.random.Generator | int | None = 0
+) -> NDArray[np.float64]:
     """k states x̄ + δ, δ uniform in the box |δ_i| ≤ radius_i, shape (k, 2 nv)."""
     x_eq = np.asarray(x_eq, dtype=float)
     r = np.broadcast_to(np.asarray(radius, dtype=float), x_eq.shape)
@@ -188,14 +189,14 @@ def _inner_radius(deltas: np.ndarray, attracted: np.ndarray) -> float:
 def region_of_attraction(
     robot: Robot,
     controller: Callable[[float, np.ndarray, np.ndarray], np.ndarray],
-    x_eq: Any,
-    samples: Any,
+    x_eq: ArrayLike,
+    samples: ArrayLike,
     *,
     t_final: float = 10.0,
     dt: float = 5e-3,
     tol: float = 1e-3,
-    wrap: Any = None,
-    scale: Any = None,
+    wrap: ArrayLike | None = None,
+    scale: ArrayLike | None = None,
     integrator: str = "rk4",
     executor: Any = None,
     batch_size: int | None = None,

@@ -10,10 +10,9 @@ V = ½ ėᵀ M ė + ½ eᵀ K_p e + ε eᵀ M ė proves exponential tracking for
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.control.base import TrackingController
 
@@ -29,7 +28,7 @@ class AugmentedPD(TrackingController):
         Kv: derivative gain [N m s/rad, N s/m]: same forms.
     """
 
-    def __call__(self, t: float, q: Any, v: Any) -> np.ndarray:
+    def __call__(self, t: float, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """τ of eq. (4.53) [N m, N], shape (nu,)."""
         q, v = self._checked(q, v)
         model, data = self._model, self._data

@@ -29,6 +29,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.control.references import as_reference
 from pinarm.errors import InputError
@@ -42,7 +43,7 @@ from pinarm.validation import describe, fast_path, rows, vector
 class Controller(Protocol):
     """A feedback law ``tau = controller(t, q, v)``."""
 
-    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
         """The efforts at time t in state (q, v).
 
         Args:
@@ -60,11 +61,11 @@ class Controller(Protocol):
 class BatchController(Protocol):
     """A controller with a batched form ``TAU = controller.batch(t, Q, V)``."""
 
-    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
         """The efforts of one state, as :class:`Controller`."""
         ...
 
-    def batch(self, t: float, Q: np.ndarray, V: np.ndarray) -> np.ndarray:
+    def batch(self, t: float, Q: np.ndarray, V: np.ndarray) -> NDArray[np.float64]:
         """The efforts of N states at once.
 
         Args:
@@ -88,11 +89,13 @@ class vectorized:  # noqa: N801 (used as a decorator, like functools' wrappers)
             raise InputError("law", "a callable law(t, Q, V) -> TAU", describe(law))
         self.batch = law
 
-    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
         return np.asarray(self.batch(t, q[None, :], v[None, :]), dtype=np.float64)[0]
 
 
-def gain_matrix(value: Any, n: int, name: str, *, positive_definite: bool = True) -> np.ndarray:
+def gain_matrix(
+    value: Any, n: int, name: str, *, positive_definite: bool = True
+) -> NDArray[np.float64]:
     """A gain as an (n, n) float64 matrix: a scalar k (k I), a vector (diag) or a matrix.
 
     Args:
@@ -200,7 +203,7 @@ class Rebuilt:
         return (_rebuild, (type(self), args, kwargs))
 
 
-def checked_state(model: pin.Model, q: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
+def checked_state(model: pin.Model, q: ArrayLike, v: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """q, shape (nq,), and v, shape (nv,), checked for ``model`` (q normalized where nq ≠ nv).
 
     The controllers' slow path: their calls test the fast path (float64 vectors of the right
@@ -213,7 +216,7 @@ def checked_state(model: pin.Model, q: Any, v: Any) -> tuple[np.ndarray, np.ndar
     return q, v
 
 
-def checked_states(model: pin.Model, Q: Any, V: Any) -> tuple[np.ndarray, np.ndarray]:
+def checked_states(model: pin.Model, Q: ArrayLike, V: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Q, shape (N, nq), and V, shape (N, nv), checked for ``model``: float64, as many rows,
     each finite and of norm <= 1e100, normalized where nq ≠ nv. The batch form of
     :func:`checked_state`; raises InputError naming ``Q`` or ``V`` (and the row)."""
@@ -247,35 +250,35 @@ class JointSpaceController(Rebuilt):
         self._S = np.array(robot.S)
         self._fe = force_element_function(robot)
 
-    def _state(self, q: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
+    def _state(self, q: ArrayLike, v: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """q and v checked (the slow path; __call__ tests the fast path inline)."""
         return checked_state(self._model, q, v)
 
-    def _checked(self, q: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
+    def _checked(self, q: ArrayLike, v: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """q and v: float64 vectors of the right sizes, finite and in range (else InputError)."""
         if self._euclidean and self._fast(q, v):
-            return q, v
+            return q, v  # type: ignore[return-value]  # the fast test passed: float64 arrays
         return self._state(q, v)
 
-    def _error(self, q: np.ndarray, q_d: np.ndarray) -> np.ndarray:
+    def _error(self, q: np.ndarray, q_d: np.ndarray) -> NDArray[np.float64]:
         """e = q ⊖ q_d, shape (nv,) (q − q_d on vector-space joints)."""
         if self._euclidean:
             return q - q_d
         return pin.difference(self._model, q_d, q)
 
-    def _actuated(self, force: np.ndarray) -> np.ndarray:
+    def _actuated(self, force: np.ndarray) -> NDArray[np.float64]:
         """Sᵀ force: the efforts of the actuated joints, shape (nu,)."""
         return force if self._fully_actuated else self._St @ force
 
     # ---- the batched forms' shared pieces (N states, one per row)
-    def _errors(self, Q: np.ndarray, q_d: np.ndarray) -> np.ndarray:
+    def _errors(self, Q: np.ndarray, q_d: np.ndarray) -> NDArray[np.float64]:
         """E = Q ⊖ q_d row by row, shape (N, nv)."""
         if self._euclidean:
             return Q - q_d
         difference, model = pin.difference, self._model
         return np.array([difference(model, q_d, q) for q in Q]).reshape(Q.shape[0], self._nv)
 
-    def _actuated_rows(self, F: np.ndarray) -> np.ndarray:
+    def _actuated_rows(self, F: np.ndarray) -> NDArray[np.float64]:
         """Sᵀ f of every row of F (N, nv): shape (N, nu)."""
         return F if self._fully_actuated else F @ self._S
 
@@ -299,7 +302,7 @@ class TrackingController(JointSpaceController):
         Kp, Kv: the gains as read-only (nv, nv) matrices.
     """
 
-    def __init__(self, robot: Robot, reference: Any, Kp: Any, Kv: Any) -> None:
+    def __init__(self, robot: Robot, reference: Any, Kp: ArrayLike, Kv: ArrayLike) -> None:
         super().__init__(robot)
         self.reference = as_reference(reference, robot.nq, robot.nv)
         self.Kp = gain_matrix(Kp, robot.nv, "Kp")

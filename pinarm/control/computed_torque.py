@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.control.base import TrackingController, checked_states
 from pinarm.control.references import Constant
@@ -40,7 +41,7 @@ class ComputedTorque(TrackingController):
         reference: the checked reference.
     """
 
-    def __init__(self, robot: Robot, reference: Any, Kp: Any, Kv: Any) -> None:
+    def __init__(self, robot: Robot, reference: Any, Kp: ArrayLike, Kv: ArrayLike) -> None:
         super().__init__(robot, reference, Kp, Kv)
         # a set-point (v_d = a_d = 0): u = −K_v v − K_p e, three array operations fewer
         self._set_point = (
@@ -62,13 +63,13 @@ class ComputedTorque(TrackingController):
             None if self._fully_actuated else self._St,
         )
 
-    def command(self, t: float, q: Any, v: Any) -> np.ndarray:
+    def command(self, t: float, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """The commanded acceleration u = a_d − K_v ė − K_p e [rad/s², m/s²], shape (nv,)."""
         q, v = self._checked(q, v)
         q_d, v_d, a_d = self.reference(t)
         return a_d - self._kv(v - v_d) - self._kp(self._error(q, q_d))
 
-    def __call__(self, t: float, q: Any, v: Any) -> np.ndarray:
+    def __call__(self, t: float, q: Any, v: Any) -> NDArray[np.float64]:
         """τ of eq. (4.49) [N m, N], shape (nu,)."""
         fast, set_point, reference, kp, kv, euclidean, model, data, fe, St = self._hot
         if not (euclidean and fast(q, v)):
@@ -84,7 +85,7 @@ class ComputedTorque(TrackingController):
             tau += fe(q, v)
         return tau if St is None else St @ tau
 
-    def batch(self, t: float, Q: Any, V: Any) -> np.ndarray:
+    def batch(self, t: float, Q: ArrayLike, V: ArrayLike) -> NDArray[np.float64]:
         """τ of eq. (4.49) for N states: Q, shape (N, nq), V, shape (N, nv) -> [N m, N],
         shape (N, nu) (row i: ``self(t, Q[i], V[i])``): the robot's batch ``rnea`` (Pinocchio's
         ``rneaInParallel``, force elements added)."""

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.constraints import Slot
 from pinarm.control.base import JointSpaceController
@@ -139,7 +140,7 @@ class HybridForcePosition(JointSpaceController):
         grad = slot.gradient(q)[0]
         return s, sdot, float(s_d[0]), e, edot, MJ, tau0, grad, a_star
 
-    def __call__(self, t: float, q: Any, v: Any) -> np.ndarray:
+    def __call__(self, t: float, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """τ of eq. (4.63) [N m], shape (nv,)."""
         q, v = self._checked(q, v)
         s, sdot, s_d, e, edot, MJ, tau0, grad, a_star = self._terms(t, q, v)
@@ -185,7 +186,7 @@ class HybridQP(HybridForcePosition):
         force: Any,
         Kp: float,
         Kv: float,
-        torque_bounds: Any,
+        torque_bounds: ArrayLike,
         motion_weight: float = 1.0,
         force_weight: float = 1e-2,
         min_force: float | None = None,
@@ -212,7 +213,7 @@ class HybridQP(HybridForcePosition):
             self._u[nv] = math.inf
         self._first = True
 
-    def __call__(self, t: float, q: Any, v: Any) -> np.ndarray:
+    def __call__(self, t: float, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """τ [N m], shape (nv,): eq. (4.63) where the limits allow it, the QP's best otherwise."""
         q, v = self._checked(q, v)
         s, sdot, s_d, e, edot, MJ, tau0, grad, a_star = self._terms(t, q, v)

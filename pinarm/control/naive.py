@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.control.base import JointSpaceController, gain_matrix
 from pinarm.control.references import as_reference
@@ -34,7 +35,7 @@ class NaiveStateFeedback(JointSpaceController):
         K: the state-feedback gain [1/s², 1/s], shape (nv, 2 nv).
     """
 
-    def __init__(self, robot: Robot, reference: Any, K: Any) -> None:
+    def __init__(self, robot: Robot, reference: Any, K: ArrayLike) -> None:
         super().__init__(robot)
         self.reference = as_reference(reference, robot.nq, robot.nv)
         n = robot.nv
@@ -43,7 +44,9 @@ class NaiveStateFeedback(JointSpaceController):
         self._Kv = np.array(self.K[:, n:])
 
     @classmethod
-    def from_gains(cls, robot: Robot, reference: Any, Kp: Any, Kv: Any) -> NaiveStateFeedback:
+    def from_gains(
+        cls, robot: Robot, reference: Any, Kp: ArrayLike, Kv: ArrayLike
+    ) -> NaiveStateFeedback:
         """K = [K_p  K_v] from the gains of computed torque (scalars, vectors or matrices)."""
         if not isinstance(robot, Robot):
             raise InputError("robot", "a pinarm.Robot", type(robot).__name__)
@@ -52,7 +55,7 @@ class NaiveStateFeedback(JointSpaceController):
             robot, reference, np.hstack([gain_matrix(Kp, n, "Kp"), gain_matrix(Kv, n, "Kv")])
         )
 
-    def __call__(self, t: float, q: Any, v: Any) -> np.ndarray:
+    def __call__(self, t: float, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """τ [N m, N], shape (nu,)."""
         q, v = self._checked(q, v)
         q_d = self.reference(t)[0]

@@ -12,10 +12,9 @@ reference exactly.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.control.base import TrackingController, checked_states
 
@@ -31,18 +30,18 @@ class PD(TrackingController):
         Kv: derivative gain [N m s/rad, N s/m]: same forms.
     """
 
-    def _pd(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def _pd(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
         q_d, v_d, _ = self.reference(t)
         e = q - q_d if self._euclidean else pin.difference(self._model, q_d, q)
         return -self._kv(v - v_d) - self._kp(e)
 
-    def __call__(self, t: float, q: Any, v: Any) -> np.ndarray:
+    def __call__(self, t: float, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """τ of eq. (4.51) [N m, N], shape (nu,)."""
         q, v = self._checked(q, v)
         tau = self._pd(t, q, v)
         return tau if self._fully_actuated else self._St @ tau
 
-    def batch(self, t: float, Q: Any, V: Any) -> np.ndarray:
+    def batch(self, t: float, Q: ArrayLike, V: ArrayLike) -> NDArray[np.float64]:
         """τ of eq. (4.51) for N states: Q, shape (N, nq), V, shape (N, nv) -> [N m, N],
         shape (N, nu) (row i: ``self(t, Q[i], V[i])``)."""
         Q, V = checked_states(self._model, Q, V)
@@ -52,14 +51,14 @@ class PD(TrackingController):
 class PDGravityCompensation(PD):
     """PD with gravity compensation: τ = g(q) − K_v ė − K_p e (arguments as :class:`PD`)."""
 
-    def __call__(self, t: float, q: Any, v: Any) -> np.ndarray:
+    def __call__(self, t: float, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """τ [N m, N], shape (nu,)."""
         q, v = self._checked(q, v)
         tau = self._pd(t, q, v)
         tau += pin.computeGeneralizedGravity(self._model, self._data, q)
         return tau if self._fully_actuated else self._St @ tau
 
-    def batch(self, t: float, Q: Any, V: Any) -> np.ndarray:
+    def batch(self, t: float, Q: ArrayLike, V: ArrayLike) -> NDArray[np.float64]:
         """τ for N states: Q, shape (N, nq), V, shape (N, nv) -> [N m, N], shape (N, nu); g of
         every row from the robot's batch ``g`` (Pinocchio's ``rneaInParallel``)."""
         Q, V = checked_states(self._model, Q, V)

@@ -36,6 +36,7 @@ from typing import Any, NamedTuple, Protocol
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.control.base import (
     JointSpaceController,
@@ -128,7 +129,7 @@ def pd_task_command(
     rddot_d: np.ndarray,
     KP: np.ndarray | None = None,
     KD: np.ndarray | None = None,
-) -> np.ndarray:
+) -> NDArray[np.float64]:
     """The exam's eq. (6) task command r̈_c = r̈_d + K_D (ṙ_d − J_r q̇) + K_P (r_d − r) [m/s²].
 
     Args:
@@ -154,7 +155,7 @@ def closed_form_acceleration(
     qdd0: np.ndarray,
     W: np.ndarray | None = None,
     state: Any = None,
-) -> np.ndarray:
+) -> NDArray[np.float64]:
     """Exam eq. (4): q̈ = q̈0 + J# (rhs − J q̈0), J# = W⁻¹Jᵀ(J W⁻¹ Jᵀ)⁻¹ [rad/s²], shape (nv,).
 
     Args:
@@ -249,9 +250,9 @@ class TaskAccelerationQP(Rebuilt):
         robot: Robot,
         task: Task | None = None,
         *,
-        weight: Any = None,
+        weight: ArrayLike | None = None,
         acceleration_bounds: Any = None,
-        torque_bounds: Any = None,
+        torque_bounds: ArrayLike | None = None,
         slack_weight: float = 1e6,
         on_infeasible: str = "slack",
         eps_abs: float = 1e-10,
@@ -321,7 +322,7 @@ class TaskAccelerationQP(Rebuilt):
         self._zero_r.flags.writeable = False
 
     # ------------------------------------------------------------------------------ helpers
-    def _state(self, q: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
+    def _state(self, q: ArrayLike, v: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         return checked_state(self._model, q, v)
 
     def _dynamics(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -335,10 +336,10 @@ class TaskAccelerationQP(Rebuilt):
     # -------------------------------------------------------------------------------- solve
     def solve(
         self,
-        q: Any,
-        v: Any,
-        task_acceleration: Any,
-        qdd0: Any = None,
+        q: ArrayLike,
+        v: ArrayLike,
+        task_acceleration: ArrayLike,
+        qdd0: ArrayLike | None = None,
         kinematics: TaskKinematics | None = None,
     ) -> TaskAccelerationResult:
         """The joint acceleration closest to ``qdd0`` that realizes ``task_acceleration``.
@@ -471,7 +472,11 @@ class TaskAccelerationQP(Rebuilt):
         return result
 
     def closed_form(
-        self, q: Any, v: Any, task_acceleration: Any, qdd0: Any = None
+        self,
+        q: ArrayLike,
+        v: ArrayLike,
+        task_acceleration: ArrayLike,
+        qdd0: ArrayLike | None = None,
     ) -> TaskAccelerationResult:
         """Exam eq. (4) at the same data, bounds ignored.
 
@@ -522,7 +527,7 @@ class RedundancyController(JointSpaceController):
         self,
         robot: Robot,
         reference: Any,
-        Kv: Any = 0.0,
+        Kv: ArrayLike = 0.0,
         KP: Any = None,
         KD: Any = None,
         task: Task | None = None,
@@ -553,7 +558,7 @@ class RedundancyController(JointSpaceController):
         self.KD = None if KD is None else gain_matrix(KD, m, "KD")
         self.last: TaskAccelerationResult | None = None
 
-    def acceleration(self, t: float, q: Any, v: Any) -> TaskAccelerationResult:
+    def acceleration(self, t: float, q: ArrayLike, v: ArrayLike) -> TaskAccelerationResult:
         """The task-acceleration problem's answer at (t, q, v)."""
         q, v = self._checked(q, v)
         r_d, rdot_d, rddot_d = self.reference(t)
@@ -577,7 +582,7 @@ class RedundancyController(JointSpaceController):
         self.last = result
         return result
 
-    def __call__(self, t: float, q: Any, v: Any) -> np.ndarray:
+    def __call__(self, t: float, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """τ = rnea(q, v, q̈) [N m, N], shape (nu,)."""
         q, v = self._checked(q, v)
         result = self.acceleration(t, q, v)

@@ -18,7 +18,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import make_interp_spline
 
 from pinarm.errors import InputError
@@ -27,7 +27,7 @@ from pinarm.validation import array, describe, frozen, matrix, scalar, vector
 Triple = tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
-def _points(value: Any, name: str, n: int | None = None) -> np.ndarray:
+def _points(value: Any, name: str, n: int | None = None) -> NDArray[np.float64]:
     """A position vector; its length fixes n unless n is given."""
     if n is None:
         shape = np.shape(value) if isinstance(value, np.ndarray | list | tuple) else ()
@@ -64,7 +64,7 @@ class Constant(Reference):
         self._triple = (frozen(q), frozen(np.zeros(self.nv)), frozen(np.zeros(self.nv)))
 
     @property
-    def position(self) -> np.ndarray:
+    def position(self) -> NDArray[np.float64]:
         """The constant q_d [rad, m], shape (n,)."""
         return self._triple[0]
 
@@ -182,7 +182,7 @@ class Sinusoid(Reference):
         self.nq = self.nv = n
 
     @staticmethod
-    def _broadcast(value: Any, n: int, name: str) -> np.ndarray:
+    def _broadcast(value: Any, n: int, name: str) -> NDArray[np.float64]:
         if isinstance(value, int | float | np.floating) and not isinstance(value, bool):
             return np.full(n, scalar(value, name))
         return vector(value, n, name)
@@ -236,15 +236,15 @@ class Analytic(Reference):
         )
 
 
-def _notes_position(t: float) -> np.ndarray:
+def _notes_position(t: float) -> NDArray[np.float64]:
     return np.array([math.sin(t), 0.5 * math.cos(t)])
 
 
-def _notes_velocity(t: float) -> np.ndarray:
+def _notes_velocity(t: float) -> NDArray[np.float64]:
     return np.array([math.cos(t), -0.5 * math.sin(t)])
 
 
-def _notes_acceleration(t: float) -> np.ndarray:
+def _notes_acceleration(t: float) -> NDArray[np.float64]:
     return np.array([-math.sin(t), -0.5 * math.cos(t)])
 
 
@@ -435,7 +435,7 @@ def _end_at_rest_spline(t: np.ndarray, p: np.ndarray, k: int) -> Any:
     return make_interp_spline(t, p, k=k, t=knots, bc_type=(at_rest, at_rest))
 
 
-def _power_basis(spline: Any, middles: np.ndarray) -> np.ndarray:
+def _power_basis(spline: Any, middles: np.ndarray) -> NDArray[np.float64]:
     """Per interval, the coefficients of τ^j (τ = t − middle) of q_d, v_d and a_d side by side:
     shape (intervals, k + 1, 3n), from the spline's derivatives at the middles (Taylor)."""
     k = spline.k

@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.control.base import JointSpaceController, apply_gain, gain_matrix
 from pinarm.control.references import as_reference
@@ -69,8 +70,8 @@ class WorkspaceComputedTorque(JointSpaceController):
         self,
         robot: Robot,
         reference: Any,
-        Kp: Any,
-        Kv: Any,
+        Kp: ArrayLike,
+        Kv: ArrayLike,
         axes: Sequence[int] | None = None,
         singular_tolerance: float = 1e-6,
     ) -> None:
@@ -124,13 +125,15 @@ class WorkspaceComputedTorque(JointSpaceController):
             )
         return x, J @ v, J, bias
 
-    def workspace_state(self, q: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
+    def workspace_state(self, q: ArrayLike, v: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """x = f(q) [m] and ẋ = J(q) v [m/s], shapes (p,)."""
         q, v = self._checked(q, v)
         x, xdot, _, _ = self._kinematics(q, v)
         return x, xdot
 
-    def effective_dynamics(self, q: Any, v: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def effective_dynamics(
+        self, q: ArrayLike, v: ArrayLike
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """M̃ [kg] (p, p), C̃ [kg/s] (p, p) and Ñ [N] (p,) of MLS eq. (4.55) at (q, v)."""
         q, v = self._checked(q, v)
         model, data = self._model, self._data
@@ -146,7 +149,7 @@ class WorkspaceComputedTorque(JointSpaceController):
         C_tilde = J_inv.T @ (C @ J_inv + M @ dJ_inv)
         return 0.5 * (M_tilde + M_tilde.T), C_tilde, J_inv.T @ N
 
-    def __call__(self, t: float, q: Any, v: Any) -> np.ndarray:
+    def __call__(self, t: float, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """τ = Jᵀ F [N m, N], shape (nu,)."""
         q, v = self._checked(q, v)
         x, xdot, J, bias = self._kinematics(q, v)

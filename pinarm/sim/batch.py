@@ -50,6 +50,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
 
 from pinarm.errors import InputError, LimitWarning, SimulationError, SingularityError
 from pinarm.parallel import check_normalized
@@ -134,12 +135,12 @@ class BatchTrajectory:
         return self.q.shape[1]
 
     @property
-    def final_q(self) -> np.ndarray:
+    def final_q(self) -> NDArray[np.float64]:
         """The configurations at t_final, shape (N, nq) (NaN rows for failed copies)."""
         return self.q[-1]
 
     @property
-    def final_v(self) -> np.ndarray:
+    def final_v(self) -> NDArray[np.float64]:
         """The velocities at t_final, shape (N, nv) (NaN rows for failed copies)."""
         return self.v[-1]
 
@@ -160,17 +161,17 @@ class _BatchFailureError(Exception):
     """Raised inside the loop: a copy failed at (t, q, v) with ``failure="raise"``, or the
     batch failed (q, v empty); its ``__cause__`` is the exception behind it, if any."""
 
-    def __init__(self, t: float, q: Any, v: Any, reason: str) -> None:
+    def __init__(self, t: float, q: ArrayLike, v: ArrayLike, reason: str) -> None:
         super().__init__(reason)
         self.t, self.q, self.v, self.reason = t, q, v, reason
 
 
-def _add(model: pin.Model, Q: np.ndarray, D: np.ndarray) -> np.ndarray:
+def _add(model: pin.Model, Q: np.ndarray, D: np.ndarray) -> NDArray[np.float64]:
     """Q ⊕ D = Q + D: the configuration update of vector-space joints (nq = nv)."""
     return Q + D
 
 
-def _integrate_rows(model: pin.Model, Q: np.ndarray, D: np.ndarray) -> np.ndarray:
+def _integrate_rows(model: pin.Model, Q: np.ndarray, D: np.ndarray) -> NDArray[np.float64]:
     """Q ⊕ D row by row with ``pinocchio.integrate`` (nq ≠ nv)."""
     integrate = pin.integrate
     return np.array([integrate(model, q, d) for q, d in zip(Q, D, strict=True)])
@@ -192,7 +193,7 @@ def _record_slots(record: Any, n: int) -> list[int]:
     )
 
 
-def _initial(x: Any, n: int, name: str) -> np.ndarray:
+def _initial(x: ArrayLike, n: int, name: str) -> NDArray[np.float64]:
     arr = rows(x, n, name)
     if arr.shape[0] == 0:
         raise InputError(name, f"an array of shape (N, {n}) with N >= 1", describe(x))
@@ -202,8 +203,8 @@ def _initial(x: Any, n: int, name: str) -> np.ndarray:
 def simulate_batch(
     robot: Robot,
     controller: BatchController | Controller | Callable[..., Any] | None,
-    Q0: Any,
-    V0: Any,
+    Q0: ArrayLike,
+    V0: ArrayLike,
     t_final: float,
     dt: float,
     integrator: str = "rk4",
@@ -524,7 +525,7 @@ def _copies(n: int) -> str:
     return "1 copy" if n == 1 else f"{n} copies"
 
 
-def _forces(D: Any, N: int, nv: int, t: float) -> np.ndarray:
+def _forces(D: Any, N: int, nv: int, t: float) -> NDArray[np.float64]:
     """A batched disturbance's output as float64 of shape (N, nv), or InputError."""
     expected = f"generalized forces of shape ({N}, {nv}), one row per copy"
     try:
@@ -581,7 +582,9 @@ def _batched(controller: Any, nu: int, N: int, joints: tuple[str, ...]) -> Law:
     control = control_of(controller, nu)
     shape_u = (nu,)
 
-    def looped(t: float, Q: np.ndarray, V: np.ndarray, fail: Callable[..., None]) -> np.ndarray:
+    def looped(
+        t: float, Q: np.ndarray, V: np.ndarray, fail: Callable[..., None]
+    ) -> NDArray[np.float64]:
         TAU = np.empty(shape)
         for i in range(N):
             q, v = Q[i], V[i]
