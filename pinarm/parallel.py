@@ -7,6 +7,8 @@ One :class:`ParallelDynamics` owns a ``pin.ModelPool`` (one ``Data`` per thread)
     batch = ParallelDynamics(robot.model)        # threads: default_threads()
     TAU = batch.rnea(Q, V, A)                    # (N, nq), (N, nv), (N, nv) -> (N, nv)
     A = batch.aba(Q, V, F)                       # F: generalized force, (N, nv) -> (N, nv)
+    TAU = batch.rnea_rows(Q, V, A)               # the same without the checks, for arrays
+                                                 # a caller has checked (float64, C order)
 
 Row i of the result is ``pin.rnea(model, data, Q[i], V[i], A[i])`` bit for bit, resp.
 ``pin.aba(model, data, Q[i], V[i], F[i], pin.Convention.WORLD)``: ``abaInParallel`` runs ABA in
@@ -111,7 +113,10 @@ class ParallelDynamics:
             V: velocities [m/s, rad/s], shape (N, nv).
             A: accelerations [m/s², rad/s²], shape (N, nv).
         """
-        Q, V, A = self._states(Q, V, A, "A")
+        return self.rnea_rows(*self._states(Q, V, A, "A"))
+
+    def rnea_rows(self, Q: np.ndarray, V: np.ndarray, A: np.ndarray) -> np.ndarray:
+        """:meth:`rnea` of arrays already checked (float64, (N, nq), (N, nv), (N, nv))."""
         out = np.empty((Q.shape[0], self._nv))
         if Q.shape[0]:
             pin.rneaInParallel(self.threads, self.pool, Q.T, V.T, A.T, out.T)
@@ -128,7 +133,14 @@ class ParallelDynamics:
         Raises:
             SingularityError: M(q) is singular at some row (the acceleration is undefined).
         """
-        Q, V, F = self._states(Q, V, F, "F")
+        return self.aba_rows(*self._states(Q, V, F, "F"))
+
+    def aba_rows(self, Q: np.ndarray, V: np.ndarray, F: np.ndarray) -> np.ndarray:
+        """:meth:`aba` of arrays already checked (float64, (N, nq), (N, nv), (N, nv)).
+
+        Raises:
+            SingularityError: M(q) is singular at some row.
+        """
         out = np.empty((Q.shape[0], self._nv))
         if Q.shape[0]:
             pin.abaInParallel(self.threads, self.pool, Q.T, V.T, F.T, out.T)

@@ -389,7 +389,7 @@ class Robot:
         if _is_batch(q):
             (Q,) = self._rows(q)
             zeros = np.zeros((Q.shape[0], self._nv))
-            return self.parallel(threads).rnea(Q, zeros, zeros)
+            return self.parallel(threads).rnea_rows(Q, zeros, zeros)
         return _gravity(self.model, self.data, self._q(q))
 
     def force_element_force(self, q: Any, v: Any) -> np.ndarray:
@@ -416,7 +416,7 @@ class Robot:
             pass
         if _is_batch(q):
             Q, V = self._rows(q, (v, "v", self._nv))
-            out = self.parallel(threads).rnea(Q, V, np.zeros_like(V))
+            out = self.parallel(threads).rnea_rows(Q, V, np.zeros_like(V))
             if self._fe is not None:
                 out += self._fe.force_rows(Q, V)
             return out
@@ -444,7 +444,7 @@ class Robot:
             pass
         if _is_batch(q):
             Q, V, A = self._rows(q, (v, "v", self._nv), (a, "a", self._nv))
-            out = self.parallel(threads).rnea(Q, V, A)
+            out = self.parallel(threads).rnea_rows(Q, V, A)
             if self._fe is not None:
                 out += self._fe.force_rows(Q, V)
             return out
@@ -481,7 +481,7 @@ class Robot:
             F = TAU if self._fully_actuated else TAU @ self._S.T
             if self._fe is not None:
                 F = F - self._fe.force_rows(Q, V)
-            return self.parallel(threads).aba(Q, V, F)
+            return self.parallel(threads).aba_rows(Q, V, F)
         q, v, tau = self._q(q), vector(v, self._nv, "v"), vector(tau, self.nu, "tau")
         force = tau if self._fully_actuated else self._S @ tau
         if self._fe is not None:

@@ -116,14 +116,16 @@ def rows(x: Any, n: int, name: str) -> np.ndarray:
     """``x`` as a float64 array of shape (N, n), every row finite and of norm <= ``MAGNITUDE``.
 
     The batch form of :func:`vector` (N >= 0 states, one per row). A float64 array is returned
-    as is; the check is one vectorized max over ``|x|`` and runs row by row only when that fails,
-    to name the first bad row. Raises InputError naming ``name``.
+    as is; the check is one max and one min over the array (no temporary; NaN propagates through
+    both) and runs row by row only when they fail, to name the first bad row. Raises InputError
+    naming ``name``.
     """
     if not (type(x) is np.ndarray and x.dtype is FLOAT64):
         x = _convert(x, name)
     if x.ndim != 2 or x.shape[1] != n:
         raise InputError(name, f"a 2-D array of shape (N, {n})", describe(x))
-    if x.size and not float(np.abs(x).max()) * math.sqrt(n) <= MAGNITUDE:
+    bound = MAGNITUDE / math.sqrt(max(n, 1))
+    if x.size and not (-bound <= float(x.min()) and float(x.max()) <= bound):
         for i, row in enumerate(x):
             if not _in_range(row):
                 error = _out_of_range(row, name)
