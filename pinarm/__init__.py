@@ -6,6 +6,9 @@
 (2, 2)
 """
 
+import importlib
+from types import ModuleType
+
 from pinarm import _openmp  # noqa: F401  (before anything imports pinocchio)
 from pinarm.certify import certify
 from pinarm.check import check_urdf
@@ -26,6 +29,28 @@ from pinarm.errors import (
 from pinarm.robot import Robot, load, robots
 
 __version__ = "0.1.0"
+
+#: Subpackages and modules reachable as ``pinarm.<name>`` after a plain ``import pinarm``,
+#: imported when first used (``pinarm.ik.solve(...)``, ``pinarm.sim.simulate(...)``).
+SUBMODULES = frozenset(
+    {
+        "analysis",
+        "closed_form",
+        "constraints",
+        "control",
+        "ik",
+        "qp",
+        "sim",
+        "symbolic",
+        "viz",
+    }
+)
+
+
+def __getattr__(name: str) -> ModuleType:
+    if name in SUBMODULES:
+        return importlib.import_module(f"pinarm.{name}")
+    raise AttributeError(f"module 'pinarm' has no attribute {name!r}")
 
 __all__ = [
     "DependencyError",

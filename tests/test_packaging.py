@@ -130,3 +130,21 @@ def test_imports_point_one_way() -> None:
 
     for module in graph:
         visit(module, ())
+
+
+def test_submodules_are_reachable_after_a_plain_import() -> None:
+    """``import pinarm`` then ``pinarm.ik.solve``, ``pinarm.sim.simulate``...: loaded on first
+    use, in a fresh interpreter (this one has imported them all already)."""
+    names = sorted(pinarm.SUBMODULES)
+    code = (
+        "import sys, pinarm\n"
+        f"names = {names!r}\n"
+        "assert not any(f'pinarm.{n}' in sys.modules for n in ('ik', 'viz', 'symbolic'))\n"
+        "for n in names: getattr(pinarm, n)\n"
+        "assert callable(pinarm.ik.solve) and callable(pinarm.sim.simulate)\n"
+        "try:\n    pinarm.no_such_module\nexcept AttributeError as e:\n    print(e)\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True
+    )
+    assert "no attribute 'no_such_module'" in out.stdout
