@@ -35,6 +35,7 @@ from pinarm import ik
 from pinarm.control import ComputedTorque, Quintic, RedundancyController, TipTask, Waypoints
 from pinarm.errors import LimitWarning
 from pinarm.examples.report import Motion, Report, computed, tip_positions
+from pinarm.files import writer
 from pinarm.sim import Trajectory, simulate
 
 KEY = "panda_reach"
@@ -159,7 +160,8 @@ def _effort_figure(robot: pinarm.Robot, runs: dict[str, Trajectory], path: Path)
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=7, ncol=4, loc="lower left")
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    with writer(path) as fh:
+        fig.savefig(fh, format="png", dpi=100)
     plt.close(fig)
     return path
 

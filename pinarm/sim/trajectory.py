@@ -423,14 +423,15 @@ class Trajectory:
         header = io.StringIO()
         csv.writer(header, lineterminator="").writerow(self.columns())
         try:
-            np.savetxt(
-                path,
-                np.hstack(blocks),
-                fmt="%.17g",
-                delimiter=",",
-                header=header.getvalue(),
-                comments="",
-            )
+            with writer(path) as fh:
+                np.savetxt(
+                    fh,
+                    np.hstack(blocks),
+                    fmt="%.17g",
+                    delimiter=",",
+                    header=header.getvalue(),
+                    comments="",
+                )
         except OSError as exc:
             raise InputError("path", "a writable file path", str(path), str(exc)) from None
         return path

@@ -90,11 +90,14 @@ def test_playback_trajectory_and_figure_replace_the_link(tmp_path, victim, arm, 
     trajectory.save(npz)
     png = _plant(tmp_path / "f.png", victim)
     plots.joint_tracking(trajectory, q_desired, png, robot=arm)
+    table = _plant(tmp_path / "t.csv", victim)
+    trajectory.to_csv(table)
     _untouched(victim)
     assert "MeshCat" in page.read_text()
     assert np.array_equal(Trajectory.load(npz).q, trajectory.q)
     assert png.read_bytes().startswith(b"\x89PNG")
-    assert not any(p.is_symlink() for p in (page, npz, png))
+    assert np.array_equal(Trajectory.read_csv(table).q, trajectory.q)
+    assert not any(p.is_symlink() for p in (page, npz, png, table))
 
 
 def test_an_existing_file_is_replaced_not_truncated(tmp_path) -> None:
