@@ -15,7 +15,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from pinarm.errors import DependencyError
+from pinarm.errors import DependencyError, PinarmError
 from pinarm.files import make_folder, write_bytes
 from pinarm.viz.browser import launch, serve
 
@@ -77,7 +77,9 @@ def readme_pictures(
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m pinarm.screenshots DOCS_DIR``: write the README's pictures; 0 on success."""
+    """``python -m pinarm.screenshots DOCS_DIR``: write the README's pictures; 0 on success,
+    2 with the message on stderr when pinarm refuses (an unknown example, no motion to play,
+    no Chromium)."""
     parser = argparse.ArgumentParser(description="screenshots of the tour for the README")
     parser.add_argument("docs", help="folder of the pictures")
     parser.add_argument("--examples", nargs="+", default=list(README_EXAMPLES))
@@ -85,7 +87,12 @@ def main(argv: list[str] | None = None) -> int:
         "--playback", default=README_PLAYBACK, help="playback page relative to the tour folder"
     )
     args = parser.parse_args(argv)
-    for path in readme_pictures(args.docs, tuple(args.examples), args.playback):
+    try:
+        paths = readme_pictures(args.docs, tuple(args.examples), args.playback)
+    except PinarmError as exc:
+        print(f"pinarm.screenshots: error: {exc}", file=sys.stderr)
+        return 2
+    for path in paths:
         print(path)
     return 0
 
