@@ -13,10 +13,15 @@ On planar_2r, ur5 and panda (issue 13's robots): ``robot.rnea``, ``robot.M``, ``
   LOCAL default beside it);
 * nle: ``pin.nonLinearEffects`` (+ f_e); g: ``pin.computeGeneralizedGravity``.
 
-Each case also times the method's body without any check (``unchecked``), so that the cost of
-the checks shows apart from the method frame. The parts of the checks, and the alternatives
-(the previous fast path: nine type, dtype and shape tests and a joint range test of every
-argument; numpy's isfinite; the slow path that a list takes) are timed on their own.
+Each case also times two methods that bound what pure Python can do: ``frame``, a method that
+only calls the Pinocchio function (and adds the force elements where the robot has them), and
+``floor``, the same plus the cheapest complete test (the result test, or M's test of q) and
+nothing else. robot − floor is what pinarm's structure adds (flags, ``try``, the ``threads``
+argument); floor − raw is the least any checked Python method pays, compared with the budget
+the target leaves, (limit − 1) × raw. The parts of the checks, and the alternatives (the
+previous tests: ``isfinite(sum(...))``, nine type, dtype and shape tests and a joint range test
+of every argument; numpy's isfinite; crba's default-argument overload; the slow path that a
+list takes) are timed on their own.
 
 Targets: robot.rnea ≤ 1.3× raw, robot.M ≤ 1.2× pin.crba, robot.aba ≤ 1.3× raw.
 """
@@ -41,7 +46,14 @@ ROBOTS = ("planar_2r", "ur5", "panda")
 TARGETS = {"rnea": 1.3, "M": 1.2, "aba": 1.3}
 OPS = ("rnea", "M", "aba", "nle", "g")
 WORLD = pin.Convention.WORLD  # robot.aba's convention (abaInParallel's)
-M_TEST = "M's test: hypot(*q.tolist()) <= 1e100"
+LOCAL = pin.Convention.LOCAL  # robot.M passes crba's default convention explicitly
+# The Pinocchio functions as module globals, as pinarm/robot.py binds them (one global load).
+_rnea, _crba, _aba = pin.rnea, pin.crba, pin.aba
+_nle, _gravity = pin.nonLinearEffects, pin.computeGeneralizedGravity
+_hypot = math.hypot
+RESULT_TEST = "result test: 0.0 * sum(out.tolist(), 0.0) == 0.0"
+FINITE_Q = "M's test, revolute joints only: 0.0 * sum(q.tolist(), 0.0) == 0.0"
+BOUNDED_Q = "M's test, other joints: hypot(*q.tolist()) <= 1e100"
 
 
 def rigid_copy(robot: pinarm.Robot) -> pinarm.Robot:
@@ -66,33 +78,89 @@ def _binds(robot: pinarm.Robot) -> dict[str, Any]:
 
 
 class Unchecked:
-    """The Robot methods' bodies with no check at all (benchmark use only): robot.X −
-    unchecked.X is what the checks cost, unchecked.X − raw what the method frame costs."""
+    """The *frame*: methods that only call the Pinocchio function (force elements added where
+    the robot has them), as Robot's fast paths do, and check nothing (benchmark use only):
+    unchecked − raw is what a Python method frame and its attribute loads cost."""
 
     def __init__(self, robot: pinarm.Robot) -> None:
         self.model, self.data, self._fe = robot.model, robot.data, robot._fe
 
     def rnea(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
-        out = pin.rnea(self.model, self.data, q, v, a)
+        out = _rnea(self.model, self.data, q, v, a)
         if self._fe is not None:
             out += self._fe.force(q, v)
         return out
 
     def M(self, q: np.ndarray) -> np.ndarray:
-        return pin.crba(self.model, self.data, q)
+        return _crba(self.model, self.data, q, LOCAL)
 
     def aba(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         force = tau if self._fe is None else tau - self._fe.force(q, v)
-        return pin.aba(self.model, self.data, q, v, force, WORLD)
+        return _aba(self.model, self.data, q, v, force, WORLD)
 
     def nle(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        out = pin.nonLinearEffects(self.model, self.data, q, v)
+        out = _nle(self.model, self.data, q, v)
         if self._fe is not None:
             out += self._fe.force(q, v)
         return out
 
     def g(self, q: np.ndarray) -> np.ndarray:
-        return pin.computeGeneralizedGravity(self.model, self.data, q)
+        return _gravity(self.model, self.data, q)
+
+
+def _invalid() -> ValueError:
+    return ValueError("the floor methods take valid benchmark states only")
+
+
+class Floor(Unchecked):
+    """The frame plus the cheapest complete test and nothing else (no flags, no ``try``, no
+    slow path: it raises on what the Robot method would diagnose; benchmark use only). It is
+    the least a checked pure-Python method pays over the raw call."""
+
+    def __init__(self, robot: pinarm.Robot) -> None:
+        super().__init__(robot)
+        self.M = self._M_finite if robot._rotations_only else self._M_bounded  # type: ignore[method-assign]
+
+    def rnea(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+        out = _rnea(self.model, self.data, q, v, a)
+        if self._fe is not None:
+            out += self._fe.force(q, v)
+        if 0.0 * sum(out.tolist(), 0.0) == 0.0:
+            return out
+        raise _invalid()
+
+    def _M_finite(self, q: np.ndarray) -> np.ndarray:
+        out = _crba(self.model, self.data, q, LOCAL)
+        if 0.0 * sum(q.tolist(), 0.0) == 0.0:
+            return out
+        raise _invalid()
+
+    def _M_bounded(self, q: np.ndarray) -> np.ndarray:
+        out = _crba(self.model, self.data, q, LOCAL)
+        if _hypot(*q.tolist()) <= validation.MAGNITUDE:
+            return out
+        raise _invalid()
+
+    def aba(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        force = tau if self._fe is None else tau - self._fe.force(q, v)
+        out = _aba(self.model, self.data, q, v, force, WORLD)
+        if 0.0 * sum(out.tolist(), 0.0) == 0.0:
+            return out
+        raise _invalid()
+
+    def nle(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        out = _nle(self.model, self.data, q, v)
+        if self._fe is not None:
+            out += self._fe.force(q, v)
+        if 0.0 * sum(out.tolist(), 0.0) == 0.0:
+            return out
+        raise _invalid()
+
+    def g(self, q: np.ndarray) -> np.ndarray:
+        out = _gravity(self.model, self.data, q)
+        if 0.0 * sum(out.tolist(), 0.0) == 0.0:
+            return out
+        raise _invalid()
 
 
 def raw_functions(robot: pinarm.Robot) -> dict[str, Variant]:
@@ -130,17 +198,22 @@ def raw_functions(robot: pinarm.Robot) -> dict[str, Variant]:
 
 
 def case_variants(robot: pinarm.Robot, op: str) -> list[Variant]:
-    """raw, robot.op, and robot.op's body unchecked, for one operation."""
+    """raw, robot.op, the frame and the floor, for one operation."""
     bind = _binds(robot)[op]
-    unchecked = Unchecked(robot)
     return [
         raw_functions(robot)[op],
         Variant(f"robot.{op}", getattr(robot, op), bind),
         Variant(
-            f"robot.{op}, unchecked",
-            getattr(unchecked, op),
+            f"robot.{op}, frame",
+            getattr(Unchecked(robot), op),
             bind,
-            note="the Robot method's body without its checks",
+            note="a method that only calls Pinocchio (and adds f_e): no check",
+        ),
+        Variant(
+            f"robot.{op}, floor",
+            getattr(Floor(robot), op),
+            bind,
+            note="the frame plus the cheapest complete test, nothing else",
         ),
     ]
 
@@ -156,15 +229,23 @@ def aba_conventions(robot: pinarm.Robot) -> list[Variant]:
 
 # ------------------------------------------------------------------ the checks' parts
 def _result_test(out: np.ndarray) -> bool:
+    return 0.0 * sum(out.tolist(), 0.0) == 0.0
+
+
+def _previous_result_test(out: np.ndarray) -> bool:
     return math.isfinite(sum(out.tolist()))
 
 
-def _range_q(q: np.ndarray) -> bool:
-    return math.hypot(*q.tolist()) <= validation.MAGNITUDE
+def _tolist(out: np.ndarray) -> list:
+    return out.tolist()
+
+
+def _bounded_q(q: np.ndarray) -> bool:
+    return _hypot(*q.tolist()) <= validation.MAGNITUDE
 
 
 def _range_all(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> bool:
-    return math.hypot(*x.tolist(), *y.tolist(), *z.tolist()) <= validation.MAGNITUDE
+    return _hypot(*x.tolist(), *y.tolist(), *z.tolist()) <= validation.MAGNITUDE
 
 
 def _finite_numpy(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> bool:
@@ -179,7 +260,7 @@ def _previous_rnea(robot: pinarm.Robot):
     def rnea(q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
         if not check(q, v, a):
             raise ValueError("benchmark states are valid")
-        return pin.rnea(model, data, q, v, a)
+        return _rnea(model, data, q, v, a)
 
     return rnea
 
@@ -188,10 +269,10 @@ def check_costs(bench: Benchmark, robot: pinarm.Robot, state: tuple) -> None:
     """Time the checks' parts and their alternatives on their own (not verified)."""
     q, v, a = state
     model, data = robot.model, robot.data
-    out = pin.rnea(model, data, q, v, a)
+    out = _rnea(model, data, q, v, a)
     lists = (q.tolist(), v.tolist(), a.tolist())
     parts = [
-        ("pin.rnea", pin.rnea, (model, data, q, v, a), "the raw call alone"),
+        ("pin.rnea", _rnea, (model, data, q, v, a), "the raw call alone"),
         ("robot.rnea", robot.rnea, (q, v, a), "Pinocchio's own checks + the result test"),
         (
             "previous robot.rnea check, then pin.rnea",
@@ -199,13 +280,16 @@ def check_costs(bench: Benchmark, robot: pinarm.Robot, state: tuple) -> None:
             (q, v, a),
             "nine type, dtype and shape tests and the range test of q, v, a, then the call",
         ),
+        (RESULT_TEST, _result_test, (out,), "rnea's, nle's, g's and aba's whole check"),
         (
-            "result test: isfinite(sum(out.tolist()))",
-            _result_test,
+            "previous result test: isfinite(sum(out.tolist()))",
+            _previous_result_test,
             (out,),
-            "rnea's, nle's, g's and aba's whole check on the fast path",
+            "a call of math.isfinite, and sum starting from the int 0",
         ),
-        (M_TEST, _range_q, (q,), "M's whole check"),
+        ("out.tolist() alone", _tolist, (out,), "the Python floats every test needs"),
+        (FINITE_Q, _result_test, (q,), "M's whole check on a robot with revolute joints only"),
+        (BOUNDED_Q, _bounded_q, (q,), "M's whole check on any other robot (prismatic joints)"),
         (
             "range test of q, v, a: hypot(...) <= 1e100",
             _range_all,
@@ -213,6 +297,13 @@ def check_costs(bench: Benchmark, robot: pinarm.Robot, state: tuple) -> None:
             "the previous fast path's range test alone",
         ),
         ("np.isfinite(x).all() × 3", _finite_numpy, (q, v, a), "the numpy way"),
+        ("pin.crba(model, data, q)", _crba, (model, data, q), "crba's default convention"),
+        (
+            "pin.crba(model, data, q, LOCAL)",
+            _crba,
+            (model, data, q, LOCAL),
+            "the same convention passed explicitly (robot.M)",
+        ),
         (
             "robot.rnea on lists (slow path)",
             robot.rnea,
@@ -250,6 +341,19 @@ def run(bench: Benchmark, robots: Sequence[str] = ROBOTS) -> None:
             nv=robot.nv,
             note="Pinocchio's two ABA conventions (robot.aba and abaInParallel use WORLD)",
         )
+        bench.case(
+            "crba overloads",
+            name,
+            [
+                Variant("pin.crba(model, data, q)", _crba,
+                        lambda s, r=robot: (r.model, r.data, s[0])),
+                Variant("pin.crba(model, data, q, LOCAL)", _crba,
+                        lambda s, r=robot: (r.model, r.data, s[0], LOCAL)),
+            ],
+            states,
+            nv=robot.nv,
+            note="the default convention filled in by Boost, or passed explicitly",
+        )  # fmt: skip
         if robot._fe is not None:
             rigid = rigid_copy(robot)
             bench.case(
@@ -319,31 +423,52 @@ def report(data: dict[str, Any]) -> str:
             f"{fmt(raw['median_ns'])}, `robot.rnea` {fmt(wrapped['median_ns'])} "
             f"({ratio(wrapped['ratio'])}).\n"
         )
+    crba = [c for c in data["cases"] if c["group"] == "crba overloads"]
+    if crba:
+        parts = [
+            f"{c['subject']} {fmt(c['variants'][0]['median_ns'])} → "
+            f"{fmt(c['variants'][1]['median_ns'])}"
+            for c in crba
+        ]
+        out.append(
+            "\n`pin.crba(model, data, q)` → `pin.crba(model, data, q, LOCAL)` (the same "
+            "convention passed explicitly, as `robot.M` does; the same result): "
+            + "; ".join(parts)
+            + ".\n"
+        )
     out.append("\n### Where the time goes\n")
     out.append(
-        "Each case also timed the method's body with no check (*unchecked*: the same lookups, "
-        "Pinocchio call and force elements) in the same rounds: *checks* = robot − unchecked, "
-        "*frame* = unchecked − raw (the Python method frame and its attribute lookups).\n"
+        "Each case also timed, in the same rounds, a method that only calls Pinocchio (*frame*: "
+        "the same attribute loads, Pinocchio call and force elements, no check) and the frame "
+        "plus the cheapest complete test and nothing else (*floor*: no flags, no `try`, no slow "
+        "path). *frame* = frame − raw (the Python method frame and its attribute loads), "
+        "*test* = floor − frame, *structure* = robot − floor (what pinarm's method adds beyond "
+        "the floor: its flags, `try` and `threads` argument). For the Panda the raw rnea, nle "
+        "and aba are themselves Python methods (they add f_e), so their frame is in the raw.\n"
     )
     rows = []
     for s in subjects:
         for op in ops:
-            raw, robot, unchecked = _split(cases[(op, s)], op)
+            raw, robot, frame, floor = _split(cases[(op, s)], op)
             rows.append(
-                [f"`{s}`", op, fmt(raw), fmt(unchecked), fmt(robot),
-                 fmt(robot - unchecked), fmt(unchecked - raw)]
+                [f"`{s}`", op, fmt(raw), fmt(frame), fmt(floor), fmt(robot),
+                 fmt(frame - raw), fmt(floor - frame), fmt(robot - floor)]
             )  # fmt: skip
     out.append(
         harness.markdown_table(
-            ["robot", "op", "raw", "unchecked", "robot", "checks", "frame"], rows, "llrrrrr"
+            ["robot", "op", "raw", "frame", "floor", "robot", "frame", "test", "structure"],
+            rows,
+            "llrrrrrrr",
         )
     )
+    out.append(_floor_section(cases, subjects, ops))
     costs = [c for c in data["cases"] if c["group"] == "check costs"]
     if costs:
         out.append("\n### What each choice costs\n")
         out.append(
-            "Each part timed alone (median per call, the timing loop's "
-            f"{data['settings']['loop_overhead_ns']:.0f} ns included in every number):\n"
+            "Each part timed alone, as a call of a small Python function (median per call, the "
+            f"timing loop's {data['settings']['loop_overhead_ns']:.0f} ns included in every "
+            "number):\n"
         )
         names = list(dict.fromkeys(v["name"] for c in costs for v in c["variants"]))
         rows = []
@@ -361,7 +486,7 @@ def report(data: dict[str, Any]) -> str:
             )
         )
         out.append(_choices(costs))
-    out.append(harness.targets_section(data, _reasons(data, cases, subjects)))
+    out.append(harness.targets_section(data, _reasons(cases, subjects)))
     return "\n".join(out)
 
 
@@ -369,10 +494,48 @@ def _median(case: dict[str, Any], name: str) -> float:
     return harness.find_variant(case, name)["median_ns"]
 
 
-def _split(case: dict[str, Any], op: str) -> tuple[float, float, float]:
-    """(raw, robot, unchecked) medians of a case."""
+def _split(case: dict[str, Any], op: str) -> tuple[float, float, float, float]:
+    """(raw, robot, frame, floor) medians of a case."""
     raw = case["variants"][0]["median_ns"]
-    return raw, _median(case, f"robot.{op}"), _median(case, f"robot.{op}, unchecked")
+    return (
+        raw,
+        _median(case, f"robot.{op}"),
+        _median(case, f"robot.{op}, frame"),
+        _median(case, f"robot.{op}, floor"),
+    )
+
+
+def _floor_section(cases: dict, subjects: list[str], ops: list[str]) -> str:
+    """Per robot and op: the budget a target leaves against what the floor costs."""
+    fmt, ratio = harness.fmt_ns, harness.fmt_ratio
+    out = [
+        "\n### The floor: is the target reachable in pure Python?\n",
+        "The budget is what the target lets a checked method add to the raw call, "
+        "(limit − 1) × raw; the floor's overhead (frame + cheapest complete test) is what any "
+        "checked pure-Python method adds at least. A target is reachable only where the floor "
+        "fits in the budget (nle and g have no target; their floor is shown for reference).\n",
+    ]
+    rows = []
+    for s in subjects:
+        for op in ops:
+            raw, robot, frame, floor = _split(cases[(op, s)], op)
+            limit = TARGETS.get(op)
+            if limit is None:
+                budget, verdict = "—", "no target"
+            else:
+                budget = fmt((limit - 1) * raw)
+                reachable = floor <= limit * raw
+                verdict = "yes" if reachable else f"**no**: the floor alone is {ratio(floor / raw)}"
+                if reachable and robot > limit * raw:
+                    verdict += " (robot over it)"
+            rows.append(
+                [f"`{s}`", op, fmt(raw), budget, fmt(frame - raw), fmt(floor - frame),
+                 fmt(floor - raw), ratio(floor / raw), ratio(robot / raw), verdict]
+            )  # fmt: skip
+    headers = ["robot", "op", "raw", "budget", "frame", "test", "floor − raw", "floor ÷ raw"]
+    headers += ["robot ÷ raw", "reachable"]
+    out.append(harness.markdown_table(headers, rows, "llrrrrrrrl"))
+    return "\n".join(out)
 
 
 def _choices(costs: list[dict[str, Any]]) -> str:
@@ -383,34 +546,43 @@ def _choices(costs: list[dict[str, Any]]) -> str:
         before = m["previous robot.rnea check, then pin.rnea"] - m["pin.rnea"]
         now = m["robot.rnea"] - m["pin.rnea"]
         lines.append(
-            f"- {c['subject']}: the previous check put {fmt(before)} on `pin.rnea`, the current "
-            f"one {fmt(now)}. Pinocchio's own type and size checks run anyway (a refused "
-            f"argument costs the slow path, {fmt(m['robot.rnea on lists (slow path)'])} for "
-            f"lists); the one test left is on the result, "
-            f"{fmt(m['result test: isfinite(sum(out.tolist()))'])}, where the range test of "
-            f"the three arguments took {fmt(m['range test of q, v, a: hypot(...) <= 1e100'])} "
-            f"and numpy's isfinite {fmt(m['np.isfinite(x).all() × 3'])}; M tests q "
-            f"({fmt(m[M_TEST])})."
+            f"- {c['subject']}: the first fast path (argument tests) put {fmt(before)} on "
+            f"`pin.rnea`, the current one {fmt(now)}. Pinocchio's own type and size checks run "
+            f"anyway (a refused argument costs the slow path, "
+            f"{fmt(m['robot.rnea on lists (slow path)'])} for lists); the one test left is on "
+            f"the result, {fmt(m[RESULT_TEST])} (the previous `isfinite(sum(...))` "
+            f"{fmt(m['previous result test: isfinite(sum(out.tolist()))'])}, `out.tolist()` "
+            f"alone {fmt(m['out.tolist() alone'])}), where the range test of the three "
+            f"arguments took {fmt(m['range test of q, v, a: hypot(...) <= 1e100'])} and numpy's "
+            f"isfinite {fmt(m['np.isfinite(x).all() × 3'])}. M tests q: finiteness "
+            f"({fmt(m[FINITE_Q])}) on a robot with revolute joints only, the magnitude bound "
+            f"({fmt(m[BOUNDED_Q])}) on the others; crba with its convention passed explicitly "
+            f"{fmt(m['pin.crba(model, data, q, LOCAL)'])}, filled in by Boost "
+            f"{fmt(m['pin.crba(model, data, q)'])}."
         )
     lines.append(
         "- What the result test gives up: a magnitude beyond 1e100 that does not overflow (an "
         "angle of 1e150 rad) is computed instead of refused; one that overflows still raises "
-        "the range InputError, as NaN and inf do. M keeps the argument test because crba works "
-        "in local frames: a NaN first-joint angle would not reach M."
+        "the range InputError, as NaN and inf do. M keeps a test of q because crba works in "
+        "local frames: a NaN first-joint angle would not reach M. With revolute joints only, a "
+        "finite q cannot overflow M (sines and cosines); a prismatic coordinate enters M "
+        "squared, so those robots keep the magnitude bound."
     )
     return "\n".join(lines) + "\n"
 
 
-def _reasons(data: dict[str, Any], cases: dict, subjects: list[str]) -> list[str]:
-    fmt = harness.fmt_ns
+def _reasons(cases: dict, subjects: list[str]) -> list[str]:
+    fmt, ratio = harness.fmt_ns, harness.fmt_ratio
     lines = []
-    for op in TARGETS:
+    for op, limit in TARGETS.items():
         parts = []
         for s in subjects:
-            raw, robot, unchecked = _split(cases[(op, s)], op)
+            raw, robot, frame, floor = _split(cases[(op, s)], op)
+            reach = "reachable" if floor <= limit * raw else "not reachable in pure Python"
             parts.append(
-                f"{s} {fmt(robot - raw)} on {fmt(raw)} (checks {fmt(robot - unchecked)}, "
-                f"frame {fmt(unchecked - raw)})"
+                f"{s} {fmt(robot - raw)} on {fmt(raw)} (budget {fmt((limit - 1) * raw)}; frame "
+                f"{fmt(frame - raw)}, test {fmt(floor - frame)}, structure {fmt(robot - floor)}; "
+                f"floor {ratio(floor / raw)}: {reach})"
             )
         lines.append(f"- `robot.{op}` adds: " + "; ".join(parts) + ".")
     return lines

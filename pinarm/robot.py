@@ -18,14 +18,18 @@ arrays in, (N, nv) out; ``M``: (N, nv, nv)), computed in C++ threads by
 Input checks cost little on the hot path. A single-state call hands its arguments to Pinocchio
 first: Pinocchio refuses wrong types and sizes itself (Boost's ArgumentError, a ValueError
 naming a C++ file), and a NaN, an inf or a magnitude that overflows comes out as a non-finite
-result, tested once (``math.isfinite(sum(out.tolist()))``). Only then, or when Pinocchio
-refused, the full diagnosis of :mod:`pinarm.validation` runs on the arguments and raises the
-InputError naming the argument at fault (or converts a list and computes). ``M`` tests its
-argument instead (``math.hypot(*q.tolist()) <= 1e100``): ``crba`` works in local frames, so a NaN
-in a coordinate that M does not depend on (the first joint's angle) would not reach its result.
-What the result test gives up: a magnitude beyond 1e100 that overflows nothing (an angle of
-1e150 rad) is computed, not refused; and Pinocchio's converter reads an (n, 1) column as a
-vector, so the fast paths of rnea, aba, nle and g do too (M refuses it).
+result, tested once with operators rather than calls (``0.0 * sum(out.tolist(), 0.0) == 0.0``:
+NaN and ±inf make it False). Only then, or when Pinocchio refused, the full diagnosis of
+:mod:`pinarm.validation` runs on the arguments and raises the InputError naming the argument at
+fault (or converts a list and computes). ``M`` tests its argument instead: ``crba`` works in
+local frames, so a NaN in a coordinate that M does not depend on (the first joint's angle) would
+not reach its result. The test is chosen per robot when it is built: with revolute joints only,
+M depends on q through sines and cosines and a finite q is enough (the same operator test on
+q); a prismatic (or any other) joint enters M squared, so q keeps the magnitude bound
+(``math.hypot(*q.tolist()) <= 1e100``). What these tests give up: a magnitude beyond 1e100 that
+overflows nothing (an angle of 1e150 rad) is computed, not refused; and Pinocchio's converter
+reads an (n, 1) column as a vector, so the fast paths do too. The benchmark
+``benchmarks/dynamics.py`` times each of these choices and the floor they leave.
 
 A Robot owns one ``pin.Data``: its methods are not thread-safe; use one Robot per thread.
 """
@@ -61,11 +65,19 @@ from pinarm.parallel import ParallelDynamics, check_normalized, thread_count
 from pinarm.validation import MAGNITUDE, describe, fast_path, rows, scalar, vector
 
 _crba, _rnea, _aba = pin.crba, pin.rnea, pin.aba
+# crba's convention passed explicitly (its default): Boost then skips filling in the default
+# argument, which is measurably cheaper (dynamics benchmark), and the result is the same.
+_LOCAL = pin.Convention.LOCAL
 # ABA in Pinocchio's WORLD convention: the one abaInParallel runs (so a batch row equals the
 # single-state call bit for bit), and faster than the LOCAL default here (dynamics benchmark).
 _WORLD = pin.Convention.WORLD
 _nle, _gravity = pin.nonLinearEffects, pin.computeGeneralizedGravity
-_isfinite, _hypot = math.isfinite, math.hypot
+_hypot = math.hypot
+# Joints whose coordinate enters M(q) only through sines and cosines: a robot made of these alone
+# has a finite M for every finite q.
+_ROTATIONS = frozenset(
+    {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
+)
 # What Pinocchio's bindings (and the fast paths around them) raise for arguments they refuse:
 # Boost's ArgumentError (a TypeError) for a wrong type, ValueError for a wrong size,
 # AttributeError for an object without ``tolist``.
@@ -114,6 +126,8 @@ class Robot:
         # The fast paths of M, g, nle, rnea: every robot whose q is a plain vector.
         self._plain = not self._needs_normalization
         self._fast_qv = fast_path(model.nq, model.nv)
+        # M's fast-path test of q: finiteness alone for revolute joints, else a magnitude bound.
+        self._rotations_only = all(j.shortname() in _ROTATIONS for j in model.joints[1:])
         self._parallel: dict[int, ParallelDynamics] = {}
         self._frame_ids: dict[str, int] = {}
         self._visual_model: pin.GeometryModel | None = None
@@ -379,8 +393,12 @@ class Robot:
         """
         try:
             if self._plain:  # crba first: it refuses batches and lists before any tolist()
-                out = _crba(self.model, self.data, q)
-                if _hypot(*q.tolist()) <= MAGNITUDE:  # type: ignore[union-attr]
+                out = _crba(self.model, self.data, q, _LOCAL)
+                if (
+                    0.0 * sum(q.tolist(), 0.0) == 0.0  # type: ignore[union-attr]
+                    if self._rotations_only
+                    else _hypot(*q.tolist()) <= MAGNITUDE  # type: ignore[union-attr]
+                ):
                     return out
         except _REFUSED:
             pass
@@ -389,9 +407,9 @@ class Robot:
             out = np.empty((Q.shape[0], self._nv, self._nv))
             model, data = self.model, self.data
             for i, row in enumerate(Q):
-                out[i] = _crba(model, data, row)
+                out[i] = _crba(model, data, row, _LOCAL)
             return out
-        return _crba(self.model, self.data, self._q(q))
+        return _crba(self.model, self.data, self._q(q), _LOCAL)
 
     def C(self, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """Coriolis matrix C(q, v) of MLS eq. (4.23) (Christoffel symbols), shape (nv, nv).
@@ -415,7 +433,7 @@ class Robot:
         try:
             if self._plain:
                 out = _gravity(self.model, self.data, q)
-                if _isfinite(sum(out.tolist())):
+                if 0.0 * sum(out.tolist(), 0.0) == 0.0:
                     return out
         except _REFUSED:
             pass
@@ -443,7 +461,7 @@ class Robot:
                 out = _nle(self.model, self.data, q, v)
                 if self._fe is not None:
                     out += self._fe.force(q, v)  # type: ignore[arg-type]
-                if _isfinite(sum(out.tolist())):
+                if 0.0 * sum(out.tolist(), 0.0) == 0.0:
                     return out
         except _REFUSED:
             pass
@@ -473,7 +491,7 @@ class Robot:
                 out = _rnea(self.model, self.data, q, v, a)
                 if self._fe is not None:
                     out += self._fe.force(q, v)  # type: ignore[arg-type]
-                if _isfinite(sum(out.tolist())):
+                if 0.0 * sum(out.tolist(), 0.0) == 0.0:
                     return out
         except _REFUSED:
             pass
@@ -506,10 +524,11 @@ class Robot:
         is singular (e.g. the spherical pendulum at θ = 0), where the result would be inf or NaN.
         """
         try:
-            if self._plain_aba and len(tau) == self._nv:  # type: ignore[arg-type]
+            # With force elements, tau's length is tested first: tau - f_e would broadcast.
+            if self._plain_aba and (self._fe is None or len(tau) == self._nv):  # type: ignore[arg-type]
                 force = tau if self._fe is None else tau - self._fe.force(q, v)  # type: ignore[arg-type]
                 out = _aba(self.model, self.data, q, v, force, _WORLD)
-                if _isfinite(sum(out.tolist())):
+                if 0.0 * sum(out.tolist(), 0.0) == 0.0:
                     return out
         except _REFUSED:
             pass

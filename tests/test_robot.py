@@ -329,3 +329,69 @@ def test_robots_pickle_for_process_pools() -> None:
         assert np.array_equal(copy.rnea(q, v, a), r.rnea(q, v, a))
         assert copy.info == r.info
         assert copy.data is not r.data
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_fast_paths_equal_the_raw_pinocchio_calls_bit_for_bit(name: str) -> None:
+    """The checked calls return Pinocchio's numbers unchanged (crba's default convention,
+    ABA in WORLD, f_e added in numpy), whichever test their fast path makes."""
+    r = robot(name)
+    m, d, fe = r.model, r.model.createData(), r.force_elements
+    for q, v, a in random_states(r, 20, seed=13):
+        f = fe.force(q, v)
+        tau = r.rnea(q, v, a)
+        assert np.array_equal(r.M(q), pin.crba(m, d, q))
+        assert np.array_equal(tau, pin.rnea(m, d, q, v, a) + f)
+        assert np.array_equal(r.nle(q, v), pin.nonLinearEffects(m, d, q, v) + f)
+        assert np.array_equal(r.g(q), pin.computeGeneralizedGravity(m, d, q))
+        if r.fully_actuated:
+            expected = pin.aba(m, d, q, v, tau - f, pin.Convention.WORLD)
+            assert np.array_equal(r.aba(q, v, tau), expected)
+
+
+@pytest.mark.parametrize("name", ["planar_2r", "ur5", "panda_arm", "panda", "scara", "prr"])
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+@pytest.mark.parametrize("index", [0, -1])
+def test_fast_paths_refuse_non_finite_float64_arrays(name: str, bad: float, index: int) -> None:
+    """A float64 vector of the right shape takes the fast path: a NaN or inf in any argument,
+    the first joint's angle included (crba's local frames never see it), is still refused."""
+    r = robot(name)
+    q, v, a = random_states(r, 1, seed=3)[0]
+    tau = r.rnea(q, v, a)
+    for method, args in (("M", (q,)), ("g", (q,)), ("nle", (q, v)), ("rnea", (q, v, a))):
+        for k, argument in enumerate("qva"[: len(args)]):
+            x = [arg.copy() for arg in args]
+            x[k][index] = bad
+            with pytest.raises(InputError, match=rf"^{argument}: expected finite values"):
+                getattr(r, method)(*x)
+    for k, argument in enumerate(("q", "v", "tau")):
+        x = [q.copy(), v.copy(), tau.copy()]
+        x[k][index] = bad
+        with pytest.raises(InputError, match=rf"^{argument}: expected finite values"):
+            r.aba(*x)
+
+
+def test_M_test_of_q_depends_on_the_joints() -> None:
+    """With revolute joints only a finite q gives a finite M, so M tests finiteness alone (a
+    huge angle is computed, as rnea computes it); a prismatic coordinate enters M squared, so a
+    robot with one keeps the magnitude bound, and the overflow it catches is real."""
+    planar = robot("planar_2r")
+    q = np.array([1e150, 0.3])
+    assert np.array_equal(planar.M(q), pin.crba(planar.model, planar.model.createData(), q))
+    panda = robot("panda")  # its fingers are prismatic
+    q = panda.neutral()
+    q[7] = 1e200
+    assert not np.isfinite(pin.crba(panda.model, panda.model.createData(), q)).all()
+    with pytest.raises(InputError, match=r"^q: expected finite values of norm at most 1e\+100"):
+        panda.M(q)
+    scara = robot("scara")  # a prismatic joint: even a huge angle is refused
+    with pytest.raises(InputError, match=r"^q: .*norm 1e\+150"):
+        scara.M(np.array([1e150, 0.0, 0.0, 0.0]))
+
+
+def test_aba_with_force_elements_refuses_a_tau_that_would_broadcast() -> None:
+    r = robot("panda")  # URDF damping: tau − f_e would broadcast a length-1 tau
+    q, v, _ = random_states(r, 1, seed=4)[0]
+    for tau in (np.array([1.0]), np.ones((r.nv, 1)), 1.0):
+        with pytest.raises(InputError, match=r"^tau: "):
+            r.aba(q, v, tau)
