@@ -144,6 +144,7 @@ def parallel_cases(bench: Benchmark, settings: Settings) -> None:
                         functools.partial(_raw_parallel, robot, pool),
                         note="Pinocchio's call alone, force elements added as the loop does",
                     ),
+                    *_cpp_variants(robot, (1, threads)),
                 ],
             ),
             "parallel aba": (
@@ -177,6 +178,31 @@ def parallel_cases(bench: Benchmark, settings: Settings) -> None:
                 family="`robot.rnea` on a 10⁴-state Panda batch ≥ 3× faster per state than a "
                 "pin.rnea loop",
             )
+
+
+def cpp_name(threads: int) -> str:
+    return f"C++ alone: pin.rneaInParallel, {threads} thread{'s' if threads > 1 else ''}"
+
+
+def _cpp_variants(robot: pinarm.Robot, threads: Sequence[int]) -> list[Variant]:
+    """rneaInParallel with nothing around it (no f_e: added outside the timing to verify it)."""
+    fe = robot._fe
+
+    def with_fe(out: np.ndarray, args: tuple) -> np.ndarray:
+        return out if fe is None else out + fe.force_rows(args[0], args[1])
+
+    variants = []
+    for n in dict.fromkeys(threads):
+        pool = robot.parallel(n).pool
+
+        def cpp(Q: np.ndarray, V: np.ndarray, A: np.ndarray, n: int = n, pool: Any = pool):
+            out = np.empty_like(V)
+            pin.rneaInParallel(n, pool, Q.T, V.T, A.T, out.T)
+            return out
+
+        note = "the C++ RNEA per state on one thread" if n == 1 else "its speed-up on threads"
+        variants.append(Variant(cpp_name(n), cpp, read=with_fe, note=note))
+    return variants
 
 
 def _raw_parallel(robot: pinarm.Robot, pool: Any, Q, V, A) -> np.ndarray:
@@ -324,7 +350,41 @@ def _parallel_report(data: dict[str, Any]) -> str:
         ]
         rows.append([c["group"].removeprefix("parallel "), f"`{c['subject']}`", "; ".join(cells)])
     out.append(harness.markdown_table(["op", "robot", "per state"], rows, "lll"))
+    out += _parallel_bound(cases)
     return "\n".join(out)
+
+
+def _parallel_bound(cases: list[dict[str, Any]]) -> list[str]:
+    """What the 3× target asks of the C++ part: the loop ÷ (C++ per state on 1 thread ÷
+    threads), the speed-up of perfect thread scaling with nothing around the C++ calls."""
+    fmt = harness.fmt_ns
+    lines = []
+    for c in (c for c in cases if c["group"] == "parallel rnea"):
+        by = {v["name"]: v for v in c["variants"]}
+        one = by.get(cpp_name(1))
+        if one is None:
+            continue
+        threads = c["threads"]
+        loop = c["variants"][0]["per_state_ns"]
+        ours = next(v for v in c["variants"] if v["name"].startswith("robot.rnea(Q, V, A), "))
+        all_threads = by.get(cpp_name(threads), one)
+        bound = loop / (one["per_state_ns"] / threads)
+        added = ours["per_state_ns"] - all_threads["per_state_ns"]
+        verdict = "reachable" if bound >= PARALLEL_TARGET else "**not reachable**"
+        lines.append(
+            f"- `{c['subject']}`: the loop costs {fmt(loop)} per state, the C++ RNEA "
+            f"{fmt(one['per_state_ns'])} on one thread; with perfect scaling on {threads} "
+            f"threads the batch could be at most {bound:.2f}× faster than the loop, so "
+            f"{PARALLEL_TARGET:g}× is {verdict} here. Measured: the C++ call alone on {threads} "
+            f"threads {fmt(all_threads['per_state_ns'])} ({all_threads['speedup']:.2f}×, "
+            f"scaling {one['per_state_ns'] / all_threads['per_state_ns']:.2f} of {threads}), "
+            f"`robot.rnea` {fmt(ours['per_state_ns'])} ({ours['speedup']:.2f}×): pinarm's own "
+            f"checks and force elements add {fmt(added)} per state to the C++ call."
+        )
+    if not lines:
+        return []
+    heading = f"The bound on the batch speed-up (target: ≥ {PARALLEL_TARGET:g}× on the Panda):"
+    return ["", heading, "", *lines, ""]
 
 
 def _statements(data: dict[str, Any]) -> list[str]:

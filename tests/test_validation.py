@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
 from pinarm.errors import InputError
-from pinarm.validation import matrix, scalar, vector
+from pinarm.validation import MAGNITUDE, matrix, rows, scalar, vector
 
 
 def test_fast_path_returns_the_same_array() -> None:
@@ -40,3 +42,32 @@ def test_conversions() -> None:
 def test_messages(call, match: str) -> None:
     with pytest.raises(InputError, match=match):
         call()
+
+
+def test_rows_passes_every_row_within_the_bound_whatever_the_sum() -> None:
+    """The one-pass test (the sum of all squares) fails on large but valid batches; the row by
+    row test then passes them: only the rows decide."""
+    x = np.zeros((5, 3))
+    x[:, 0] = MAGNITUDE  # every row exactly at the bound: the sum of squares is 5e200
+    assert rows(x, 3, "Q") is x
+    x[:, 1] = 1e-300
+    assert rows(x, 3, "Q") is x
+    assert rows(np.empty((0, 3)), 3, "Q").shape == (0, 3)
+
+
+@pytest.mark.parametrize(
+    ("value", "received"),
+    [
+        (math.nan, "row 3: nan at index 2"),
+        (-math.inf, "row 3: -inf at index 2"),
+        (1e200, "row 3: norm 1e+200"),  # its square overflows: the sum is inf
+        (1.0000001e100, "row 3: norm 1e+100"),  # just above the bound
+    ],
+)
+def test_rows_names_the_first_bad_row(value: float, received: str) -> None:
+    x = np.random.default_rng(0).standard_normal((6, 3))
+    x[3, 2] = value
+    x[5, 0] = math.nan
+    with pytest.raises(InputError, match=r"^Q: expected finite values of norm at most") as info:
+        rows(x, 3, "Q")
+    assert str(info.value.received) == received
