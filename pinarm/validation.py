@@ -23,7 +23,6 @@ from pinarm.errors import InputError
 FLOAT64 = np.dtype(np.float64)
 """The float64 dtype, for the fast paths' ``x.dtype is FLOAT64`` tests."""
 MAGNITUDE = 1e100
-_SQUARES_BOUND = (MAGNITUDE / 2) ** 2
 _hypot = math.hypot
 
 
@@ -118,17 +117,18 @@ def rows(x: ArrayLike, n: int, name: str) -> NDArray[np.float64]:
     """``x`` as a float64 array of shape (N, n), every row finite and of norm <= ``MAGNITUDE``.
 
     The batch form of :func:`vector` (N >= 0 states, one per row). A float64 array is returned
-    as is; the check is one pass over the array, the sum of all squares (``np.vdot``, one BLAS
-    dot product, no temporary; NaN and inf propagate into it, overflow makes it inf): at most
-    (``MAGNITUDE`` / 2)², every row's norm is below the bound whatever the rounding. Only when it
-    fails the rows are tested one by one, to name the first bad row (or to pass them all).
-    Raises InputError naming ``name``.
+    as is; the check is one max and one min over the array (no temporary; NaN propagates through
+    both) and runs row by row only when they fail, to name the first bad row. Raises InputError
+    naming ``name``. (A single pass, the sum of squares by ``np.vdot``, is twice as fast alone but
+    runs on OpenBLAS's threads, which then compete with Pinocchio's batch threads on a loaded
+    machine: a 10⁴-state Panda ``robot.rnea`` batch measured 1.5–2.2× slower.)
     """
     if not (type(x) is np.ndarray and x.dtype is FLOAT64):
         x = _convert(x, name)
     if x.ndim != 2 or x.shape[1] != n:
         raise InputError(name, f"a 2-D array of shape (N, {n})", describe(x))
-    if not float(np.vdot(x, x)) <= _SQUARES_BOUND:  # vdot: no overflow warning
+    bound = MAGNITUDE / math.sqrt(max(n, 1))
+    if x.size and not (-bound <= float(x.min()) and float(x.max()) <= bound):
         for i, row in enumerate(x):
             if not _in_range(row):
                 error = _out_of_range(row, name)
