@@ -370,16 +370,22 @@ def _parallel_bound(cases: list[dict[str, Any]]) -> list[str]:
         all_threads = by.get(cpp_name(threads), one)
         bound = loop / (one["per_state_ns"] / threads)
         added = ours["per_state_ns"] - all_threads["per_state_ns"]
-        verdict = "reachable" if bound >= PARALLEL_TARGET else "**not reachable**"
+        needed = PARALLEL_TARGET * one["per_state_ns"] / loop
+        scaling = one["per_state_ns"] / all_threads["per_state_ns"]
+        verdict = (
+            f"{PARALLEL_TARGET:g}× is out of reach here"
+            if bound < PARALLEL_TARGET
+            else f"{PARALLEL_TARGET:g}× needs the C++ part to scale {needed:.2f}× on {threads} "
+            f"threads (measured in this run: {scaling:.2f}×)"
+        )
         lines.append(
             f"- `{c['subject']}`: the loop costs {fmt(loop)} per state, the C++ RNEA "
             f"{fmt(one['per_state_ns'])} on one thread; with perfect scaling on {threads} "
             f"threads the batch could be at most {bound:.2f}× faster than the loop, so "
-            f"{PARALLEL_TARGET:g}× is {verdict} here. Measured: the C++ call alone on {threads} "
-            f"threads {fmt(all_threads['per_state_ns'])} ({all_threads['speedup']:.2f}×, "
-            f"scaling {one['per_state_ns'] / all_threads['per_state_ns']:.2f} of {threads}), "
-            f"`robot.rnea` {fmt(ours['per_state_ns'])} ({ours['speedup']:.2f}×): pinarm's own "
-            f"checks and force elements add {fmt(added)} per state to the C++ call."
+            f"{verdict}. The C++ call alone on {threads} threads: "
+            f"{fmt(all_threads['per_state_ns'])} ({all_threads['speedup']:.2f}×); `robot.rnea` "
+            f"{fmt(ours['per_state_ns'])} ({ours['speedup']:.2f}×): pinarm's own checks and force "
+            f"elements add {fmt(added)} per state to the C++ call."
         )
     if not lines:
         return []
