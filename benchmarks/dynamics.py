@@ -115,7 +115,8 @@ def _invalid() -> ValueError:
 class Floor(Unchecked):
     """The frame plus the cheapest complete test and nothing else (no flags, no ``try``, no
     slow path: it raises on what the Robot method would diagnose; benchmark use only). It is
-    the least a checked pure-Python method pays over the raw call."""
+    the least a checked pure-Python method pays over the raw call. Each method spells its test
+    out, as Robot's do: a shared helper would add a call to what is timed."""
 
     def __init__(self, robot: pinarm.Robot) -> None:
         super().__init__(robot)

@@ -28,8 +28,9 @@ M depends on q through sines and cosines and a finite q is enough (the same oper
 q); a prismatic (or any other) joint enters M squared, so q keeps the magnitude bound
 (``math.hypot(*q.tolist()) <= 1e100``). What these tests give up: a magnitude beyond 1e100 that
 overflows nothing (an angle of 1e150 rad) is computed, not refused; and Pinocchio's converter
-reads an (n, 1) column as a vector, so the fast paths do too. The benchmark
-``benchmarks/dynamics.py`` times each of these choices and the floor they leave.
+reads an (n, 1) column as a vector, so the fast paths of rnea, aba, nle and g do too (M's test
+of q refuses it). The benchmark ``benchmarks/dynamics.py`` times each of these choices and the
+floor they leave.
 
 A Robot owns one ``pin.Data``: its methods are not thread-safe; use one Robot per thread.
 """
