@@ -119,7 +119,9 @@ def rows(x: ArrayLike, n: int, name: str) -> NDArray[np.float64]:
     The batch form of :func:`vector` (N >= 0 states, one per row). A float64 array is returned
     as is; the check is one max and one min over the array (no temporary; NaN propagates through
     both) and runs row by row only when they fail, to name the first bad row. Raises InputError
-    naming ``name``.
+    naming ``name``. (A single pass, the sum of squares by ``np.vdot``, is twice as fast alone but
+    runs on OpenBLAS's threads, which then compete with Pinocchio's batch threads on a loaded
+    machine: a 10⁴-state Panda ``robot.rnea`` batch measured 1.5–2.2× slower.)
     """
     if not (type(x) is np.ndarray and x.dtype is FLOAT64):
         x = _convert(x, name)
