@@ -255,7 +255,17 @@ class StateFeedback:
         w = np.zeros(0, dtype=bool) if wrap is None else np.asarray(wrap, dtype=bool)
         return cls(K=k, x0=lin.x0.copy(), u0=lin.u0.copy(), wrap=w, saturation=saturation)
 
-    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
+    def __call__(self, t: float, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+        """tau = u0 − K (x − x0) [N m, N], shape (nu,), at q, shape (nv,), v, shape (nv,).
+
+        Raises:
+            InputError: q or v not a finite float64-convertible vector of shape (nv,).
+        """
+        n = self.x0.shape[0] // 2
+        return self.unchecked(t, vector(q, n, "q"), vector(v, n, "v"))
+
+    def unchecked(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
+        """``self(t, q, v)`` for checked q and v (:class:`pinarm.control.UncheckedController`)."""
         n = q.shape[0]
         dq = q - self.x0[:n]
         if self.wrap.size:
@@ -278,6 +288,11 @@ class StateFeedback:
         V = rows(V, n, "V")
         if V.shape[0] != Q.shape[0]:
             raise InputError("V", f"{Q.shape[0]} rows, as many as Q", describe(V))
+        return self.unchecked_batch(t, Q, V)
+
+    def unchecked_batch(self, t: float, Q: np.ndarray, V: np.ndarray) -> NDArray[np.float64]:
+        """:meth:`batch` for checked Q and V."""
+        n = self.x0.shape[0] // 2
         dQ = Q - self.x0[:n]
         if self.wrap.size:
             dQ = np.where(self.wrap, (dQ + np.pi) % (2 * np.pi) - np.pi, dQ)

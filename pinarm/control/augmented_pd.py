@@ -28,9 +28,8 @@ class AugmentedPD(TrackingController):
         Kv: derivative gain [N m s/rad, N s/m]: same forms.
     """
 
-    def __call__(self, t: float, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+    def unchecked(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
         """τ of eq. (4.53) [N m, N], shape (nu,)."""
-        q, v = self._checked(q, v)
         model, data = self._model, self._data
         q_d, v_d, a_d = self.reference(t)
         e = q - q_d if self._euclidean else pin.difference(model, q_d, q)

@@ -15,6 +15,19 @@ with gravity compensation, computed torque (Pinocchio's ``rneaInParallel``) and
 :class:`pinarm.analysis.StateFeedback` have it; :func:`vectorized` marks a plain function that
 already takes (N, ·) arrays.
 
+Unchecked form (:class:`UncheckedController`): a controller may also offer
+``unchecked(t, q, v) -> tau``, the same law without the input checks of ``__call__``, for callers
+whose states are already checked: q float64 of shape (nq,), v float64 of shape (nv,), finite and
+of norm at most :data:`pinarm.validation.MAGNITUDE`, q normalized where nq ≠ nv, t a float. It
+must not write into q or v, and returns a new float64 array of shape (nu,) equal to ``__call__``'s
+bit for bit. Batched controllers may add ``unchecked_batch(t, Q, V)``, the same for ``batch``
+(Q, V float64 of shapes (N, nq), (N, nv), every row as above). :func:`pinarm.sim.simulate` calls
+``unchecked`` when a controller has it (its states are checked and finite by construction) and
+then neither makes q and v read-only nor re-checks the efforts; any other callable gets read-only
+q and v and its output checked. Every joint-space controller of :mod:`pinarm.control` (and
+:class:`pinarm.analysis.StateFeedback`) is written once, as ``unchecked``; its ``__call__`` checks
+q and v and calls it.
+
 The joint-space laws compute a generalized force of shape (nv,); on an underactuated robot
 (nu < nv, actuation matrix S of shape (nv, nu)) they return Sᵀ of it, the components on the
 actuated joints, so that S tau is that force with the unactuated rows removed. Exact
@@ -24,6 +37,7 @@ the sources no longer hold.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from collections.abc import Callable
 from typing import Any, Protocol, runtime_checkable
 
@@ -31,7 +45,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from pinarm.control.references import as_reference
+from pinarm.control.references import Constant, as_reference
 from pinarm.errors import InputError
 from pinarm.force_elements import force_function
 from pinarm.parallel import check_normalized
@@ -75,6 +89,30 @@ class BatchController(Protocol):
 
         Returns:
             Actuator efforts [N m, N], shape (N, nu); row i is ``controller(t, Q[i], V[i])``.
+        """
+        ...
+
+
+@runtime_checkable
+class UncheckedController(Protocol):
+    """A controller with an unchecked entry ``tau = controller.unchecked(t, q, v)``."""
+
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
+        """The efforts of one state, inputs checked, as :class:`Controller`."""
+        ...
+
+    def unchecked(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
+        """The same efforts without input checks.
+
+        Args:
+            t: time [s], a float.
+            q: configuration [rad, m], float64, shape (nq,), finite (normalized where nq ≠ nv);
+                not written.
+            v: velocity [rad/s, m/s], float64, shape (nv,), finite; not written.
+
+        Returns:
+            Actuator efforts [N m, N], a new float64 array of shape (nu,), equal to
+            ``controller(t, q, v)``.
         """
         ...
 
@@ -229,11 +267,13 @@ def checked_states(model: pin.Model, Q: ArrayLike, V: ArrayLike) -> tuple[np.nda
     return Q, V
 
 
-class JointSpaceController(Rebuilt):
+class JointSpaceController(Rebuilt, ABC):
     """Shared state of the joint-space laws: the robot, its model and data, the actuation.
 
-    They pickle as their constructor call (:class:`Rebuilt`). Subclasses compute a generalized
-    force of shape (nv,) and return ``self._actuated(f)``.
+    They pickle as their constructor call (:class:`Rebuilt`). Subclasses write their law once,
+    as :meth:`unchecked` (the :class:`UncheckedController` entry); ``__call__`` checks q and v
+    and calls it. The laws compute a generalized force of shape (nv,) and return
+    ``self._actuated(f)``.
     """
 
     def __init__(self, robot: Robot) -> None:
@@ -250,8 +290,20 @@ class JointSpaceController(Rebuilt):
         self._S = np.array(robot.S)
         self._fe = force_element_function(robot)
 
+    def __call__(self, t: float, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+        """The efforts [N m, N], shape (nu,), at time t [s] in state q, shape (nq,), v, shape
+        (nv,): InputError naming ``q`` or ``v`` unless they are float64-convertible vectors of
+        these shapes, finite (and q normalized where nq ≠ nv); then :meth:`unchecked`."""
+        q, v = self._checked(q, v)
+        return self.unchecked(t, q, v)
+
+    @abstractmethod
+    def unchecked(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
+        """The law at time t [s] for checked q, shape (nq,), and v, shape (nv,) (the contract of
+        :class:`UncheckedController`): efforts [N m, N], shape (nu,)."""
+
     def _state(self, q: ArrayLike, v: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """q and v checked (the slow path; __call__ tests the fast path inline)."""
+        """q and v checked (the slow path; _checked tests the fast path first)."""
         return checked_state(self._model, q, v)
 
     def _checked(self, q: ArrayLike, v: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
@@ -309,8 +361,24 @@ class TrackingController(JointSpaceController):
         self.Kv = gain_matrix(Kv, robot.nv, "Kv")
         self._kp = apply_gain(self.Kp)
         self._kv = apply_gain(self.Kv)
+        self._minus_kv = apply_gain(-self.Kv)  # x -> −K_v x, bitwise −(K_v x)
         self._kp_rows = apply_gain_rows(self.Kp)
         self._kv_rows = apply_gain_rows(self.Kv)
+        # a set-point on vector-space joints (v_d = a_d = 0, e = q − q_d): the laws skip the
+        # reference call and the zero terms
+        self._set_point = (
+            self.reference.position
+            if isinstance(self.reference, Constant) and self._euclidean
+            else None
+        )
+
+    def _pd(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
+        """−K_v ė − K_p e [N m, N], shape (nv,), at time t [s] (MLS eq. (4.51))."""
+        set_point = self._set_point
+        if set_point is not None:
+            return self._minus_kv(v) - self._kp(q - set_point)
+        q_d, v_d, _ = self.reference(t)
+        return self._minus_kv(v - v_d) - self._kp(self._error(q, q_d))
 
     def _pd_rows(self, t: float, Q: np.ndarray, V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """−K_v (V − v_d) − K_p (Q ⊖ q_d) row by row, shape (N, nv), and the reference's a_d,

@@ -14,15 +14,11 @@ the force elements: the same value as ``robot.rnea(q, v, u)``.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from pinarm.control.base import TrackingController, checked_states
-from pinarm.control.references import Constant
-from pinarm.robot import Robot
 
 
 class ComputedTorque(TrackingController):
@@ -41,54 +37,32 @@ class ComputedTorque(TrackingController):
         reference: the checked reference.
     """
 
-    def __init__(self, robot: Robot, reference: Any, Kp: ArrayLike, Kv: ArrayLike) -> None:
-        super().__init__(robot, reference, Kp, Kv)
-        # a set-point (v_d = a_d = 0): u = −K_v v − K_p e, three array operations fewer
-        self._set_point = (
-            self.reference.position
-            if isinstance(self.reference, Constant) and self._euclidean
-            else None
-        )
-        # what __call__ needs, in one attribute (one load instead of ten per call)
-        self._hot = (
-            self._fast,
-            self._set_point,
-            self.reference,
-            self._kp,
-            self._kv,
-            self._euclidean,
-            self._model,
-            self._data,
-            self._fe,
-            None if self._fully_actuated else self._St,
-        )
-
     def command(self, t: float, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """The commanded acceleration u = a_d − K_v ė − K_p e [rad/s², m/s²], shape (nv,)."""
         q, v = self._checked(q, v)
         q_d, v_d, a_d = self.reference(t)
         return a_d - self._kv(v - v_d) - self._kp(self._error(q, q_d))
 
-    def __call__(self, t: float, q: Any, v: Any) -> NDArray[np.float64]:
-        """τ of eq. (4.49) [N m, N], shape (nu,)."""
-        fast, set_point, reference, kp, kv, euclidean, model, data, fe, St = self._hot
-        if not (euclidean and fast(q, v)):
-            q, v = self._state(q, v)
-        if set_point is not None:
-            u = -kv(v) - kp(q - set_point)
+    def unchecked(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
+        """τ of eq. (4.49) [N m, N], shape (nu,), for checked q and v."""
+        set_point = self._set_point
+        if set_point is not None:  # u = −K_v v − K_p e: three array operations fewer
+            u = self._minus_kv(v) - self._kp(q - set_point)
         else:
-            q_d, v_d, a_d = reference(t)
-            e = q - q_d if euclidean else pin.difference(model, q_d, q)
-            u = a_d - kv(v - v_d) - kp(e)
-        tau = pin.rnea(model, data, q, v, u)
-        if fe is not None:
-            tau += fe(q, v)
-        return tau if St is None else St @ tau
+            q_d, v_d, a_d = self.reference(t)
+            u = a_d - self._kv(v - v_d) - self._kp(self._error(q, q_d))
+        tau = pin.rnea(self._model, self._data, q, v, u)
+        if self._fe is not None:
+            tau += self._fe(q, v)
+        return tau if self._fully_actuated else self._St @ tau
 
     def batch(self, t: float, Q: ArrayLike, V: ArrayLike) -> NDArray[np.float64]:
         """τ of eq. (4.49) for N states: Q, shape (N, nq), V, shape (N, nv) -> [N m, N],
         shape (N, nu) (row i: ``self(t, Q[i], V[i])``): the robot's batch ``rnea`` (Pinocchio's
         ``rneaInParallel``, force elements added)."""
-        Q, V = checked_states(self._model, Q, V)
+        return self.unchecked_batch(t, *checked_states(self._model, Q, V))
+
+    def unchecked_batch(self, t: float, Q: np.ndarray, V: np.ndarray) -> NDArray[np.float64]:
+        """:meth:`batch` for checked Q and V (the contract of ``unchecked``, row by row)."""
         F, a_d = self._pd_rows(t, Q, V)
         return self._actuated_rows(self.robot.rnea(Q, V, a_d + F))

@@ -140,9 +140,8 @@ class HybridForcePosition(JointSpaceController):
         grad = slot.gradient(q)[0]
         return s, sdot, float(s_d[0]), e, edot, MJ, tau0, grad, a_star
 
-    def __call__(self, t: float, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+    def unchecked(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
         """τ of eq. (4.63) [N m], shape (nv,)."""
-        q, v = self._checked(q, v)
         s, sdot, s_d, e, edot, MJ, tau0, grad, a_star = self._terms(t, q, v)
         lam = float(self.force(t))
         tau_phi = MJ * a_star + tau0
@@ -213,9 +212,8 @@ class HybridQP(HybridForcePosition):
             self._u[nv] = math.inf
         self._first = True
 
-    def __call__(self, t: float, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+    def unchecked(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
         """τ [N m], shape (nv,): eq. (4.63) where the limits allow it, the QP's best otherwise."""
-        q, v = self._checked(q, v)
         s, sdot, s_d, e, edot, MJ, tau0, grad, a_star = self._terms(t, q, v)
         lam_d = float(self.force(t))
         nv = self._nv

@@ -55,9 +55,8 @@ class NaiveStateFeedback(JointSpaceController):
             robot, reference, np.hstack([gain_matrix(Kp, n, "Kp"), gain_matrix(Kv, n, "Kv")])
         )
 
-    def __call__(self, t: float, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+    def unchecked(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
         """τ [N m, N], shape (nu,)."""
-        q, v = self._checked(q, v)
         q_d = self.reference(t)[0]
         u = -(self._Kq @ self._error(q, q_d)) - self._Kv @ v
         tau = pin.rnea(self._model, self._data, q, v, u)

@@ -20,7 +20,7 @@ from pinarm.control.base import TrackingController, checked_states
 
 
 class PD(TrackingController):
-    """PD control, MLS eq. (4.51): τ = −K_v ė − K_p e.
+    """PD control, MLS eq. (4.51): τ = −K_v ė − K_p e [N m, N], shape (nu,).
 
     Args:
         robot: the robot (its actuation selects the efforts returned).
@@ -30,38 +30,34 @@ class PD(TrackingController):
         Kv: derivative gain [N m s/rad, N s/m]: same forms.
     """
 
-    def _pd(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
-        q_d, v_d, _ = self.reference(t)
-        e = q - q_d if self._euclidean else pin.difference(self._model, q_d, q)
-        return -self._kv(v - v_d) - self._kp(e)
-
-    def __call__(self, t: float, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
-        """τ of eq. (4.51) [N m, N], shape (nu,)."""
-        q, v = self._checked(q, v)
+    def unchecked(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
+        """τ of eq. (4.51) [N m, N], shape (nu,), for checked q and v."""
         tau = self._pd(t, q, v)
         return tau if self._fully_actuated else self._St @ tau
 
     def batch(self, t: float, Q: ArrayLike, V: ArrayLike) -> NDArray[np.float64]:
         """τ of eq. (4.51) for N states: Q, shape (N, nq), V, shape (N, nv) -> [N m, N],
         shape (N, nu) (row i: ``self(t, Q[i], V[i])``)."""
-        Q, V = checked_states(self._model, Q, V)
+        return self.unchecked_batch(t, *checked_states(self._model, Q, V))
+
+    def unchecked_batch(self, t: float, Q: np.ndarray, V: np.ndarray) -> NDArray[np.float64]:
+        """:meth:`batch` for checked Q and V (the contract of ``unchecked``, row by row)."""
         return self._actuated_rows(self._pd_rows(t, Q, V)[0])
 
 
 class PDGravityCompensation(PD):
-    """PD with gravity compensation: τ = g(q) − K_v ė − K_p e (arguments as :class:`PD`)."""
+    """PD with gravity compensation: τ = g(q) − K_v ė − K_p e [N m, N], shape (nu,) (arguments
+    as :class:`PD`)."""
 
-    def __call__(self, t: float, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
-        """τ [N m, N], shape (nu,)."""
-        q, v = self._checked(q, v)
+    def unchecked(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
+        """τ [N m, N], shape (nu,), for checked q and v."""
         tau = self._pd(t, q, v)
         tau += pin.computeGeneralizedGravity(self._model, self._data, q)
         return tau if self._fully_actuated else self._St @ tau
 
-    def batch(self, t: float, Q: ArrayLike, V: ArrayLike) -> NDArray[np.float64]:
-        """τ for N states: Q, shape (N, nq), V, shape (N, nv) -> [N m, N], shape (N, nu); g of
-        every row from the robot's batch ``g`` (Pinocchio's ``rneaInParallel``)."""
-        Q, V = checked_states(self._model, Q, V)
+    def unchecked_batch(self, t: float, Q: np.ndarray, V: np.ndarray) -> NDArray[np.float64]:
+        """τ for N checked states: Q, shape (N, nq), V, shape (N, nv) -> [N m, N], shape
+        (N, nu); g of every row from the robot's batch ``g`` (Pinocchio's ``rneaInParallel``)."""
         F = self._pd_rows(t, Q, V)[0]
         F += self.robot.g(Q)
         return self._actuated_rows(F)

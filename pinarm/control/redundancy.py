@@ -582,9 +582,8 @@ class RedundancyController(JointSpaceController):
         self.last = result
         return result
 
-    def __call__(self, t: float, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+    def unchecked(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
         """τ = rnea(q, v, q̈) [N m, N], shape (nu,)."""
-        q, v = self._checked(q, v)
         result = self.acceleration(t, q, v)
         if result.torque is not None:
             return result.torque

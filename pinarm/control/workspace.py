@@ -149,9 +149,8 @@ class WorkspaceComputedTorque(JointSpaceController):
         C_tilde = J_inv.T @ (C @ J_inv + M @ dJ_inv)
         return 0.5 * (M_tilde + M_tilde.T), C_tilde, J_inv.T @ N
 
-    def __call__(self, t: float, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+    def unchecked(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
         """τ = Jᵀ F [N m, N], shape (nu,)."""
-        q, v = self._checked(q, v)
         x, xdot, J, bias = self._kinematics(q, v)
         x_d, xdot_d, xddot_d = self.reference(t)
         command = xddot_d - self._kv(xdot - xdot_d) - self._kp(x - x_d)

@@ -252,15 +252,20 @@ def closed_loop(
     """``dynamics(t, q, v) -> (tau, a)``: the controller's (saturated) efforts and the plant's
     acceleration, the function the integrators step (:mod:`pinarm.sim.integrators`).
 
-    The controller receives q and v made read-only; any exception it (or the disturbance)
-    raises, and a non-finite acceleration, stop the loop with a ``_DivergedError`` that
-    :func:`simulate` turns into a SimulationError. The variant returned does only the work
-    its arguments need: without a controller, saturation or disturbance it is one
+    A controller with an ``unchecked`` entry (:class:`pinarm.control.UncheckedController`) is
+    called through it: the states are float64, finite and of the right shapes by construction,
+    and such a controller neither writes them nor returns anything but float64 efforts of shape
+    (nu,). Any other callable receives q and v made read-only and its output is checked. Any
+    exception the controller (or the disturbance) raises, and a non-finite acceleration, stop
+    the loop with a ``_DivergedError`` that :func:`simulate` turns into a SimulationError. The
+    acceleration is Pinocchio's articulated-body algorithm in its WORLD convention (as
+    ``Robot.aba`` and ``abaInParallel``). The variant returned does only the work its
+    arguments need: without a controller, saturation or disturbance it is one
     articulated-body call.
     """
     nv, nu = plant.nv, plant.nu
     model, data = plant.model, plant.data
-    aba = pin.aba
+    aba, world = pin.aba, pin.Convention.WORLD
     S = np.array(plant.S)
     fully_actuated = plant.fully_actuated
     fe = force_function(plant.force_elements)
@@ -273,11 +278,14 @@ def closed_loop(
     zero.flags.writeable = False
     rest = np.zeros(nv)
     rest.flags.writeable = False
+    law = getattr(control, "unchecked", None)
+    guarded = not callable(law)
+    if guarded:
+        law = control
 
-    # −f_e(q, v); as one elementwise product when the force elements are a diagonal damping
+    # −f_e(q, v) as one elementwise product when the force elements are a diagonal damping
     # (the URDF's <dynamics damping>): bitwise −(D v), without the general call.
     minus_damping = None
-    minus_fe = None
     if fe is not None:
         elements = plant.force_elements
         diagonal = np.diag(elements.damping)
@@ -288,35 +296,33 @@ def closed_loop(
         ):
             minus_damping = (-diagonal).__mul__
 
-            def minus_fe(q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
-                return minus_damping(v)
-        else:
-
-            def minus_fe(q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
-                return -fe(q, v)
-
     def passive(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Zero efforts: the plant's own motion."""
-        a = aba(model, data, q, v, rest if minus_fe is None else minus_fe(q, v))
+        force = rest if fe is None else -fe(q, v)
+        a = aba(model, data, q, v, force, world)
         if not hypot(*a.tolist()) <= bound:
-            raise _diagnose(t, q, v, zero, rest if minus_fe is None else minus_fe(q, v))
+            raise _diagnose(t, q, v, zero, force)
         return zero, a
 
     def damped(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``passive`` for a diagonal damping only (one product, no call)."""
-        a = aba(model, data, q, v, minus_damping(v))  # type: ignore[misc]
+        force = minus_damping(v)  # type: ignore[misc]
+        a = aba(model, data, q, v, force, world)
         if not hypot(*a.tolist()) <= bound:
-            raise _diagnose(t, q, v, zero, minus_damping(v))  # type: ignore[misc]
+            raise _diagnose(t, q, v, zero, force)
         return zero, a
 
     def efforts(t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
-        q.setflags(write=False)
-        v.setflags(write=False)
+        if guarded:
+            q.setflags(write=False)
+            v.setflags(write=False)
         try:
-            tau = control(t, q, v)  # type: ignore[misc]
+            tau = law(t, q, v)  # type: ignore[misc]
         except Exception as exc:
             raise _DivergedError(t, q, v, None, raised("controller", exc)) from exc
-        if type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u:
+        if guarded and (
+            type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u
+        ):
             tau = _effort(tau, nu, t, joints)
         return tau
 
@@ -338,24 +344,32 @@ def closed_loop(
             if type(d) is not np.ndarray or d.dtype is not FLOAT64 or d.shape != shape_v:
                 d = vector(d, nv, "disturbance")
             force = force + d
-        a = aba(model, data, q, v, force)
+        a = aba(model, data, q, v, force, world)
         if not hypot(*a.tolist()) <= bound:
             raise _diagnose(t, q, v, tau, force)
         return tau, a
 
     def lean(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``general`` without saturation and disturbance, fully actuated (the common case)."""
-        q.setflags(write=False)
-        v.setflags(write=False)
+        """``general`` without saturation and disturbance, fully actuated (the common case),
+        ``efforts`` inlined."""
+        if guarded:
+            q.setflags(write=False)
+            v.setflags(write=False)
         try:
-            tau = control(t, q, v)  # type: ignore[misc]
+            tau = law(t, q, v)  # type: ignore[misc]
         except Exception as exc:
             raise _DivergedError(t, q, v, None, raised("controller", exc)) from exc
-        if type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u:
+        if guarded and (
+            type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u
+        ):
             tau = _effort(tau, nu, t, joints)
-        a = aba(model, data, q, v, tau if minus_fe is None else tau + minus_fe(q, v))
+        if minus_damping is not None:
+            force = tau + minus_damping(v)
+        else:
+            force = tau if fe is None else tau - fe(q, v)
+        a = aba(model, data, q, v, force, world)
         if not hypot(*a.tolist()) <= bound:
-            raise _diagnose(t, q, v, tau, tau if minus_fe is None else tau + minus_fe(q, v))
+            raise _diagnose(t, q, v, tau, force)
         return tau, a
 
     if bounds is None and disturbance is None:
