@@ -221,7 +221,7 @@ class DependencyError(PinarmError, ImportError):
 
 class SimulationError(PinarmError):
     """A simulation stopped before ``t_final``: the state diverged (NaN, inf) or M(q) or a
-    controller's Jacobian became singular.
+    controller's Jacobian became singular, user code raised, or a limit was exceeded.
 
     Attributes:
         t: time of the last state reached [s].
@@ -230,17 +230,46 @@ class SimulationError(PinarmError):
         reason: what went wrong, in words.
         trajectory: the partial :class:`pinarm.sim.Trajectory`, from the start up to and
             including the state at ``t``.
+        kind: why, one of :data:`SIMULATION_STOPS`: ``"diverged"`` (a non-finite or
+            overflowing state, acceleration or effort, or a singular M(q), then chained to
+            its SingularityError), ``"raised"`` (an exception of user code, the controller or
+            the disturbance, chained to it) or ``"limit"`` (``limits="stop"``). Given by the
+            simulator that raises it; when it gives none, derived from the chained cause when
+            read (none, or the SingularityError of M(q): ``"diverged"``; any other: ``"raised"``).
+        diverged: True when ``kind`` is ``"diverged"``.
     """
 
-    def __init__(self, reason: str, t: float, q: Any, v: Any, trajectory: Any) -> None:
+    def __init__(
+        self, reason: str, t: float, q: Any, v: Any, trajectory: Any, kind: str | None = None
+    ) -> None:
+        if kind is not None and kind not in SIMULATION_STOPS:
+            raise InputError("kind", f"one of {SIMULATION_STOPS} or None", repr(kind))
         self.reason = reason
         self.t = t
         self.q = q
         self.v = v
         self.trajectory = trajectory
+        self._kind = kind
         super().__init__(
             f"simulation stopped at t = {t:.6g} s, q = {_floats(q)}, v = {_floats(v)}: {reason}"
         )
+
+    @property
+    def kind(self) -> str:
+        if self._kind is not None:
+            return self._kind
+        cause = self.__cause__
+        if cause is None or (isinstance(cause, SingularityError) and cause.quantity == "M(q)"):
+            return "diverged"
+        return "raised"
+
+    @property
+    def diverged(self) -> bool:
+        return self.kind == "diverged"
+
+
+SIMULATION_STOPS = ("diverged", "raised", "limit")
+"""The values of :attr:`SimulationError.kind`."""
 
 
 def _floats(values: Any) -> str:

@@ -40,14 +40,13 @@ from typing import Any
 
 import numpy as np
 
-from pinarm.errors import InputError, SimulationError, SingularityError
+from pinarm.errors import InputError, SimulationError
 from pinarm.robot import Robot
 from pinarm.validation import describe
 
-#: The simulators' reasons (pinarm.sim) for an exception of the controller or the disturbance
-#: say "the controller raised <Error>: ..." ("the disturbance raised ..."); divergence never does.
-RAISED = " raised "
-CONTROLLER_FAILURE = "the controller" + RAISED
+#: simulate_batch's reason for a copy whose controller raised says "the controller raised
+#: <Error>: ..." (pinarm.sim.simulate.raised).
+CONTROLLER_FAILURE = "the controller raised "
 #: The default chunking: at least this many tasks...
 MIN_TASKS = 8
 #: ... of at most this many samples each.
@@ -64,11 +63,8 @@ def diverged(exc: SimulationError) -> bool:
     """True when the simulation stopped because the motion diverged (non-finite or overflowing
     state, acceleration or efforts, or a singular M(q) met by the articulated-body algorithm),
     False when it stopped on an exception of the controller (or of a disturbance), chained to
-    it."""
-    cause = exc.__cause__
-    if RAISED in exc.reason:
-        return False
-    return cause is None or (isinstance(cause, SingularityError) and cause.quantity == "M(q)")
+    it, or at a limit: ``exc.diverged`` (:attr:`pinarm.errors.SimulationError.kind`)."""
+    return exc.diverged
 
 
 class _Serial(concurrent.futures.Executor):

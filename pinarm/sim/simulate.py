@@ -38,10 +38,17 @@ if TYPE_CHECKING:
 
 
 class _DivergedError(Exception):
-    """Raised inside the loop; :func:`simulate` turns it into a SimulationError."""
+    """Raised inside the loop; :func:`simulate` turns it into a SimulationError of this
+    ``kind`` (``"diverged"``, or ``"raised"`` for an exception of user code)."""
 
     def __init__(
-        self, t: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray | None, reason: str
+        self,
+        t: float,
+        q: np.ndarray,
+        v: np.ndarray,
+        tau: np.ndarray | None,
+        reason: str,
+        kind: str = "diverged",
     ) -> None:
         super().__init__(reason)
         self.t = t
@@ -49,6 +56,7 @@ class _DivergedError(Exception):
         self.v = np.array(v)
         self.tau = tau
         self.reason = reason
+        self.kind = kind
 
 
 def _diagnose(
@@ -176,10 +184,14 @@ def simulate(
     monitor = checks.exceeded if policy == "stop" else None
 
     n = len(times)
+    grid = np.arange(n) * dt  # the times as an array, bitwise: k * dt, then t_final
+    grid[-1] = times[-1]
     Q = np.empty((n, nq))
     V = np.empty((n, nv))
     A = np.full((n, nv), np.nan)
     TAU = np.full((n, nu), np.nan)
+    # with no controller and no per-step monitor every effort is zero: written once, not per step
+    store_tau = control is not None or monitor is not None
     q.flags.writeable = False
     v.flags.writeable = False
     Q[0] = q
@@ -196,13 +208,16 @@ def simulate(
         if monitor is not None and monitor(q, v, TAU[0]):
             stopped = 0
         else:
+            if not store_tau:
+                TAU[:] = 0.0
             for start in range(0, n_steps, chunk):
                 stop = min(start + chunk, n_steps)
                 for k in range(start, stop):
                     if k == final:
                         step = make_step(model, times[-1] - times[-2])
                     q, v, tau, a = step(dynamics, times[k], q, v)
-                    TAU[k] = tau
+                    if store_tau:
+                        TAU[k] = tau
                     A[k] = a
                     Q[k + 1] = q
                     V[k + 1] = v
@@ -219,15 +234,15 @@ def simulate(
                 if monitor is not None and monitor(q, v, TAU[k]):
                     stopped = k
     except _DivergedError as exc:
-        if exc.tau is not None and exc.t == times[k]:
-            TAU[k] = exc.tau
-        partial = record_trajectory(plant, times[: k + 1], Q, V, A, TAU, checks)
-        raise SimulationError(exc.reason, exc.t, exc.q, exc.v, partial) from exc.__cause__
+        # the failed sample's efforts: known if it failed at its own state, not in a stage
+        TAU[k] = exc.tau if exc.tau is not None and exc.t == times[k] else np.nan
+        partial = record_trajectory(plant, grid[: k + 1], Q, V, A, TAU, checks)
+        raise SimulationError(exc.reason, exc.t, exc.q, exc.v, partial, exc.kind) from exc.__cause__
     finally:
         if bar is not None:
             bar.stop()
     if stopped >= 0:
-        partial = record_trajectory(plant, times[: stopped + 1], Q, V, A, TAU, checks)
+        partial = record_trajectory(plant, grid[: stopped + 1], Q, V, A, TAU, checks)
         first = partial.limit_violations[0]
         j = int(np.searchsorted(partial.t, first.time))
         raise SimulationError(
@@ -236,8 +251,9 @@ def simulate(
             partial.q[j].copy(),
             partial.v[j].copy(),
             partial,
+            "limit",
         )
-    trajectory = record_trajectory(plant, times, Q, V, A, TAU, checks)
+    trajectory = record_trajectory(plant, grid, Q, V, A, TAU, checks)
     if policy != "ignore":
         warn(trajectory.limit_violations, stacklevel=2)
     return trajectory
@@ -319,7 +335,7 @@ def closed_loop(
         try:
             tau = law(t, q, v)  # type: ignore[misc]
         except Exception as exc:
-            raise _DivergedError(t, q, v, None, raised("controller", exc)) from exc
+            raise _DivergedError(t, q, v, None, raised("controller", exc), "raised") from exc
         if guarded and (
             type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u
         ):
@@ -340,7 +356,7 @@ def closed_loop(
             try:
                 d = disturbance(t, q, v)
             except Exception as exc:
-                raise _DivergedError(t, q, v, tau, raised("disturbance", exc)) from exc
+                raise _DivergedError(t, q, v, tau, raised("disturbance", exc), "raised") from exc
             if type(d) is not np.ndarray or d.dtype is not FLOAT64 or d.shape != shape_v:
                 d = vector(d, nv, "disturbance")
             force = force + d
@@ -358,7 +374,7 @@ def closed_loop(
         try:
             tau = law(t, q, v)  # type: ignore[misc]
         except Exception as exc:
-            raise _DivergedError(t, q, v, None, raised("controller", exc)) from exc
+            raise _DivergedError(t, q, v, None, raised("controller", exc), "raised") from exc
         if guarded and (
             type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u
         ):
@@ -465,7 +481,7 @@ def control_of(controller: Any, nu: int) -> Callable[[float, np.ndarray, np.ndar
 
 def record_trajectory(
     robot: Robot,
-    times: list[float],
+    times: list[float] | np.ndarray,
     Q: np.ndarray,
     V: np.ndarray,
     A: np.ndarray,
