@@ -3,11 +3,20 @@
 Every controller is a callable ``controller(t, q, v) -> tau`` (:class:`Controller`); PD, PD with
 gravity compensation and computed torque also have the batched form ``batch(t, Q, V) -> TAU``
 for N states (:class:`BatchController`, :func:`vectorized`; used by
-:func:`pinarm.sim.simulate_batch`). References give the desired (q_d, v_d, a_d) at time t.
+:func:`pinarm.sim.simulate_batch`). The joint-space laws and their batched forms also have an
+unchecked entry for callers whose states are checked (:class:`UncheckedController`:
+``unchecked``, ``unchecked_batch``; used by :func:`pinarm.sim.simulate`). References give the
+desired (q_d, v_d, a_d) at time t.
 """
 
 from pinarm.control.augmented_pd import AugmentedPD
-from pinarm.control.base import BatchController, Controller, gain_matrix, vectorized
+from pinarm.control.base import (
+    BatchController,
+    Controller,
+    UncheckedController,
+    gain_matrix,
+    vectorized,
+)
 from pinarm.control.computed_torque import ComputedTorque
 from pinarm.control.hybrid import HybridForcePosition, HybridQP
 from pinarm.control.naive import NaiveStateFeedback
@@ -50,6 +59,7 @@ __all__ = [
     "Step",
     "TaskAccelerationQP",
     "TipTask",
+    "UncheckedController",
     "Waypoints",
     "WorkspaceComputedTorque",
     "as_reference",

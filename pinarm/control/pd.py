@@ -18,6 +18,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from pinarm.control.base import TrackingController, checked_states
 
+_gravity = pin.computeGeneralizedGravity
+
 
 class PD(TrackingController):
     """PD control, MLS eq. (4.51): τ = −K_v ė − K_p e [N m, N], shape (nu,).
@@ -51,8 +53,12 @@ class PDGravityCompensation(PD):
 
     def unchecked(self, t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
         """τ [N m, N], shape (nu,), for checked q and v."""
-        tau = self._pd(t, q, v)
-        tau += pin.computeGeneralizedGravity(self._model, self._data, q)
+        set_point = self._set_point
+        if set_point is not None:  # PD._pd's set-point line inlined: the simulators' hot path
+            tau = self._minus_kv(v) - self._kp(q - set_point)
+        else:
+            tau = self._pd(t, q, v)
+        tau += _gravity(self._model, self._data, q)
         return tau if self._fully_actuated else self._St @ tau
 
     def unchecked_batch(self, t: float, Q: np.ndarray, V: np.ndarray) -> NDArray[np.float64]:

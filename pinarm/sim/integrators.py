@@ -86,6 +86,10 @@ INTEGRATORS: dict[str, Callable[..., Step]] = {
 
 ALIASES = {"symplectic_euler": "semi_implicit_euler"}
 
+ONE_EVALUATION = frozenset({semi_implicit_euler})
+"""The integrators whose step evaluates the dynamics once, at its initial state: the returned
+acceleration of every step is then every acceleration the step used."""
+
 
 def integrator_named(integrator: Any) -> Callable[..., Step]:
     """The integrator factory of a name of :data:`INTEGRATORS` or :data:`ALIASES`.

@@ -28,10 +28,22 @@ from numpy.typing import ArrayLike, NDArray
 from pinarm.errors import InputError, SimulationError, SingularityError
 from pinarm.force_elements import force_function
 from pinarm.robot import Robot
-from pinarm.sim.integrators import MAX_MEMORY, Step, integrator_named, time_grid
+from pinarm.sim.integrators import (
+    MAX_MEMORY,
+    ONE_EVALUATION,
+    Dynamics,
+    Step,
+    integrator_named,
+    time_grid,
+)
 from pinarm.sim.limits import PlantLimits, effort_bounds, plant_limits, policy_named, warn
 from pinarm.sim.trajectory import Trajectory
 from pinarm.validation import FLOAT64, MAGNITUDE, describe, scalar, vector
+
+BLOCK = 256
+"""Samples per block whose accelerations :func:`simulate` range-tests at once (when the
+integrator evaluates once per step and the closed loop is pinarm's and Pinocchio's code)."""
+SQUARED_MAGNITUDE = MAGNITUDE**2
 
 if TYPE_CHECKING:
     from pinarm.control.base import Controller
@@ -57,6 +69,7 @@ class _DivergedError(Exception):
         self.tau = tau
         self.reason = reason
         self.kind = kind
+        self.sample = -1  # the sample whose step (or evaluation) failed, set by the loop
 
 
 def _diagnose(
@@ -179,9 +192,14 @@ def simulate(
     t_final, dt, make_step, policy, bounds, max_memory = run
     control = None if controller is None else control_of(controller, nu)
     times = time_grid(t_final, dt, 8 * (nq + 2 * nv + nu + 5), max_memory)
-    dynamics = closed_loop(plant, control, bounds, disturbance)
     checks = plant_limits(plant)
     monitor = checks.exceeded if policy == "stop" else None
+    # One evaluation per step records every acceleration: their range test can wait for a
+    # block of samples (one product for all), and a block that fails is run again tested.
+    dynamics, deferred = closed_loop(
+        plant, control, bounds, disturbance, defer=monitor is None and make_step in ONE_EVALUATION
+    )
+    exact = closed_loop(plant, control, bounds, disturbance)[0] if deferred else dynamics
 
     n = len(times)
     grid = np.arange(n) * dt  # the times as an array, bitwise: k * dt, then t_final
@@ -198,10 +216,35 @@ def simulate(
     V[0] = v
     n_steps = n - 1
     chunk = max(1, n_steps // 200) if progress else max(1, n_steps)
+    if deferred:
+        chunk = min(chunk, BLOCK)
     bar = _Bar(n_steps) if progress else None
     # Every step but the last has length dt; the last one ends exactly at t_final.
     step = make_step(model, dt)
+    last = make_step(model, times[-1] - times[-2]) if n_steps else step
     final = n_steps - 1
+
+    def advance(
+        dynamics: Dynamics, start: int, stop: int, q: np.ndarray, v: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, int]:
+        """Steps start..stop-1 from the state of sample start, recorded; returns the state
+        reached and the sample at which a limit was exceeded (limits="stop"), or -1."""
+        k = start
+        try:
+            for k in range(start, stop):
+                q, v, tau, a = (last if k == final else step)(dynamics, times[k], q, v)
+                if store_tau:
+                    TAU[k] = tau
+                A[k] = a
+                Q[k + 1] = q
+                V[k + 1] = v
+                if monitor is not None and monitor(q, v, tau):
+                    return q, v, k + 1
+        except _DivergedError as exc:
+            exc.sample = k
+            raise
+        return q, v, -1
+
     k = 0
     stopped = -1  # with limits="stop": the sample at which a limit was exceeded
     try:
@@ -212,30 +255,38 @@ def simulate(
                 TAU[:] = 0.0
             for start in range(0, n_steps, chunk):
                 stop = min(start + chunk, n_steps)
-                for k in range(start, stop):
-                    if k == final:
-                        step = make_step(model, times[-1] - times[-2])
-                    q, v, tau, a = step(dynamics, times[k], q, v)
-                    if store_tau:
-                        TAU[k] = tau
-                    A[k] = a
-                    Q[k + 1] = q
-                    V[k + 1] = v
-                    if monitor is not None and monitor(q, v, tau):
-                        stopped = k + 1
-                        break
+                if not deferred:
+                    q, v, stopped = advance(dynamics, start, stop, q, v)
+                else:
+                    # past an undetected divergence the untested pass meets NaN and inf:
+                    # silently, the tested run again says what happened
+                    with np.errstate(all="ignore"):
+                        try:
+                            q, v, stopped = advance(dynamics, start, stop, q, v)
+                            tested = A[start:stop].ravel()
+                        except _DivergedError as exc:  # the controller raised: on a bad state?
+                            tested = A[start : exc.sample].ravel()
+                            if tested.dot(tested) <= SQUARED_MAGNITUDE:
+                                raise
+                        in_range = tested.dot(tested) <= SQUARED_MAGNITUDE
+                    if not in_range:  # run the block again, tested
+                        q, v = np.array(Q[start]), np.array(V[start])
+                        q, v, stopped = advance(exact, start, stop, q, v)
                 if bar is not None:
                     bar.advance(stop - start)
                 if stopped >= 0:
                     break
             if stopped < 0:
                 k = n_steps
-                TAU[k], A[k] = dynamics(times[k], q, v)
+                TAU[k], A[k] = exact(times[k], q, v)
                 if monitor is not None and monitor(q, v, TAU[k]):
                     stopped = k
     except _DivergedError as exc:
+        if exc.sample >= 0:
+            k = exc.sample
         # the failed sample's efforts: known if it failed at its own state, not in a stage
         TAU[k] = exc.tau if exc.tau is not None and exc.t == times[k] else np.nan
+        A[k] = np.nan
         partial = record_trajectory(plant, grid[: k + 1], Q, V, A, TAU, checks)
         raise SimulationError(exc.reason, exc.t, exc.q, exc.v, partial, exc.kind) from exc.__cause__
     finally:
@@ -264,9 +315,11 @@ def closed_loop(
     control: Callable[[float, np.ndarray, np.ndarray], Any] | None,
     bounds: np.ndarray | None,
     disturbance: Callable[[float, np.ndarray, np.ndarray], Any] | None,
-) -> Callable[[float, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    defer: bool = False,
+) -> tuple[Dynamics, bool]:
     """``dynamics(t, q, v) -> (tau, a)``: the controller's (saturated) efforts and the plant's
-    acceleration, the function the integrators step (:mod:`pinarm.sim.integrators`).
+    acceleration, the function the integrators step (:mod:`pinarm.sim.integrators`), and
+    whether it leaves out the range test of the acceleration.
 
     A controller with an ``unchecked`` entry (:class:`pinarm.control.UncheckedController`) is
     called through it: the states are float64, finite and of the right shapes by construction,
@@ -278,6 +331,12 @@ def closed_loop(
     ``Robot.aba`` and ``abaInParallel``). The variant returned does only the work its
     arguments need: without a controller, saturation or disturbance it is one
     articulated-body call.
+
+    With ``defer``, the variants that evaluate only Pinocchio's and pinarm's code (no
+    controller, or a controller's ``unchecked`` entry; no saturation, no disturbance, fully
+    actuated) leave out the per-evaluation range test; the caller must then test every
+    acceleration they return (:func:`simulate` tests each block of recorded samples at once and
+    replays a block that fails with the test on). Every other variant tests each evaluation.
     """
     nv, nu = plant.nv, plant.nu
     model, data = plant.model, plant.data
@@ -298,6 +357,7 @@ def closed_loop(
     guarded = not callable(law)
     if guarded:
         law = control
+    check = not defer or (control is not None and guarded)  # passive and lean's range test
 
     # −f_e(q, v) as one elementwise product when the force elements are a diagonal damping
     # (the URDF's <dynamics damping>): bitwise −(D v), without the general call.
@@ -316,7 +376,7 @@ def closed_loop(
         """Zero efforts: the plant's own motion."""
         force = rest if fe is None else -fe(q, v)
         a = aba(model, data, q, v, force, world)
-        if not hypot(*a.tolist()) <= bound:
+        if check and not hypot(*a.tolist()) <= bound:
             raise _diagnose(t, q, v, zero, force)
         return zero, a
 
@@ -324,7 +384,7 @@ def closed_loop(
         """``passive`` for a diagonal damping only (one product, no call)."""
         force = minus_damping(v)  # type: ignore[misc]
         a = aba(model, data, q, v, force, world)
-        if not hypot(*a.tolist()) <= bound:
+        if check and not hypot(*a.tolist()) <= bound:
             raise _diagnose(t, q, v, zero, force)
         return zero, a
 
@@ -384,16 +444,16 @@ def closed_loop(
         else:
             force = tau if fe is None else tau - fe(q, v)
         a = aba(model, data, q, v, force, world)
-        if not hypot(*a.tolist()) <= bound:
+        if check and not hypot(*a.tolist()) <= bound:
             raise _diagnose(t, q, v, tau, force)
         return tau, a
 
     if bounds is None and disturbance is None:
         if control is None:
-            return passive if minus_damping is None else damped
+            return (passive if minus_damping is None else damped), not check
         if fully_actuated:
-            return lean
-    return general
+            return lean, not check
+    return general, False
 
 
 class RunSettings(NamedTuple):

@@ -6,11 +6,18 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from helpers import argument_error, robot
+from helpers import argument_error, limited, robot
 from scipy.linalg import expm
 
 import pinarm
-from pinarm.control import ComputedTorque, Sinusoid, WorkspaceComputedTorque, notes_reference
+from pinarm.control import (
+    PD,
+    ComputedTorque,
+    PDGravityCompensation,
+    Sinusoid,
+    WorkspaceComputedTorque,
+    notes_reference,
+)
 from pinarm.errors import (
     InputError,
     PinarmError,
@@ -18,7 +25,7 @@ from pinarm.errors import (
     SingularityError,
     UnknownNameError,
 )
-from pinarm.sim import Trajectory, simulate
+from pinarm.sim import Trajectory, simulate, simulate_batch
 
 
 def hanging_state(r: pinarm.Robot) -> tuple[np.ndarray, np.ndarray]:
@@ -432,3 +439,195 @@ def test_the_memory_budget_is_an_argument() -> None:
     with pytest.raises(InputError) as info:
         simulate(*args, max_memory=-1.0)
     assert info.value.argument == "max_memory"
+
+
+# ------------------------------------------------ unchecked controllers, deferred range test
+def same_failure(run) -> None:
+    """The SimulationError of ``run(law)`` with a pinarm controller (its unchecked entry, the
+    range test deferred to blocks of samples under semi-implicit Euler) equals the one with the
+    same law as a plain function (checked at every evaluation): time, state, reason, kind,
+    cause and partial trajectory, bit for bit."""
+    errors = []
+    for wrap in (lambda law: law, lambda law: lambda t, q, v: law(t, q, v)):
+        with pytest.raises(SimulationError) as info:
+            run(wrap)
+        errors.append(info.value)
+    fast, plain = errors
+    assert (fast.t, fast.reason, fast.kind) == (plain.t, plain.reason, plain.kind)
+    assert np.array_equal(fast.q, plain.q) and np.array_equal(fast.v, plain.v)
+    assert type(fast.__cause__) is type(plain.__cause__)
+    for name in ("t", "q", "v", "a", "tau"):
+        np.testing.assert_array_equal(
+            getattr(fast.trajectory, name), getattr(plain.trajectory, name)
+        )
+
+
+@pytest.mark.parametrize(("t_final", "kp", "kv"), [(0.4, 1e8, 10.0), (5.0, 3500.0, 1e-4)])
+def test_a_deferred_divergence_is_reported_as_when_tested_per_evaluation(
+    t_final: float, kp: float, kv: float
+) -> None:
+    """Euler at 10 ms, unstable: the overflow at once (first block of samples), or at 2.83 s
+    (the second block of 256)."""
+    r = robot("planar_2r_point_mass")
+    law = PD(r, [0.5, 0.5], kp, kv)
+
+    def run(wrap):
+        simulate(
+            r,
+            wrap(law),
+            [0.0, 0.0],
+            [0.0, 0.0],
+            t_final,
+            1e-2,
+            "semi_implicit_euler",
+            limits="ignore",
+        )
+
+    same_failure(run)
+    with pytest.raises(SimulationError) as info:
+        run(lambda law: law)
+    assert info.value.kind == "diverged" and info.value.diverged
+    assert info.value.t == pytest.approx(0.05 if kp > 1e4 else 2.83)
+    assert np.isnan(info.value.trajectory.a[-1]).all()
+    assert np.isfinite(info.value.trajectory.a[:-1]).all()
+
+
+class NaNRefusing(PD):
+    """A PD whose unchecked entry raises on a non-finite state, as a careful law would."""
+
+    def unchecked(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        if not (np.isfinite(q).all() and np.isfinite(v).all()):
+            raise ValueError("non-finite state")
+        return super().unchecked(t, q, v)
+
+
+def test_a_controller_raising_on_the_diverged_state_is_reported_as_divergence() -> None:
+    """Past an undetected divergence the untested pass hands NaN to the controller, which
+    raises: the run is still a divergence at the first bad sample, not the controller's error."""
+    r = robot("planar_2r_point_mass")
+    law = NaNRefusing(r, [0.5, 0.5], 1e8, 10.0)
+
+    def run(wrap):
+        simulate(r, wrap(law), [0.0, 0.0], [0.0, 0.0], 0.4, 1e-2, "semi_implicit_euler")
+
+    same_failure(run)
+    with pytest.raises(SimulationError) as info:
+        run(lambda law: law)
+    assert info.value.kind == "diverged" and info.value.__cause__ is None
+
+
+def test_a_deferred_singularity_is_chained_as_when_tested() -> None:
+    r = robot("spherical_pendulum")  # M is singular at θ = 0
+    law = PD(r, r.configuration("hanging"), 1.0, 1.0)
+
+    def run(wrap):
+        simulate(
+            r, wrap(law), r.configuration("hanging"), [0.0, 0.0], 1.0, 1e-3, "semi_implicit_euler"
+        )
+
+    same_failure(run)
+    with pytest.raises(SimulationError) as info:
+        run(lambda law: law)
+    assert isinstance(info.value.__cause__, SingularityError) and info.value.diverged
+
+
+def test_a_controller_error_on_a_finite_state_stays_the_controllers() -> None:
+    r = robot("planar_2r_point_mass")
+
+    class Failing(PD):
+        def unchecked(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+            if t > 0.3:
+                raise KeyError("gain table")
+            return super().unchecked(t, q, v)
+
+    law = Failing(r, [0.5, 0.5], 100.0, 20.0)
+
+    def run(wrap):
+        simulate(r, wrap(law), [0.0, 0.0], [0.0, 0.0], 1.0, 1e-3, "semi_implicit_euler")
+
+    same_failure(run)
+    with pytest.raises(SimulationError) as info:
+        run(lambda law: law)
+    assert info.value.kind == "raised" and not info.value.diverged
+    assert isinstance(info.value.__cause__, KeyError)
+
+
+@pytest.mark.parametrize("integrator", ["semi_implicit_euler", "rk4"])
+def test_simulate_calls_the_unchecked_entry_and_equals_the_plain_law(integrator: str) -> None:
+    """The unchecked entry, not __call__; the same trajectory as the law given as a function."""
+    r = robot("panda")
+    calls = []
+
+    class Counting(PDGravityCompensation):
+        def __call__(self, t, q, v):
+            calls.append(t)
+            return super().__call__(t, q, v)
+
+    law = Counting(r, r.neutral(), 50.0, 10.0)
+    q0 = r.neutral() + 0.05
+    fast = simulate(r, law, q0, np.zeros(r.nv), 0.3, 1e-3, integrator, limits="ignore")
+    assert calls == []
+    plain = simulate(
+        r, lambda t, q, v: law(t, q, v), q0, np.zeros(r.nv), 0.3, 1e-3, integrator, limits="ignore"
+    )
+    assert len(calls) > 0
+    for name in ("q", "v", "a", "tau"):
+        np.testing.assert_array_equal(getattr(fast, name), getattr(plain, name))
+
+
+@pytest.mark.parametrize("integrator", ["semi_implicit_euler", "rk4"])
+def test_simulate_equals_simulate_batch_rows_bit_for_bit(integrator: str) -> None:
+    """Both run Pinocchio's articulated-body algorithm in its WORLD convention."""
+    r = robot("panda")
+    rng = np.random.default_rng(2)
+    Q0 = np.array([r.random_configuration(rng) for _ in range(2)])
+    V0 = rng.uniform(-1.0, 1.0, (2, r.nv))
+    batch = simulate_batch(r, None, Q0, V0, 0.2, 1e-3, integrator, limits="ignore")
+    for i in range(2):
+        alone = simulate(r, None, Q0[i], V0[i], 0.2, 1e-3, integrator, limits="ignore")
+        np.testing.assert_array_equal(alone.q, batch.q[:, i])
+        np.testing.assert_array_equal(alone.v, batch.v[:, i])
+
+
+# -------------------------------------------------------------------- SimulationError.kind
+def test_the_kind_of_every_stop() -> None:
+    r = robot("planar_2r_point_mass")
+
+    def failing(t, q, v):
+        raise RuntimeError("broken")
+
+    with pytest.raises(SimulationError) as info:
+        simulate(r, failing, [0.0, 0.0], [0.0, 0.0], 0.1, 1e-3)
+    assert info.value.kind == "raised" and not info.value.diverged
+    with pytest.raises(SimulationError) as info:
+        simulate(r, lambda t, q, v: np.full(2, np.nan), [0.0, 0.0], [0.0, 0.0], 0.1, 1e-3)
+    assert info.value.kind == "diverged" and info.value.diverged
+    arm = limited("planar_2r")
+    with pytest.raises(SimulationError) as info:
+        simulate(
+            arm,
+            lambda t, q, v: np.array([250.0, 0.0]),
+            [0.0, 0.0],
+            [0.0, 0.0],
+            0.1,
+            1e-3,
+            limits="stop",
+        )
+    assert info.value.kind == "limit" and not info.value.diverged
+
+
+def test_an_unsaid_kind_comes_from_the_cause() -> None:
+    def stopped(cause: BaseException | None) -> SimulationError:
+        try:
+            raise SimulationError("why", 0.0, [0.0], [0.0], None) from cause
+        except SimulationError as exc:
+            return exc
+
+    assert stopped(None).kind == "diverged"
+    assert stopped(SingularityError("M(q)", "singular")).kind == "diverged"
+    assert stopped(SingularityError("J(q)", "singular")).kind == "raised"
+    assert stopped(KeyError("x")).kind == "raised"
+    assert SimulationError("why", 0.0, [0.0], [0.0], None, "limit").kind == "limit"
+    with pytest.raises(InputError) as info:
+        SimulationError("why", 0.0, [0.0], [0.0], None, "exploded")
+    assert info.value.argument == "kind"
