@@ -3,9 +3,11 @@
 Every case is one whole simulation at dt = 1 ms (2 s in the full run, 0.25 s in quick mode),
 with semi-implicit Euler and with RK4, timed side by side in interleaved rounds
 (:mod:`benchmarks.harness`). The reference, ``hand loop``, is the closed loop written out by
-hand: the law, ``pin.aba`` with the URDF joint damping, ``pin.integrate``, storing q, v, a and
-tau per step — what a Trajectory holds before its tip positions and energies, which simulate
-computes only when first read. Laws:
+hand with the calls simulate makes: the law, ``pin.aba`` (WORLD convention, as simulate) with the
+URDF joint damping, ``pin.integrate``, storing q, v, a and tau per step — what a Trajectory holds
+before its tip positions and energies, which simulate computes only when first read. ``hand
+loop, default aba`` is the same loop with ``pin.aba``'s default (LOCAL) convention, what a user
+writes first (Panda, no torque and PD + gravity). Laws:
 
 * ``no torque``: the Panda (example-robot-data, 9 joints) falling from a nominal pose;
 * ``PD + gravity``: the Panda regulating to that pose, tau = g(q) − Kv v − Kp (q − q_d)
@@ -24,6 +26,13 @@ the same URDF and damping): ``mj_step`` in a Python loop storing the same four a
 gravity (semi-implicit Euler): ``ignore`` (no check), ``warn`` (the default: one vectorised
 pass after the run), ``saturate`` (a clip per evaluation) and ``stop`` (a test per step).
 
+A "where the time goes" group times one closed-loop evaluation of the Panda under PD + gravity
+in its parts, side by side: ``pin.aba`` in either convention; the law by hand, as
+``PDGravityCompensation`` (checked call) and as its ``unchecked`` entry; the range test of one
+acceleration (``math.hypot``) against one sample's share of the block test (one product over
+256 samples); and the whole evaluation as the hand loop's ``f`` and as simulate's closed loop
+(public controller, range test deferred or not; the hand law, read-only states and output test).
+
 Before timing, the final states of all variants of a case are checked to agree to 1e-10.
 Reported: the median time of one run, the real-time factor (simulated time ÷ wall time) and
 the ratio to the hand loop. Targets: simulate ≤ 1.1× the hand loop on the Panda with no
@@ -32,6 +41,7 @@ torque and under PD + gravity, both integrators; ≥ 100× real time with no tor
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -44,6 +54,7 @@ from benchmarks import harness
 from benchmarks.harness import Benchmark, Settings, Variant
 from pinarm.control import ComputedTorque, PDGravityCompensation, Sinusoid
 from pinarm.sim import simulate
+from pinarm.sim.simulate import BLOCK, SQUARED_MAGNITUDE, closed_loop
 
 NAME = "simulation"
 DT = 1e-3
@@ -115,21 +126,40 @@ def hand_law(s: dict[str, Any]) -> Callable[[float, np.ndarray, np.ndarray], np.
     return computed_torque
 
 
-def hand_loop(s: dict[str, Any], integrator: str, t_final: float) -> Callable[[], np.ndarray]:
-    """The hand-written simulation; returns a function running it and giving the final (q, v)."""
+def hand_dynamics(
+    s: dict[str, Any], world: bool = True
+) -> Callable[[float, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    """The hand loop's closed loop f(t, q, v) -> (tau, a): the law, ``pin.aba`` with the URDF
+    damping (WORLD convention, as simulate, or Pinocchio's default)."""
     robot = s["robot"]
     model, data = robot.model, robot.data
-    nq, nv = robot.nq, robot.nv
-    aba, integrate = pin.aba, pin.integrate
+    aba, convention = pin.aba, pin.Convention.WORLD
     damping = np.diag(robot.force_elements.damping).copy()
     law = hand_law(s)
-    n = round(t_final / DT)
-    h, half, sixth, two = (np.full(nv, c) for c in (DT, DT / 2, DT / 6, 2.0))
-    q0, v0 = s["q0"], s["v0"]
 
     def f(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         tau = law(t, q, v)
+        return tau, aba(model, data, q, v, tau - damping * v, convention)
+
+    def f_default(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        tau = law(t, q, v)
         return tau, aba(model, data, q, v, tau - damping * v)
+
+    return f if world else f_default
+
+
+def hand_loop(
+    s: dict[str, Any], integrator: str, t_final: float, world: bool = True
+) -> Callable[[], np.ndarray]:
+    """The hand-written simulation; returns a function running it and giving the final (q, v)."""
+    robot = s["robot"]
+    model = robot.model
+    nq, nv = robot.nq, robot.nv
+    integrate = pin.integrate
+    f = hand_dynamics(s, world)
+    n = round(t_final / DT)
+    h, half, sixth, two = (np.full(nv, c) for c in (DT, DT / 2, DT / 6, 2.0))
+    q0, v0 = s["q0"], s["v0"]
 
     def run() -> np.ndarray:
         Q = np.empty((n + 1, nq))
@@ -232,6 +262,15 @@ def variants_of(s: dict[str, Any], integrator: str, t_final: float) -> list[Vari
     """hand loop, simulate (the public controller), and simulate given the hand law."""
     robot = s["robot"]
     out = [Variant("hand loop", hand_loop(s, integrator, t_final), lambda _: ())]
+    if s["law"] != "computed torque":
+        out.append(
+            Variant(
+                "hand loop, default aba",
+                hand_loop(s, integrator, t_final, world=False),
+                lambda _: (),
+                note="pin.aba in its default (LOCAL) convention",
+            )
+        )
     if s["law"] == "no torque":
         public = None
     elif s["law"] == "PD + gravity":
@@ -249,6 +288,70 @@ def variants_of(s: dict[str, Any], integrator: str, t_final: float) -> list[Vari
             )
         )
     return out
+
+
+def breakdown(bench: Benchmark) -> None:
+    """Where the time goes: one closed-loop evaluation of the Panda under PD + gravity, in its
+    parts, each part's ways timed side by side (per call, short batches)."""
+    s = scenario("panda", "PD + gravity")
+    robot = s["robot"]
+    model, data = robot.model, robot.data
+    public = PDGravityCompensation(robot, s["offset"], s["kp"], s["kv"])
+    law = hand_law(s)
+    rng = np.random.default_rng(0)
+    states = [(s["q0"] + rng.uniform(-0.05, 0.05, robot.nq), rng.uniform(-0.5, 0.5, robot.nv))]
+    force = -np.diag(robot.force_elements.damping) * states[0][1]
+    block = np.tile(robot.aba(*states[0], force), (BLOCK, 1))
+    fast, deferred = closed_loop(robot, public, None, None, defer=True)
+    tested, _ = closed_loop(robot, public, None, None)
+    plain, _ = closed_loop(robot, law, None, None)
+    world, hypot = pin.Convention.WORLD, math.hypot
+    timing = (
+        None
+        if bench.tiny
+        else Settings(repeats=31 if bench.quick else 101, batch_ns=200_000, warmup_ns=2_000_000)
+    )
+
+    def both(f: Callable[..., tuple[np.ndarray, np.ndarray]]) -> Callable[..., np.ndarray]:
+        return lambda q, v: np.concatenate(f(0.0, q, v))
+
+    parts = {
+        "articulated-body algorithm": [
+            Variant("pin.aba, WORLD", lambda q, v: pin.aba(model, data, q, v, force, world), tuple),
+            Variant(
+                "pin.aba, default (LOCAL)", lambda q, v: pin.aba(model, data, q, v, force), tuple
+            ),
+        ],
+        "PD + gravity law": [
+            Variant("hand law", lambda q, v: law(0.0, q, v), tuple),
+            Variant("PDGravityCompensation()", lambda q, v: public(0.0, q, v), tuple),
+            Variant(
+                "PDGravityCompensation.unchecked", lambda q, v: public.unchecked(0.0, q, v), tuple
+            ),
+        ],
+        "range test of one acceleration": [
+            Variant(
+                "math.hypot(*a.tolist()) <= 1e100",
+                lambda a: np.array([float(hypot(*a.tolist()) <= 1e100)]),
+                lambda state: (block[0],),
+            ),
+            Variant(
+                f"block test of {BLOCK} samples (one product)",
+                lambda A: np.array([float(A.ravel().dot(A.ravel()) <= SQUARED_MAGNITUDE)]),
+                lambda state: (block,),
+                note=f"divide by {BLOCK} for one sample's share",
+            ),
+        ],
+        "closed-loop evaluation": [
+            Variant("hand loop's f", both(hand_dynamics(s)), tuple),
+            Variant("simulate, PDGravityCompensation, test deferred", both(fast), tuple),
+            Variant("simulate, PDGravityCompensation, tested", both(tested), tuple),
+            Variant("simulate, hand law (read-only q, v, output test)", both(plain), tuple),
+        ],
+    }
+    assert deferred
+    for part, variants in parts.items():
+        bench.case("where the time goes", part, variants, states, settings=timing, robot="panda")
 
 
 def settings(quick: bool) -> Settings:
@@ -291,8 +394,9 @@ def run(bench: Benchmark, robots: Sequence[str] = ("panda", "planar_2r_point_mas
                 f"{name}, {law}",
                 variants,
                 [()],
-                # the falling arm is chaotic: MuJoCo's rounding differs by 1e-8 after 2 s
-                rtol=1e-6 if peers else harness.RTOL,
+                # the falling arm is chaotic: MuJoCo's rounding (and aba's other convention)
+                # differs by 1e-8 after 2 s
+                rtol=1e-6 if law == "no torque" else harness.RTOL,
                 law=law,
                 robot=name,
                 nv=s["robot"].nv,
@@ -303,10 +407,9 @@ def run(bench: Benchmark, robots: Sequence[str] = ("panda", "planar_2r_point_mas
             _rates(case, steps, t_final)
             if name != "panda" or law == "computed torque":
                 continue
-            which = "simulate" if law == "no torque" else "simulate, hand law"
             bench.target(
                 f"simulate ÷ hand loop, Panda, {law}, {integrator}",
-                harness.find_variant(case, which)["ratio"],
+                harness.find_variant(case, "simulate")["ratio"],
                 "<=",
                 RATIO_TARGET,
                 family=f"simulate ÷ hand loop, Panda (≤ {RATIO_TARGET:g}×)",
@@ -347,6 +450,8 @@ def run(bench: Benchmark, robots: Sequence[str] = ("panda", "planar_2r_point_mas
                 simulated_s=t_final,
             )
             _rates(case, steps, t_final)
+        if "panda" in robots:
+            breakdown(bench)
     bench.notes.append(
         "Each timed call is one whole simulation of "
         f"{t_final:g} s at dt = {DT * 1e3:g} ms ({steps} steps); median over the rounds. "
@@ -368,11 +473,12 @@ def report(data: dict[str, Any]) -> str:
     )
     rows = []
     for case in data["cases"]:
-        if case["group"] == "limits policies":
+        if case["group"] not in INTEGRATORS:
             continue
         hand = harness.find_variant(case, "hand loop")
         sim = harness.find_variant(case, "simulate")
-        own = next((v for v in case["variants"] if v["name"] == "simulate, hand law"), None)
+        own = _variant(case, "simulate, hand law")
+        default = _variant(case, "hand loop, default aba")
         rows.append(
             [
                 f"`{case['robot']}`",
@@ -382,6 +488,7 @@ def report(data: dict[str, Any]) -> str:
                 fmt(sim["median_ns"] / case["steps"]),
                 ratio(sim["ratio"]),
                 "—" if own is None else ratio(own["ratio"]),
+                "—" if default is None else ratio(default["ratio"]),
                 f"{sim['real_time_factor']:.0f}×",
                 f"{hand['real_time_factor']:.0f}×",
             ]
@@ -396,11 +503,12 @@ def report(data: dict[str, Any]) -> str:
                 "simulate / step",
                 "simulate ÷ hand",
                 "simulate (hand law) ÷ hand",
+                "hand (default aba) ÷ hand",
                 "simulate RTF",
                 "hand RTF",
             ],
             rows,
-            "lllrrrrrr",
+            "lllrrrrrrr",
         )
     )
     falling = next(
@@ -448,8 +556,37 @@ def report(data: dict[str, Any]) -> str:
                 "lrr",
             )
         )
+    parts = [c for c in data["cases"] if c["group"] == "where the time goes"]
+    if parts:
+        out.append(
+            "\nWhere the time goes: one closed-loop evaluation of the Panda under PD + gravity, "
+            "in its parts (per call, median over interleaved rounds, each part's ways side by "
+            "side):\n"
+        )
+        out.append(
+            harness.markdown_table(
+                ["part", "way", "per call", "÷ first"],
+                [
+                    [c["subject"], v["name"], _per_call(v), ratio(v["ratio"])]
+                    for c in parts
+                    for v in c["variants"]
+                ],
+                "llrr",
+            )
+        )
     out.append(harness.targets_section(data, _statements(data), over="cases"))
     return "\n".join(out)
+
+
+def _per_call(variant: dict[str, Any]) -> str:
+    text = harness.fmt_ns(variant["median_ns"])
+    if variant["name"].startswith("block test"):
+        return f"{text} ({harness.fmt_ns(variant['median_ns'] / BLOCK)} per sample)"
+    return text
+
+
+def _variant(case: dict[str, Any], name: str) -> dict[str, Any] | None:
+    return next((v for v in case["variants"] if v["name"] == name), None)
 
 
 def _statements(data: dict[str, Any]) -> list[str]:
@@ -474,19 +611,23 @@ def _statements(data: dict[str, Any]) -> list[str]:
         own = harness.find_variant(case, "simulate, hand law")
         extra = (sim["median_ns"] - own["median_ns"]) / case["steps"]
         lines.append(
-            f"- PD + gravity, {case['group']}: simulate given the hand loop's own law takes "
-            f"{own['ratio']:.2f}× the hand loop; `PDGravityCompensation` instead of the bare law "
-            f"costs {fmt(extra)} more per step (its input checks and its reference, per "
-            "evaluation)."
+            f"- PD + gravity, {case['group']}: simulate with `PDGravityCompensation` takes "
+            f"{sim['ratio']:.2f}× the hand loop, given the hand loop's own law as a plain "
+            f"function {own['ratio']:.2f}× ({fmt(abs(extra))} per step "
+            f"{'less' if extra < 0 else 'more'} with the public controller: its unchecked entry "
+            "skips the read-only flags and the output test a plain function gets)."
         )
     lines.append(
-        "- What simulate does per evaluation beyond the hand loop: it makes q and v read-only "
-        "for the controller (two `setflags`), tests the controller's output type and shape and "
-        "the acceleration's finiteness (one `math.hypot`), and goes through the integrator's "
-        "step function; after the run, one vectorised pass over the samples for the limits. "
-        "Tip positions and energies are not computed unless read. The absolute rates depend "
-        "on the machine's load (the load averages above): the hand loop's own real-time factor "
-        "is the ceiling of any Python loop of these calls in the same run."
+        "- What simulate does per evaluation beyond the hand loop: it calls a pinarm controller "
+        "through its `unchecked` entry (no input checks, no read-only flags, no output test; "
+        "a plain function gets read-only q and v, two `setflags`, and its output tested), "
+        "range-tests the acceleration (one `math.hypot`; under semi-implicit Euler with "
+        "pinarm's own code, one product per block of 256 samples instead), and goes through "
+        "the integrator's step function; after the run, one vectorised pass over the samples "
+        "for the limits. Tip positions and energies are not computed unless read. The "
+        "absolute rates depend on the machine's load (the load averages above): the hand "
+        "loop's own real-time factor is the ceiling of any Python loop of these calls in the "
+        "same run."
     )
     return lines
 

@@ -6,10 +6,16 @@ the actuation matrix S (nv × nu) and an optional external generalized force d. 
 any callable ``controller(t, q, v) -> tau`` (:class:`pinarm.control.base.Controller`); the
 simulator knows nothing else about it.
 
-The inner loop calls Pinocchio directly on the plant's model and data: inputs are checked once
-before it, the controller's output by a type-and-shape test per call, and divergence by one
-range test of the acceleration per evaluation (``math.hypot(*a.tolist()) <= MAGNITUDE``). The
-controller gets read-only q and v; any exception it raises stops the run with a SimulationError
+The inner loop calls Pinocchio directly on the plant's model and data (``pin.aba`` in its WORLD
+convention, as ``Robot.aba`` and ``abaInParallel``: simulate and simulate_batch agree bit for
+bit): inputs are checked once before it. A controller with an ``unchecked`` entry
+(:class:`pinarm.control.UncheckedController`, every joint-space controller of pinarm) is called
+through it, since the loop's states are float64, finite and of the right shapes by construction;
+any other callable gets read-only q and v and its output is tested for type and shape. Divergence
+is one range test of each acceleration (``math.hypot(*a.tolist()) <= MAGNITUDE``); under
+semi-implicit Euler with pinarm's own code only, it is deferred to one product per block of
+recorded samples, and a block that fails is run again with the per-evaluation test, so that the
+error is the same. Any exception the controller raises stops the run with a SimulationError
 chained to it. The URDF limits are checked after the run in one vectorised pass (or per step
 with ``limits="stop"``, :mod:`pinarm.sim.limits`), and the Trajectory computes its tip positions
 and energies only when they are first read.
@@ -135,7 +141,9 @@ def simulate(
     Args:
         robot: the robot; the controller's model when ``plant`` is given.
         controller: ``controller(t, q, v) -> tau`` [N m, N], shape (nu,); None for zero torque.
-            It receives read-only q and v.
+            Called through its ``unchecked`` entry when it has one
+            (:class:`pinarm.control.UncheckedController`); any other callable receives
+            read-only q and v.
         q0: initial configuration [rad, m], shape (nq,).
         v0: initial velocity [rad/s, m/s], shape (nv,).
         t_final: duration [s], >= 0 (t_final = 0 gives the initial sample only).
@@ -172,7 +180,8 @@ def simulate(
             M(q), then chained to a SingularityError), the controller or the disturbance
             raised an exception (chained to it), or with ``limits="stop"`` a limit was
             exceeded; it says when (t) and where (q, v) — an RK4 stage state if it happened
-            inside a step — and carries the partial trajectory up to the last sample reached.
+            inside a step —, why (``kind``: ``"diverged"``, ``"raised"`` or ``"limit"``) and
+            carries the partial trajectory up to the last sample reached.
     """
     plant = plant_of(robot, plant)
     nq, nv, nu = plant.nq, plant.nv, plant.nu
