@@ -442,15 +442,26 @@ def test_the_memory_budget_is_an_argument() -> None:
 
 
 # ------------------------------------------------ unchecked controllers, deferred range test
-def same_failure(run) -> None:
-    """The SimulationError of ``run(law)`` with a pinarm controller (its unchecked entry, the
-    range test deferred to blocks of samples under semi-implicit Euler) equals the one with the
-    same law as a plain function (checked at every evaluation): time, state, reason, kind,
-    cause and partial trajectory, bit for bit."""
+def same_failure(
+    r: pinarm.Robot, law: object, q0: object, t_final: float, dt: float
+) -> SimulationError:
+    """The SimulationError with a pinarm controller (its unchecked entry, the range test
+    deferred to blocks of samples under semi-implicit Euler) equals the one with the same law
+    as a plain function (tested at every evaluation): time, state, reason, kind, cause and
+    partial trajectory, bit for bit. Returns the first."""
     errors = []
-    for wrap in (lambda law: law, lambda law: lambda t, q, v: law(t, q, v)):
+    for controller in (law, lambda t, q, v: law(t, q, v)):  # type: ignore[operator]
         with pytest.raises(SimulationError) as info:
-            run(wrap)
+            simulate(
+                r,
+                controller,
+                q0,
+                np.zeros(r.nv),
+                t_final,
+                dt,
+                "semi_implicit_euler",
+                limits="ignore",
+            )
         errors.append(info.value)
     fast, plain = errors
     assert (fast.t, fast.reason, fast.kind) == (plain.t, plain.reason, plain.kind)
@@ -460,6 +471,7 @@ def same_failure(run) -> None:
         np.testing.assert_array_equal(
             getattr(fast.trajectory, name), getattr(plain.trajectory, name)
         )
+    return fast
 
 
 @pytest.mark.parametrize(("t_final", "kp", "kv"), [(0.4, 1e8, 10.0), (5.0, 3500.0, 1e-4)])
@@ -469,27 +481,11 @@ def test_a_deferred_divergence_is_reported_as_when_tested_per_evaluation(
     """Euler at 10 ms, unstable: the overflow at once (first block of samples), or at 2.83 s
     (the second block of 256)."""
     r = robot("planar_2r_point_mass")
-    law = PD(r, [0.5, 0.5], kp, kv)
-
-    def run(wrap):
-        simulate(
-            r,
-            wrap(law),
-            [0.0, 0.0],
-            [0.0, 0.0],
-            t_final,
-            1e-2,
-            "semi_implicit_euler",
-            limits="ignore",
-        )
-
-    same_failure(run)
-    with pytest.raises(SimulationError) as info:
-        run(lambda law: law)
-    assert info.value.kind == "diverged" and info.value.diverged
-    assert info.value.t == pytest.approx(0.05 if kp > 1e4 else 2.83)
-    assert np.isnan(info.value.trajectory.a[-1]).all()
-    assert np.isfinite(info.value.trajectory.a[:-1]).all()
+    error = same_failure(r, PD(r, [0.5, 0.5], kp, kv), [0.0, 0.0], t_final, 1e-2)
+    assert error.kind == "diverged" and error.diverged
+    assert error.t == pytest.approx(0.05 if kp > 1e4 else 2.83)
+    assert np.isnan(error.trajectory.a[-1]).all()
+    assert np.isfinite(error.trajectory.a[:-1]).all()
 
 
 class NaNRefusing(PD):
@@ -505,51 +501,31 @@ def test_a_controller_raising_on_the_diverged_state_is_reported_as_divergence() 
     """Past an undetected divergence the untested pass hands NaN to the controller, which
     raises: the run is still a divergence at the first bad sample, not the controller's error."""
     r = robot("planar_2r_point_mass")
-    law = NaNRefusing(r, [0.5, 0.5], 1e8, 10.0)
-
-    def run(wrap):
-        simulate(r, wrap(law), [0.0, 0.0], [0.0, 0.0], 0.4, 1e-2, "semi_implicit_euler")
-
-    same_failure(run)
-    with pytest.raises(SimulationError) as info:
-        run(lambda law: law)
-    assert info.value.kind == "diverged" and info.value.__cause__ is None
+    error = same_failure(r, NaNRefusing(r, [0.5, 0.5], 1e8, 10.0), [0.0, 0.0], 0.4, 1e-2)
+    assert error.kind == "diverged" and error.__cause__ is None
 
 
 def test_a_deferred_singularity_is_chained_as_when_tested() -> None:
     r = robot("spherical_pendulum")  # M is singular at θ = 0
-    law = PD(r, r.configuration("hanging"), 1.0, 1.0)
+    hanging = r.configuration("hanging")
+    error = same_failure(r, PD(r, hanging, 1.0, 1.0), hanging, 1.0, 1e-3)
+    assert isinstance(error.__cause__, SingularityError) and error.diverged
 
-    def run(wrap):
-        simulate(
-            r, wrap(law), r.configuration("hanging"), [0.0, 0.0], 1.0, 1e-3, "semi_implicit_euler"
-        )
 
-    same_failure(run)
-    with pytest.raises(SimulationError) as info:
-        run(lambda law: law)
-    assert isinstance(info.value.__cause__, SingularityError) and info.value.diverged
+class Failing(PD):
+    """A PD whose unchecked entry raises from t = 0.3 s on, on finite states."""
+
+    def unchecked(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        if t > 0.3:
+            raise KeyError("gain table")
+        return super().unchecked(t, q, v)
 
 
 def test_a_controller_error_on_a_finite_state_stays_the_controllers() -> None:
     r = robot("planar_2r_point_mass")
-
-    class Failing(PD):
-        def unchecked(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-            if t > 0.3:
-                raise KeyError("gain table")
-            return super().unchecked(t, q, v)
-
-    law = Failing(r, [0.5, 0.5], 100.0, 20.0)
-
-    def run(wrap):
-        simulate(r, wrap(law), [0.0, 0.0], [0.0, 0.0], 1.0, 1e-3, "semi_implicit_euler")
-
-    same_failure(run)
-    with pytest.raises(SimulationError) as info:
-        run(lambda law: law)
-    assert info.value.kind == "raised" and not info.value.diverged
-    assert isinstance(info.value.__cause__, KeyError)
+    error = same_failure(r, Failing(r, [0.5, 0.5], 100.0, 20.0), [0.0, 0.0], 1.0, 1e-3)
+    assert error.kind == "raised" and not error.diverged
+    assert isinstance(error.__cause__, KeyError)
 
 
 @pytest.mark.parametrize("integrator", ["semi_implicit_euler", "rk4"])
