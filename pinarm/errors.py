@@ -256,6 +256,7 @@ class SimulationError(PinarmError):
 
     @property
     def kind(self) -> str:
+        """Why the simulation stopped: ``"diverged"``, ``"raised"`` or ``"limit"``."""
         if self._kind is not None:
             return self._kind
         cause = self.__cause__
@@ -265,6 +266,7 @@ class SimulationError(PinarmError):
 
     @property
     def diverged(self) -> bool:
+        """True when the motion diverged (``kind == "diverged"``)."""
         return self.kind == "diverged"
 
 

@@ -3,7 +3,7 @@
 Every controller is a callable ``controller(t, q, v) -> tau``: time t [s], configuration q
 [rad or m], shape (nq,), velocity v [rad/s or m/s], shape (nv,), returning the actuator efforts
 tau [N m or N], shape (nu,). The simulator (:func:`pinarm.sim.simulate`) knows only this
-protocol.
+protocol and its optional entries below.
 
 Batched form: a controller may also have a method ``batch(t, Q, V) -> TAU`` (the
 :class:`BatchController` protocol), the same law for N states at the same time t: Q of shape
