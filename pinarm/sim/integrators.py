@@ -143,6 +143,6 @@ def time_grid(
             "use a longer dt, a shorter t_final, or raise max_memory",
         )
     n_steps = math.ceil(ratio - 1e-9) if t_final > 0 else 0
-    times = [k * dt for k in range(n_steps)]
+    times = (np.arange(n_steps) * dt).tolist()  # k * dt, bitwise, at a tenth of the cost
     times.append(t_final)
     return times
