@@ -332,12 +332,12 @@ def breakdown(bench: Benchmark) -> None:
         "range test of one acceleration": [
             Variant(
                 "math.hypot(*a.tolist()) <= 1e100",
-                lambda a: np.array([float(hypot(*a.tolist()) <= 1e100)]),
+                lambda a: float(hypot(*a.tolist()) <= 1e100),
                 lambda state: (block[0],),
             ),
             Variant(
                 f"block test of {BLOCK} samples (one product)",
-                lambda A: np.array([float(A.ravel().dot(A.ravel()) <= SQUARED_MAGNITUDE)]),
+                lambda A: float(A.ravel().dot(A.ravel()) <= SQUARED_MAGNITUDE),
                 lambda state: (block,),
                 note=f"divide by {BLOCK} for one sample's share",
             ),
