@@ -48,7 +48,8 @@ def semi_implicit_euler(model: pin.Model, h: float, integrate: Integrate = pin.i
 
     def step(dynamics: Dynamics, t: float, q: np.ndarray, v: np.ndarray) -> StepResult:
         tau, a = dynamics(t, q, v)
-        v_next = v + hv * a
+        v_next = hv * a
+        v_next += v  # v + h a, bitwise, without a second temporary
         return integrate(model, q, hv * v_next), v_next, tau, a
 
     return step
@@ -64,16 +65,30 @@ def rk4(model: pin.Model, h: float, integrate: Integrate = pin.integrate) -> Ste
     two = np.full(n, 2.0)
 
     def step(dynamics: Dynamics, t: float, q: np.ndarray, v: np.ndarray) -> StepResult:
+        # x += y on a fresh temporary is bitwise y + x: the textbook sums, fewer temporaries
         tau, a1 = dynamics(t, q, v)
-        v2 = v + half * a1
+        v2 = half * a1
+        v2 += v
         _, a2 = dynamics(t + half_h, integrate(model, q, half * v), v2)
-        v3 = v + half * a2
+        v3 = half * a2
+        v3 += v
         _, a3 = dynamics(t + half_h, integrate(model, q, half * v2), v3)
-        v4 = v + full * a3
+        v4 = full * a3
+        v4 += v
         _, a4 = dynamics(t + h, integrate(model, q, full * v3), v4)
-        q_next = integrate(model, q, sixth * (v + two * (v2 + v3) + v4))
-        v_next = v + sixth * (a1 + two * (a2 + a3) + a4)
-        return q_next, v_next, tau, a1
+        dv = v2 + v3
+        dv *= two
+        dv += v
+        dv += v4
+        dv *= sixth
+        q_next = integrate(model, q, dv)
+        da = a2 + a3
+        da *= two
+        da += a1
+        da += a4
+        da *= sixth
+        da += v
+        return q_next, da, tau, a1
 
     return step
 

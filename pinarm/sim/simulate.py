@@ -449,7 +449,8 @@ def closed_loop(
         ):
             tau = _effort(tau, nu, t, joints)
         if minus_damping is not None:
-            force = tau + minus_damping(v)
+            force = minus_damping(v)
+            force += tau  # tau − D v, bitwise, without a second temporary
         else:
             force = tau if fe is None else tau - fe(q, v)
         a = aba(model, data, q, v, force, world)
