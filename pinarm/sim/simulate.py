@@ -6,10 +6,16 @@ the actuation matrix S (nv × nu) and an optional external generalized force d. 
 any callable ``controller(t, q, v) -> tau`` (:class:`pinarm.control.base.Controller`); the
 simulator knows nothing else about it.
 
-The inner loop calls Pinocchio directly on the plant's model and data: inputs are checked once
-before it, the controller's output by a type-and-shape test per call, and divergence by one
-range test of the acceleration per evaluation (``math.hypot(*a.tolist()) <= MAGNITUDE``). The
-controller gets read-only q and v; any exception it raises stops the run with a SimulationError
+The inner loop calls Pinocchio directly on the plant's model and data (``pin.aba`` in its WORLD
+convention, as ``Robot.aba`` and ``abaInParallel``: simulate and simulate_batch agree bit for
+bit): inputs are checked once before it. A controller with an ``unchecked`` entry
+(:class:`pinarm.control.UncheckedController`, every joint-space controller of pinarm) is called
+through it, since the loop's states are float64, finite and of the right shapes by construction;
+any other callable gets read-only q and v and its output is tested for type and shape. Divergence
+is one range test of each acceleration (``math.hypot(*a.tolist()) <= MAGNITUDE``); under
+semi-implicit Euler with pinarm's own code only, it is deferred to one product per block of
+recorded samples, and a block that fails is run again with the per-evaluation test, so that the
+error is the same. Any exception the controller raises stops the run with a SimulationError
 chained to it. The URDF limits are checked after the run in one vectorised pass (or per step
 with ``limits="stop"``, :mod:`pinarm.sim.limits`), and the Trajectory computes its tip positions
 and energies only when they are first read.
@@ -28,20 +34,39 @@ from numpy.typing import ArrayLike, NDArray
 from pinarm.errors import InputError, SimulationError, SingularityError
 from pinarm.force_elements import force_function
 from pinarm.robot import Robot
-from pinarm.sim.integrators import MAX_MEMORY, Step, integrator_named, time_grid
+from pinarm.sim.integrators import (
+    MAX_MEMORY,
+    ONE_EVALUATION,
+    Dynamics,
+    Step,
+    integrator_named,
+    time_grid,
+)
 from pinarm.sim.limits import PlantLimits, effort_bounds, plant_limits, policy_named, warn
 from pinarm.sim.trajectory import Trajectory
 from pinarm.validation import FLOAT64, MAGNITUDE, describe, scalar, vector
+
+BLOCK = 256
+"""Samples per block whose accelerations :func:`simulate` range-tests at once (when the
+integrator evaluates once per step and the closed loop is pinarm's and Pinocchio's code)."""
+SQUARED_MAGNITUDE = MAGNITUDE**2
 
 if TYPE_CHECKING:
     from pinarm.control.base import Controller
 
 
 class _DivergedError(Exception):
-    """Raised inside the loop; :func:`simulate` turns it into a SimulationError."""
+    """Raised inside the loop; :func:`simulate` turns it into a SimulationError of this
+    ``kind`` (``"diverged"``, or ``"raised"`` for an exception of user code)."""
 
     def __init__(
-        self, t: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray | None, reason: str
+        self,
+        t: float,
+        q: np.ndarray,
+        v: np.ndarray,
+        tau: np.ndarray | None,
+        reason: str,
+        kind: str = "diverged",
     ) -> None:
         super().__init__(reason)
         self.t = t
@@ -49,6 +74,8 @@ class _DivergedError(Exception):
         self.v = np.array(v)
         self.tau = tau
         self.reason = reason
+        self.kind = kind
+        self.sample = -1  # the sample whose step (or evaluation) failed, set by the loop
 
 
 def _diagnose(
@@ -114,7 +141,9 @@ def simulate(
     Args:
         robot: the robot; the controller's model when ``plant`` is given.
         controller: ``controller(t, q, v) -> tau`` [N m, N], shape (nu,); None for zero torque.
-            It receives read-only q and v.
+            Called through its ``unchecked`` entry when it has one
+            (:class:`pinarm.control.UncheckedController`); any other callable receives
+            read-only q and v.
         q0: initial configuration [rad, m], shape (nq,).
         v0: initial velocity [rad/s, m/s], shape (nv,).
         t_final: duration [s], >= 0 (t_final = 0 gives the initial sample only).
@@ -151,7 +180,8 @@ def simulate(
             M(q), then chained to a SingularityError), the controller or the disturbance
             raised an exception (chained to it), or with ``limits="stop"`` a limit was
             exceeded; it says when (t) and where (q, v) — an RK4 stage state if it happened
-            inside a step — and carries the partial trajectory up to the last sample reached.
+            inside a step —, why (``kind``: ``"diverged"``, ``"raised"`` or ``"limit"``) and
+            carries the partial trajectory up to the last sample reached.
     """
     plant = plant_of(robot, plant)
     nq, nv, nu = plant.nq, plant.nv, plant.nu
@@ -171,63 +201,108 @@ def simulate(
     t_final, dt, make_step, policy, bounds, max_memory = run
     control = None if controller is None else control_of(controller, nu)
     times = time_grid(t_final, dt, 8 * (nq + 2 * nv + nu + 5), max_memory)
-    dynamics = closed_loop(plant, control, bounds, disturbance)
     checks = plant_limits(plant)
     monitor = checks.exceeded if policy == "stop" else None
+    # One evaluation per step records every acceleration: their range test can wait for a
+    # block of samples (one product for all), and a block that fails is run again tested.
+    dynamics, deferred = closed_loop(
+        plant, control, bounds, disturbance, defer=monitor is None and make_step in ONE_EVALUATION
+    )
+    exact = closed_loop(plant, control, bounds, disturbance)[0] if deferred else dynamics
 
     n = len(times)
+    grid = np.arange(n) * dt  # the times as an array, bitwise: k * dt, then t_final
+    grid[-1] = times[-1]
     Q = np.empty((n, nq))
     V = np.empty((n, nv))
     A = np.full((n, nv), np.nan)
     TAU = np.full((n, nu), np.nan)
+    # with no controller and no per-step monitor every effort is zero: written once, not per step
+    store_tau = control is not None or monitor is not None
     q.flags.writeable = False
     v.flags.writeable = False
     Q[0] = q
     V[0] = v
     n_steps = n - 1
     chunk = max(1, n_steps // 200) if progress else max(1, n_steps)
+    if deferred:
+        chunk = min(chunk, BLOCK)
     bar = _Bar(n_steps) if progress else None
     # Every step but the last has length dt; the last one ends exactly at t_final.
     step = make_step(model, dt)
+    last = make_step(model, times[-1] - times[-2]) if n_steps else step
     final = n_steps - 1
+
+    def advance(
+        dynamics: Dynamics, start: int, stop: int, q: np.ndarray, v: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, int]:
+        """Steps start..stop-1 from the state of sample start, recorded; returns the state
+        reached and the sample at which a limit was exceeded (limits="stop"), or -1."""
+        k = start
+        try:
+            for k in range(start, stop):
+                q, v, tau, a = (last if k == final else step)(dynamics, times[k], q, v)
+                if store_tau:
+                    TAU[k] = tau
+                A[k] = a
+                Q[k + 1] = q
+                V[k + 1] = v
+                if monitor is not None and monitor(q, v, tau):
+                    return q, v, k + 1
+        except _DivergedError as exc:
+            exc.sample = k
+            raise
+        return q, v, -1
+
     k = 0
     stopped = -1  # with limits="stop": the sample at which a limit was exceeded
     try:
         if monitor is not None and monitor(q, v, TAU[0]):
             stopped = 0
         else:
+            if not store_tau:
+                TAU[:] = 0.0
             for start in range(0, n_steps, chunk):
                 stop = min(start + chunk, n_steps)
-                for k in range(start, stop):
-                    if k == final:
-                        step = make_step(model, times[-1] - times[-2])
-                    q, v, tau, a = step(dynamics, times[k], q, v)
-                    TAU[k] = tau
-                    A[k] = a
-                    Q[k + 1] = q
-                    V[k + 1] = v
-                    if monitor is not None and monitor(q, v, tau):
-                        stopped = k + 1
-                        break
+                if not deferred:
+                    q, v, stopped = advance(dynamics, start, stop, q, v)
+                else:
+                    # past an undetected divergence the untested pass meets NaN and inf:
+                    # silently, the tested run again says what happened
+                    with np.errstate(all="ignore"):
+                        try:
+                            q, v, stopped = advance(dynamics, start, stop, q, v)
+                            tested = A[start:stop].ravel()
+                        except _DivergedError as exc:  # the controller raised: on a bad state?
+                            tested = A[start : exc.sample].ravel()
+                            if tested.dot(tested) <= SQUARED_MAGNITUDE:
+                                raise
+                        in_range = tested.dot(tested) <= SQUARED_MAGNITUDE
+                    if not in_range:  # run the block again, tested
+                        q, v = np.array(Q[start]), np.array(V[start])
+                        q, v, stopped = advance(exact, start, stop, q, v)
                 if bar is not None:
                     bar.advance(stop - start)
                 if stopped >= 0:
                     break
             if stopped < 0:
                 k = n_steps
-                TAU[k], A[k] = dynamics(times[k], q, v)
+                TAU[k], A[k] = exact(times[k], q, v)
                 if monitor is not None and monitor(q, v, TAU[k]):
                     stopped = k
     except _DivergedError as exc:
-        if exc.tau is not None and exc.t == times[k]:
-            TAU[k] = exc.tau
-        partial = record_trajectory(plant, times[: k + 1], Q, V, A, TAU, checks)
-        raise SimulationError(exc.reason, exc.t, exc.q, exc.v, partial) from exc.__cause__
+        if exc.sample >= 0:
+            k = exc.sample
+        # the failed sample's efforts: known if it failed at its own state, not in a stage
+        TAU[k] = exc.tau if exc.tau is not None and exc.t == times[k] else np.nan
+        A[k] = np.nan
+        partial = record_trajectory(plant, grid[: k + 1], Q, V, A, TAU, checks)
+        raise SimulationError(exc.reason, exc.t, exc.q, exc.v, partial, exc.kind) from exc.__cause__
     finally:
         if bar is not None:
             bar.stop()
     if stopped >= 0:
-        partial = record_trajectory(plant, times[: stopped + 1], Q, V, A, TAU, checks)
+        partial = record_trajectory(plant, grid[: stopped + 1], Q, V, A, TAU, checks)
         first = partial.limit_violations[0]
         j = int(np.searchsorted(partial.t, first.time))
         raise SimulationError(
@@ -236,8 +311,9 @@ def simulate(
             partial.q[j].copy(),
             partial.v[j].copy(),
             partial,
+            "limit",
         )
-    trajectory = record_trajectory(plant, times, Q, V, A, TAU, checks)
+    trajectory = record_trajectory(plant, grid, Q, V, A, TAU, checks)
     if policy != "ignore":
         warn(trajectory.limit_violations, stacklevel=2)
     return trajectory
@@ -248,19 +324,32 @@ def closed_loop(
     control: Callable[[float, np.ndarray, np.ndarray], Any] | None,
     bounds: np.ndarray | None,
     disturbance: Callable[[float, np.ndarray, np.ndarray], Any] | None,
-) -> Callable[[float, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    defer: bool = False,
+) -> tuple[Dynamics, bool]:
     """``dynamics(t, q, v) -> (tau, a)``: the controller's (saturated) efforts and the plant's
-    acceleration, the function the integrators step (:mod:`pinarm.sim.integrators`).
+    acceleration, the function the integrators step (:mod:`pinarm.sim.integrators`), and
+    whether it leaves out the range test of the acceleration.
 
-    The controller receives q and v made read-only; any exception it (or the disturbance)
-    raises, and a non-finite acceleration, stop the loop with a ``_DivergedError`` that
-    :func:`simulate` turns into a SimulationError. The variant returned does only the work
-    its arguments need: without a controller, saturation or disturbance it is one
+    A controller with an ``unchecked`` entry (:class:`pinarm.control.UncheckedController`) is
+    called through it: the states are float64, finite and of the right shapes by construction,
+    and such a controller neither writes them nor returns anything but float64 efforts of shape
+    (nu,). Any other callable receives q and v made read-only and its output is checked. Any
+    exception the controller (or the disturbance) raises, and a non-finite acceleration, stop
+    the loop with a ``_DivergedError`` that :func:`simulate` turns into a SimulationError. The
+    acceleration is Pinocchio's articulated-body algorithm in its WORLD convention (as
+    ``Robot.aba`` and ``abaInParallel``). The variant returned does only the work its
+    arguments need: without a controller, saturation or disturbance it is one
     articulated-body call.
+
+    With ``defer``, the variants that evaluate only Pinocchio's and pinarm's code (no
+    controller, or a controller's ``unchecked`` entry; no saturation, no disturbance, fully
+    actuated) leave out the per-evaluation range test; the caller must then test every
+    acceleration they return (:func:`simulate` tests each block of recorded samples at once and
+    replays a block that fails with the test on). Every other variant tests each evaluation.
     """
     nv, nu = plant.nv, plant.nu
     model, data = plant.model, plant.data
-    aba = pin.aba
+    aba, world = pin.aba, pin.Convention.WORLD
     S = np.array(plant.S)
     fully_actuated = plant.fully_actuated
     fe = force_function(plant.force_elements)
@@ -273,11 +362,15 @@ def closed_loop(
     zero.flags.writeable = False
     rest = np.zeros(nv)
     rest.flags.writeable = False
+    law = getattr(control, "unchecked", None)
+    guarded = not callable(law)
+    if guarded:
+        law = control
+    check = not defer or (control is not None and guarded)  # passive and lean's range test
 
-    # −f_e(q, v); as one elementwise product when the force elements are a diagonal damping
+    # −f_e(q, v) as one elementwise product when the force elements are a diagonal damping
     # (the URDF's <dynamics damping>): bitwise −(D v), without the general call.
     minus_damping = None
-    minus_fe = None
     if fe is not None:
         elements = plant.force_elements
         diagonal = np.diag(elements.damping)
@@ -288,35 +381,33 @@ def closed_loop(
         ):
             minus_damping = (-diagonal).__mul__
 
-            def minus_fe(q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
-                return minus_damping(v)
-        else:
-
-            def minus_fe(q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
-                return -fe(q, v)
-
     def passive(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Zero efforts: the plant's own motion."""
-        a = aba(model, data, q, v, rest if minus_fe is None else minus_fe(q, v))
-        if not hypot(*a.tolist()) <= bound:
-            raise _diagnose(t, q, v, zero, rest if minus_fe is None else minus_fe(q, v))
+        force = rest if fe is None else -fe(q, v)
+        a = aba(model, data, q, v, force, world)
+        if check and not hypot(*a.tolist()) <= bound:
+            raise _diagnose(t, q, v, zero, force)
         return zero, a
 
     def damped(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``passive`` for a diagonal damping only (one product, no call)."""
-        a = aba(model, data, q, v, minus_damping(v))  # type: ignore[misc]
-        if not hypot(*a.tolist()) <= bound:
-            raise _diagnose(t, q, v, zero, minus_damping(v))  # type: ignore[misc]
+        force = minus_damping(v)  # type: ignore[misc]
+        a = aba(model, data, q, v, force, world)
+        if check and not hypot(*a.tolist()) <= bound:
+            raise _diagnose(t, q, v, zero, force)
         return zero, a
 
     def efforts(t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
-        q.setflags(write=False)
-        v.setflags(write=False)
+        if guarded:
+            q.setflags(write=False)
+            v.setflags(write=False)
         try:
-            tau = control(t, q, v)  # type: ignore[misc]
+            tau = law(t, q, v)  # type: ignore[misc]
         except Exception as exc:
-            raise _DivergedError(t, q, v, None, raised("controller", exc)) from exc
-        if type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u:
+            raise _DivergedError(t, q, v, None, raised("controller", exc), "raised") from exc
+        if guarded and (
+            type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u
+        ):
             tau = _effort(tau, nu, t, joints)
         return tau
 
@@ -334,36 +425,45 @@ def closed_loop(
             try:
                 d = disturbance(t, q, v)
             except Exception as exc:
-                raise _DivergedError(t, q, v, tau, raised("disturbance", exc)) from exc
+                raise _DivergedError(t, q, v, tau, raised("disturbance", exc), "raised") from exc
             if type(d) is not np.ndarray or d.dtype is not FLOAT64 or d.shape != shape_v:
                 d = vector(d, nv, "disturbance")
             force = force + d
-        a = aba(model, data, q, v, force)
+        a = aba(model, data, q, v, force, world)
         if not hypot(*a.tolist()) <= bound:
             raise _diagnose(t, q, v, tau, force)
         return tau, a
 
     def lean(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``general`` without saturation and disturbance, fully actuated (the common case)."""
-        q.setflags(write=False)
-        v.setflags(write=False)
+        """``general`` without saturation and disturbance, fully actuated (the common case),
+        ``efforts`` inlined."""
+        if guarded:
+            q.setflags(write=False)
+            v.setflags(write=False)
         try:
-            tau = control(t, q, v)  # type: ignore[misc]
+            tau = law(t, q, v)  # type: ignore[misc]
         except Exception as exc:
-            raise _DivergedError(t, q, v, None, raised("controller", exc)) from exc
-        if type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u:
+            raise _DivergedError(t, q, v, None, raised("controller", exc), "raised") from exc
+        if guarded and (
+            type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != shape_u
+        ):
             tau = _effort(tau, nu, t, joints)
-        a = aba(model, data, q, v, tau if minus_fe is None else tau + minus_fe(q, v))
-        if not hypot(*a.tolist()) <= bound:
-            raise _diagnose(t, q, v, tau, tau if minus_fe is None else tau + minus_fe(q, v))
+        if minus_damping is not None:
+            force = minus_damping(v)
+            force += tau  # tau − D v, bitwise, without a second temporary
+        else:
+            force = tau if fe is None else tau - fe(q, v)
+        a = aba(model, data, q, v, force, world)
+        if check and not hypot(*a.tolist()) <= bound:
+            raise _diagnose(t, q, v, tau, force)
         return tau, a
 
     if bounds is None and disturbance is None:
         if control is None:
-            return passive if minus_damping is None else damped
+            return (passive if minus_damping is None else damped), not check
         if fully_actuated:
-            return lean
-    return general
+            return lean, not check
+    return general, False
 
 
 class RunSettings(NamedTuple):
@@ -451,7 +551,7 @@ def control_of(controller: Any, nu: int) -> Callable[[float, np.ndarray, np.ndar
 
 def record_trajectory(
     robot: Robot,
-    times: list[float],
+    times: list[float] | np.ndarray,
     Q: np.ndarray,
     V: np.ndarray,
     A: np.ndarray,
