@@ -42,6 +42,7 @@ records are in :attr:`BatchTrajectory.limit_violations`, whatever the policy.
 
 from __future__ import annotations
 
+import bisect
 import functools
 import warnings
 from collections.abc import Callable
@@ -55,7 +56,7 @@ from numpy.typing import ArrayLike, NDArray
 from pinarm.errors import InputError, LimitWarning, SimulationError, SingularityError
 from pinarm.parallel import check_normalized
 from pinarm.robot import Robot
-from pinarm.sim.integrators import MAX_MEMORY, time_grid
+from pinarm.sim.integrators import MAX_MEMORY, rk4, semi_implicit_euler, time_grid
 from pinarm.sim.limits import KINDS, LimitViolation, plant_limits
 from pinarm.sim.simulate import (
     RunSettings,
@@ -166,15 +167,101 @@ class _BatchFailureError(Exception):
         self.t, self.q, self.v, self.reason = t, q, v, reason
 
 
-def _add(model: pin.Model, Q: np.ndarray, D: np.ndarray) -> NDArray[np.float64]:
-    """Q ⊕ D = Q + D: the configuration update of vector-space joints (nq = nv)."""
-    return Q + D
-
-
-def _integrate_rows(model: pin.Model, Q: np.ndarray, D: np.ndarray) -> NDArray[np.float64]:
-    """Q ⊕ D row by row with ``pinocchio.integrate`` (nq ≠ nv)."""
+def _integrate_rows(model: pin.Model, Q: np.ndarray, D: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """Q ⊕ D row by row with ``pinocchio.integrate`` (nq ≠ nv), written into ``out``."""
     integrate = pin.integrate
-    return np.array([integrate(model, q, d) for q, d in zip(Q, D, strict=True)])
+    for i, (q, d) in enumerate(zip(Q, D, strict=True)):
+        out[i] = integrate(model, q, d)
+    return out
+
+
+# The batch forms of the steps of pinarm.sim.integrators: the same arithmetic in the same order
+# on all rows, written into preallocated arrays. ``dynamics(t, Q, V, TAU, A)`` writes the closed
+# loop's efforts and accelerations; ``advance(Q, D, out=)`` is Q ⊕ D; ``step(t, Q, V, TAU, A,
+# Q_next, V_next)`` writes TAU, A of the step's initial state and the next state.
+InPlaceStep = Callable[..., None]
+
+
+def _euler_in_place(
+    h: float,
+    dynamics: Callable[..., None],
+    advance: Callable[..., Any],
+    N: int,
+    nq: int,
+    nv: int,
+    nu: int,
+) -> InPlaceStep:
+    """Semi-implicit Euler of length h [s]: v⁺ = v + h a, q⁺ = q ⊕ h v⁺."""
+    D = np.empty((N, nv))
+
+    def step(
+        t: float,
+        Q: np.ndarray,
+        V: np.ndarray,
+        TAU: np.ndarray,
+        A: np.ndarray,
+        Q_next: np.ndarray,
+        V_next: np.ndarray,
+    ) -> None:
+        dynamics(t, Q, V, TAU, A)
+        np.add(V, np.multiply(h, A, out=D), out=V_next)
+        advance(Q, np.multiply(h, V_next, out=D), out=Q_next)
+
+    return step
+
+
+def _rk4_in_place(
+    h: float,
+    dynamics: Callable[..., None],
+    advance: Callable[..., Any],
+    N: int,
+    nq: int,
+    nv: int,
+    nu: int,
+) -> InPlaceStep:
+    """The classical Runge–Kutta step of length h [s], the controller at every stage."""
+    half = 0.5 * h
+    sixth = h / 6.0
+    D = np.empty((N, nv))
+    Q_stage = np.empty((N, nq))
+    TAU_stage = np.empty((N, nu))
+    V2, V3, V4, A2, A3, A4 = (np.empty((N, nv)) for _ in range(6))
+
+    def combine(x: np.ndarray, x2: np.ndarray, x3: np.ndarray, x4: np.ndarray) -> np.ndarray:
+        """D = h/6 (x + 2 (x2 + x3) + x4)."""
+        np.add(x2, x3, out=D)
+        np.multiply(2.0, D, out=D)
+        np.add(x, D, out=D)
+        np.add(D, x4, out=D)
+        return np.multiply(sixth, D, out=D)
+
+    def step(
+        t: float,
+        Q: np.ndarray,
+        V: np.ndarray,
+        TAU: np.ndarray,
+        A: np.ndarray,
+        Q_next: np.ndarray,
+        V_next: np.ndarray,
+    ) -> None:
+        dynamics(t, Q, V, TAU, A)
+        np.add(V, np.multiply(half, A, out=D), out=V2)
+        Q2 = advance(Q, np.multiply(half, V, out=D), out=Q_stage)
+        dynamics(t + half, Q2, V2, TAU_stage, A2)
+        np.add(V, np.multiply(half, A2, out=D), out=V3)
+        Q3 = advance(Q, np.multiply(half, V2, out=D), out=Q_stage)
+        dynamics(t + half, Q3, V3, TAU_stage, A3)
+        np.add(V, np.multiply(h, A3, out=D), out=V4)
+        Q4 = advance(Q, np.multiply(h, V3, out=D), out=Q_stage)
+        dynamics(t + h, Q4, V4, TAU_stage, A4)
+        advance(Q, combine(V, V2, V3, V4), out=Q_next)
+        np.add(V, combine(A, A2, A3, A4), out=V_next)
+
+    return step
+
+
+_IN_PLACE = {semi_implicit_euler: _euler_in_place, rk4: _rk4_in_place}
+"""The batch step of each integrator factory of :data:`pinarm.sim.integrators.INTEGRATORS`."""
 
 
 def _record_slots(record: Any, n: int) -> list[int]:
@@ -315,6 +402,9 @@ def simulate_batch(
     pending: dict[int, tuple[float, str, np.ndarray | None]] = {}
     stopping: dict[int, tuple[float, str, np.ndarray | None]] = {}
     dead = np.zeros(N, dtype=bool)
+    # copies that left the batch at sample k: their records from then on become NaN in the
+    # result (row -> (k, whether the efforts recorded at sample k stay))
+    masked: dict[int, tuple[int, bool]] = {}
 
     def fail(
         row: int, t: float, q: np.ndarray, v: np.ndarray, reason: str, tau: Any, cause: Any
@@ -326,16 +416,23 @@ def simulate_batch(
         if row not in pending and not dead[row]:
             pending[row] = (t, reason, tau)
 
-    def dynamics(t: float, Q: np.ndarray, V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The closed loop of every row at time t: TAU (N, nu) and A (N, nv)."""
+    forces = np.empty(shape_v)  # the generalized forces of the current evaluation
+
+    def dynamics(t: float, Q: np.ndarray, V: np.ndarray, TAU: np.ndarray, A: np.ndarray) -> None:
+        """The closed loop of every row at time t, written into TAU (N, nu) and A (N, nv)."""
+        Q, V = Q.view(), V.view()
         Q.flags.writeable = False
         V.flags.writeable = False
-        TAU = law(t, Q, V, fail)
-        if bounds is not None:
-            TAU = np.minimum(np.maximum(TAU, lower), bounds)
-        F = TAU if fully_actuated else TAU @ St
+        out = law(t, Q, V, fail)
+        if bounds is None:
+            np.copyto(TAU, out)
+        else:
+            np.minimum(np.maximum(out, lower, out=TAU), bounds, out=TAU)
+        F = TAU
+        if not fully_actuated:
+            F = np.matmul(TAU, St, out=forces)
         if fe is not None:
-            F = F - fe(Q, V)
+            F = np.subtract(F, fe(Q, V), out=forces)
         if disturbance is not None:
             try:
                 D = disturbance(t, Q, V)
@@ -344,8 +441,7 @@ def simulate_batch(
                 raise _BatchFailureError(t, np.zeros(0), np.zeros(0), reason) from exc
             if type(D) is not np.ndarray or D.dtype is not FLOAT64 or D.shape != shape_v:
                 D = _forces(D, N, nv, t)
-            F = F + D
-        A = np.empty(shape_v)
+            F = np.add(F, D, out=forces)
         aba(n_threads, pool, Q.T, V.T, F.T, A.T)
         flat = A.ravel()
         if not flat.dot(flat) <= _SQUARED:
@@ -355,7 +451,6 @@ def simulate_batch(
                     why = _diagnose(t, Q[i], V[i], TAU[i], F[i])
                     fail(i, t, Q[i], V[i], why.reason, np.array(TAU[i]), why.__cause__)
             A[bad] = 0.0  # the failed rows leave the batch after this step
-        return TAU, A
 
     n = len(times)
     n_slots = len(slots)
@@ -367,15 +462,30 @@ def simulate_batch(
     rec_v = np.empty((n_slots, N, nv))
     rec_a = np.empty((n_slots, N, nv))  # every slot is written, or set to NaN on a failure
     rec_tau = np.empty((n_slots, N, nu))
+    # the states: with record="all" sample k lives in the records' row k (the steps write into
+    # them, nothing is copied); otherwise in a ring of two, copied into the recorded slots
+    every = n_slots == n
+    sq, sv, stau, sa = (
+        (rec_q, rec_v, rec_tau, rec_a)
+        if every
+        else (np.empty((2, N, width)) for width in (nq, nv, nu, nv))
+    )
+    sq[0] = Q
+    sv[0] = V
     failure_time = np.full(N, np.nan)
     failures: list[str | None] = [None] * N
-    integrate = _add if euclidean else _integrate_rows
     neutral = pin.neutral(model)
     monitor = checks.exceeded_rows if policy == "stop" else None
 
     def result(upto: int) -> BatchTrajectory:
         """The batch trajectory of the recorded samples up to sample index ``upto``."""
-        m = sum(1 for k in slots if k <= upto)
+        m = bisect.bisect_right(slots, upto)
+        for row, (k, keeps_effort) in masked.items():
+            after = bisect.bisect_right(slots, k)  # the first slot after sample k
+            rec_q[after:m, row] = rec_v[after:m, row] = np.nan
+            at_k = bisect.bisect_left(slots, k)
+            rec_a[at_k:m, row] = np.nan
+            rec_tau[after if keeps_effort else at_k : m, row] = np.nan
         t, q, v, a, tau = (x[:m] for x in (rec_t, rec_q, rec_v, rec_a, rec_tau))
         flags, when = dead.copy(), failure_time.copy()
         for x in (t, q, v, a, tau, flags, when):
@@ -384,25 +494,22 @@ def simulate_batch(
 
     def settle(k: int, Q_next: np.ndarray | None, V_next: np.ndarray | None) -> None:
         """Take the copies that failed from sample k out of the batch (park them)."""
-        s = slot_of[k]
         for row, (t, reason, tau) in pending.items():
             dead[row] = True
             failure_time[row] = t
             failures[row] = f"at t = {t:.6g} s: {reason}"
-            if s >= 0:
-                rec_a[s, row] = np.nan
-                rec_tau[s, row] = tau if tau is not None and t == times[k] else np.nan
+            # the efforts of sample k stay when the failure was its own ABA (RK4: first stage)
+            masked[row] = (k, tau is not None and t == times[k])
             if Q_next is not None and V_next is not None:
                 Q_next[row] = neutral
                 V_next[row] = 0.0
         pending.clear()
 
-    def store(s: int, Q: np.ndarray, V: np.ndarray) -> None:
-        rec_q[s] = Q
-        rec_v[s] = V
-        if dead.any():
-            rec_q[s, dead] = np.nan
-            rec_v[s, dead] = np.nan
+    def record_sample(k: int, i: int) -> None:
+        """Copy sample k (ring index i) into its recorded slot, if it has one."""
+        s = slot_of[k]
+        if not every and s >= 0:
+            rec_q[s], rec_v[s], rec_tau[s], rec_a[s] = sq[i], sv[i], stau[i], sa[i]
 
     def stop_exceeding(
         k: int, Q: np.ndarray, V: np.ndarray, TAU: np.ndarray, before: tuple | None = None
@@ -432,60 +539,53 @@ def simulate_batch(
     n_steps = n - 1
     chunk = max(1, n_steps // 200) if progress else max(1, n_steps)
     bar = _Bar(n_steps) if progress else None
-    step = make_step(model, dt, integrate)
+    advance = np.add if euclidean else functools.partial(_integrate_rows, model)
+    make = _IN_PLACE[make_step]
+    step = make(dt, dynamics, advance, N, nq, nv, nu)
     final = n_steps - 1
     k = 0
-    at = 0  # the sample whose state Q, V hold
+    at = 0  # the sample whose state the states hold
     try:
         if monitor is not None:
-            stop_exceeding(0, Q, V, np.full((N, nu), np.nan))
+            stop_exceeding(0, sq[0], sv[0], np.full((N, nu), np.nan))
         for start in range(0, n_steps, chunk):
             stop = min(start + chunk, n_steps)
             for k in range(start, stop):
                 if k == final:
-                    step = make_step(model, times[-1] - times[-2], integrate)
-                Q_next, V_next, TAU, A = step(dynamics, times[k], Q, V)
-                s = slot_of[k]
-                if s >= 0:
-                    store(s, Q, V)
-                    rec_tau[s] = TAU
-                    rec_a[s] = A
-                    if dead.any():
-                        rec_tau[s, dead] = rec_a[s, dead] = np.nan
+                    step = make(times[-1] - times[-2], dynamics, advance, N, nq, nv, nu)
+                i, j = (k, k + 1) if every else (k & 1, (k + 1) & 1)
+                step(times[k], sq[i], sv[i], stau[i], sa[i], sq[j], sv[j])
+                record_sample(k, i)
                 if stopping:
                     pending.update(stopping)
                     stopping.clear()
                 if pending:
-                    Q_next, V_next = np.array(Q_next), np.array(V_next)
-                    settle(k, Q_next, V_next)
-                before = (Q, V)
-                Q, V = Q_next, V_next
+                    settle(k, sq[j], sv[j])
                 at = k + 1
                 if monitor is not None:
-                    stop_exceeding(k + 1, Q, V, TAU, before)
+                    stop_exceeding(k + 1, sq[j], sv[j], stau[i], (sq[i], sv[i]))
             if bar is not None:
                 bar.advance(stop - start)
         k = n_steps
-        store(n_slots - 1, Q, V)
-        TAU, A = dynamics(times[k], Q, V)
-        rec_tau[-1] = TAU
-        rec_a[-1] = A
-        if dead.any():
-            rec_tau[-1, dead] = rec_a[-1, dead] = np.nan
+        i = k if every else k & 1
+        dynamics(times[k], sq[i], sv[i], stau[i], sa[i])
+        record_sample(k, i)
         pending.update(stopping)
         stopping.clear()
         if pending:
             settle(k, None, None)
         if monitor is not None:
-            stop_exceeding(k, Q, V, TAU)
+            stop_exceeding(k, sq[i], sv[i], stau[i])
             for row, (t, reason, _) in stopping.items():  # at t_final: their samples stay
                 dead[row] = True
                 failure_time[row] = t
                 failures[row] = f"at t = {t:.6g} s: {reason}"
     except _BatchFailureError as exc:
-        if slot_of[at] >= 0:  # the last sample reached; its step (or evaluation) failed
-            store(slot_of[at], Q, V)
-            rec_a[slot_of[at]] = rec_tau[slot_of[at]] = np.nan
+        s = slot_of[at]
+        if s >= 0:  # the last sample reached; its step (or evaluation) failed
+            i = at if every else at & 1
+            rec_q[s], rec_v[s] = sq[i], sv[i]
+            rec_a[s] = rec_tau[s] = np.nan
         partial = result(at)
         raise SimulationError(exc.reason, exc.t, exc.q, exc.v, partial) from exc.__cause__
     finally:
