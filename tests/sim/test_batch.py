@@ -409,6 +409,44 @@ def test_stop_at_the_start() -> None:
     assert np.isnan(batch.q[1:, 1]).all() and np.isfinite(batch.q[:, 0]).all()
 
 
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_failed_copies_are_masked_alike_whatever_is_recorded(integrator: str) -> None:
+    """The samples every k-th or final are those of record="all", NaN included, for copies
+    that fail in a step (an infinite effort, a singular M at t = 0) or stop at a limit."""
+    r, pd, Q0, V0 = limit_case()
+    pendulum = robot("spherical_pendulum")  # M is singular at θ = 0 (hanging)
+    far = Q0.copy()
+    far[0, 0] += 10.5
+    soft = PD(r, [0.0, 0.0], 10.0, 2.0)
+
+    def law(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """PD, but copy 0 (recognized by its start) gets infinite torque from t = 0.05 s."""
+        return np.array([np.inf, 0.0]) if t >= 0.05 - 1e-12 and q[0] > 10.0 else soft(t, q, v)
+
+    cases = [
+        (robot("planar_2r"), law, far, V0 * 0.0, {}),
+        (r, pd, Q0, V0, {"limits": "stop"}),
+        (pendulum, None, np.array([[0.0, 0.5], [0.0, 0.0]]), np.zeros((2, 2)), {}),
+    ]
+    for plant, controller, Q, V, kwargs in cases:
+        run = (plant, controller, Q, V, 0.105, 1e-2, integrator)
+        full = simulate_batch(*run, failure="continue", **kwargs)
+        assert full.failed.any() and not full.failed.all()
+        for i in np.flatnonzero(full.failed).tolist():  # each as simulate's partial trajectory
+            with pytest.raises(SimulationError) as single:
+                simulate(plant, controller, Q[i], V[i], *run[4:], **kwargs)
+            partial, mine = single.value.trajectory, full.trajectory(i)
+            for name in ("q", "v", "a", "tau"):
+                expected = getattr(partial, name)
+                np.testing.assert_allclose(getattr(mine, name), expected, rtol=1e-12, atol=1e-12)
+        for record, kept in ((3, [0, 3, 6, 9, 11]), (1, list(range(12))), ("final", [11])):
+            part = simulate_batch(*run, record, failure="continue", **kwargs)
+            np.testing.assert_array_equal(part.failed, full.failed)
+            np.testing.assert_array_equal(part.failure_time, full.failure_time)
+            for name in ("q", "v", "a", "tau"):
+                np.testing.assert_array_equal(getattr(part, name), getattr(full, name)[kept])
+
+
 # ------------------------------------------------------------------------------ errors
 @pytest.mark.parametrize(
     ("kwargs", "name"),
