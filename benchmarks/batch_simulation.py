@@ -135,6 +135,33 @@ def bare_aba(robot: pinarm.Robot, Q0: np.ndarray, V0: np.ndarray, threads: int):
     return run
 
 
+def bare_gravity(robot: pinarm.Robot, Q0: np.ndarray, threads: int):
+    """``steps`` calls of the batched RNEA at v = a = 0 (g of every copy): what PD + gravity
+    compensation adds to the open loop."""
+    import pinocchio as pin
+
+    pool = robot.parallel(threads).pool
+    zeros = np.zeros((Q0.shape[0], robot.nv))
+    G = np.empty_like(zeros)
+    rnea = pin.rneaInParallel
+
+    def run(steps: int) -> None:
+        for _ in range(steps):
+            rnea(threads, pool, Q0.T, zeros.T, zeros.T, G.T)
+
+    return run
+
+
+def records_alone(robot: pinarm.Robot, n: int, samples: int):
+    """Allocate the (samples, n, nq + 2 nv + nu) floats of record="all" and write them once:
+    the memory traffic, first-touch page faults included, that record="all" adds."""
+
+    def run() -> None:
+        np.empty((samples, n, robot.nq + 2 * robot.nv + robot.nu)).fill(0.0)
+
+    return run
+
+
 @harness.runner(NAME)
 def run(bench: Benchmark, n: int = N, t_final: float = T_FINAL) -> None:
     if bench.tiny:
@@ -178,10 +205,12 @@ def run(bench: Benchmark, n: int = N, t_final: float = T_FINAL) -> None:
         return case
 
     steps = round(t_final / DT)
+    side_steps = round(side / DT)
     variants = [
         Variant('simulate_batch, record="all"', ours("all", t_final), lambda s: ()),
         Variant('simulate_batch, record="final"', ours("final", t_final), lambda s: ()),
         Variant("abaInParallel alone", bare_aba(robot, Q0, V0, threads), lambda s: (steps,)),
+        Variant("records alone (first touch)", records_alone(robot, n, steps + 1), tuple),
     ]
     mujoco, why = harness.optional("mujoco")
     if mujoco is None:
@@ -202,15 +231,28 @@ def run(bench: Benchmark, n: int = N, t_final: float = T_FINAL) -> None:
             family="simulate_batch ≥ 1.5× faster per robot-step than mujoco.rollout",
         )
         one = mujoco_rollout(robot, Q0, V0, 1)
-        side_steps = round(side / DT)
         timed(
             "open loop, 1 thread",
             [
                 Variant("mujoco.rollout", one, lambda s: (side_steps,)),
                 Variant('simulate_batch, record="final"', ours("final", side, threads=1), tuple),
+                Variant("abaInParallel alone", bare_aba(robot, Q0, V0, 1), lambda s: (side_steps,)),
             ],
             side,
         )
+    counts = sorted({1, threads, 2 * threads})
+    timed(
+        "abaInParallel alone per thread count",
+        [
+            Variant(
+                f"{c} thread{'s' if c > 1 else ''}",
+                bare_aba(robot, Q0, V0, c),
+                lambda s: (side_steps,),
+            )
+            for c in [threads, *(c for c in counts if c != threads)]
+        ],
+        side,
+    )
     # gains the semi-implicit Euler step keeps stable on the light wrist and the 15 g fingers
     gains = np.r_[np.full(7, 25.0), 1.0, 1.0], np.r_[np.full(7, 2.0), 0.05, 0.05]
     pdg = PDGravityCompensation(robot, robot.neutral(), *gains)
@@ -219,6 +261,11 @@ def run(bench: Benchmark, n: int = N, t_final: float = T_FINAL) -> None:
         [
             Variant("no torque", ours("final", side), tuple),
             Variant("PD + gravity (batched)", ours("final", side, pdg), tuple),
+            Variant(
+                "rneaInParallel alone (g)",
+                bare_gravity(robot, Q0, threads),
+                lambda s: (side_steps,),
+            ),
         ],
         side,
     )
@@ -254,24 +301,46 @@ def report(data: dict[str, Any]) -> str:
         harness.markdown_table(["case", "variant", "per robot-step", "speed-up"], rows, "llrr")
     )
     out.append(
-        "\nSpeed-ups are against the first variant of each case (mujoco.rollout; in the closed "
-        "loop, the same batch without torque).\n"
+        "\nSpeed-ups are against the first variant of each case (mujoco.rollout; per thread "
+        f"count, {extra['threads']} threads; in the closed loop, the same batch without torque).\n"
     )
+    cases = {case["group"]: {v["name"]: v for v in case["variants"]} for case in data["cases"]}
+    names = cases[data["cases"][0]["group"]]
+    per = {name: v["per_robot_step_ns"] for name, v in names.items()}
     lines = []
-    open_loop = data["cases"][0]
-    names = {v["name"]: v for v in open_loop["variants"]}
     if "mujoco.rollout" in names:
         bare = names["abaInParallel alone"]["speedup"]
-        every, final = (names[f'simulate_batch, record="{r}"'] for r in ("all", "final"))
-        samples = round(extra["t_final"] / extra["dt"]) + 1
+        reach = "is" if bare >= TARGET else "is not"
+        one = cases.get("open loop, 1 thread", {}).get("abaInParallel alone")
+        single = f"; with 1 thread it is {one['speedup']:.2f}× MuJoCo's rollout" if one else ""
         lines.append(
-            f"- The bare batched ABA of Pinocchio, one call per step and nothing else, is "
-            f"{bare:.2f}× faster than MuJoCo's whole step at the same threads here: that is "
-            "the bound of any simulator stepping through `abaInParallel` from Python. "
-            f'simulate_batch with record="final" reaches {final["speedup"]:.2f}×; '
-            f'record="all" ({every["speedup"]:.2f}×) also writes q, v, a and tau of every copy '
-            f"at every sample ({8 * 36 * extra['n_copies'] * samples / 1e6:.0f} MB for the Panda's "
-            "9 joints; MuJoCo's rollout returns its 19-number state)."
+            f"- The bound. {TARGET:g}× needs at most {fmt(per['mujoco.rollout'] / TARGET)} per "
+            f"robot-step. The bare batched ABA of Pinocchio, one `abaInParallel` call per step "
+            f"and nothing else, takes {fmt(per['abaInParallel alone'])}, {bare:.2f}× faster "
+            f"than MuJoCo's whole step at the same threads{single}: that is the bound of any "
+            "simulator stepping through `abaInParallel` (Pinocchio 4.1 offers no faster batched "
+            "forward dynamics: its binding has no convention argument and runs ABA in the WORLD "
+            f"convention). {TARGET:g}× {reach} reachable through abaInParallel on this machine."
+        )
+    floor = per["abaInParallel alone"]
+    final, every = (per[f'simulate_batch, record="{r}"'] - floor for r in ("final", "all"))
+    megabytes = 8 * 36 * extra["n_copies"] * (round(extra["t_final"] / extra["dt"]) + 1) / 1e6
+    lines.append(
+        f'- simulate_batch\'s own cost over the bare ABA: record="final" {fmt(final)} per '
+        f'robot-step, record="all" {fmt(every)}, of which allocating and writing the records '
+        f"once (first-touch page faults included) takes "
+        f"{fmt(per['records alone (first touch)'])}: q, v, a and tau of every copy at every "
+        f"sample, {megabytes:.0f} MB for the Panda's 9 joints (MuJoCo's rollout returns its "
+        "19-number state)."
+    )
+    closed = cases.get("closed loop")
+    if closed:
+        added = closed["PD + gravity (batched)"]["per_robot_step_ns"]
+        added -= closed["no torque"]["per_robot_step_ns"]
+        lines.append(
+            f"- Closed loop: PD + gravity compensation adds {fmt(added)} per robot-step to the "
+            f"open loop; the one `rneaInParallel` call per step it needs (g of every copy) "
+            f"takes {fmt(closed['rneaInParallel alone (g)']['per_robot_step_ns'])} alone."
         )
     if "agreement" in extra:
         agree = extra["agreement"]

@@ -14,8 +14,12 @@ evaluation of the closed loop is one call for the whole batch:
   the actuation S tau row by row;
 * Pinocchio's ``abaInParallel`` on the pool of the plant's
   :class:`~pinarm.parallel.ParallelDynamics` (``plant.parallel(threads)``, C++ threads);
-* the integrator steps of :mod:`pinarm.sim.integrators`, the per-state arithmetic applied to all
-  rows (q ⊕ δ is q + δ when nq = nv, ``pinocchio.integrate`` row by row otherwise).
+* the integrator steps of :mod:`pinarm.sim.integrators` in batch form: the per-state arithmetic
+  in the same order on all rows, written in place into preallocated arrays (q ⊕ δ is q + δ when
+  nq = nv, ``pinocchio.integrate`` row by row otherwise). With ``record="all"`` the states are the
+  record arrays themselves: ``abaInParallel`` writes each acceleration straight into its record
+  row and each step writes the next row, so nothing is copied; otherwise the states live in a
+  ring of two and the recorded samples are copied out.
 
 Row i therefore follows ``simulate(robot, controller, Q0[i], V0[i], ...)`` to rounding: the
 batched ABA uses Pinocchio's WORLD convention where ``pin.aba`` defaults to LOCAL (the last bits
