@@ -462,10 +462,10 @@ def simulate_batch(
     for s, k in enumerate(slots):
         slot_of[k] = s
     rec_t = np.array([times[k] for k in slots])
-    rec_q = np.empty((n_slots, N, nq))
-    rec_v = np.empty((n_slots, N, nv))
-    rec_a = np.empty((n_slots, N, nv))  # every slot is written, or set to NaN on a failure
-    rec_tau = np.empty((n_slots, N, nu))
+    # NaN until written (every slot reached is written, or set to NaN on a failure); filling
+    # them now also touches every page before the loop, where a first touch (a page fault in
+    # one of the batched ABA's threads stalls the others) costs twice as much
+    rec_q, rec_v, rec_a, rec_tau = (np.full((n_slots, N, w), np.nan) for w in (nq, nv, nv, nu))
     # the states: with record="all" sample k lives in the records' row k (the steps write into
     # them, nothing is copied); otherwise in a ring of two, copied into the recorded slots
     every = n_slots == n
