@@ -181,32 +181,22 @@ def _integrate_rows(model: pin.Model, Q: np.ndarray, D: np.ndarray, out: np.ndar
 
 # The batch forms of the steps of pinarm.sim.integrators: the same arithmetic in the same order
 # on all rows, written into preallocated arrays. ``dynamics(t, Q, V, TAU, A)`` writes the closed
-# loop's efforts and accelerations; ``advance(Q, D, out=)`` is Q ⊕ D; ``step(t, Q, V, TAU, A,
-# Q_next, V_next)`` writes TAU, A of the step's initial state and the next state.
-InPlaceStep = Callable[..., None]
+# loop's efforts and accelerations; ``advance(Q, D, out=)`` is Q ⊕ D; ``step(t, now, after)``
+# writes TAU, A of the step's initial state now = (Q, V, TAU, A) and the next one, after =
+# (Q_next, V_next). sizes = (N, nq, nv, nu).
+BatchDynamics = Callable[[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray], None]
+Advance = Callable[..., np.ndarray]
+InPlaceStep = Callable[[float, tuple[np.ndarray, ...], tuple[np.ndarray, ...]], None]
 
 
-def _euler_in_place(
-    h: float,
-    dynamics: Callable[..., None],
-    advance: Callable[..., Any],
-    N: int,
-    nq: int,
-    nv: int,
-    nu: int,
-) -> InPlaceStep:
+def _euler_rows(h: float, dynamics: BatchDynamics, advance: Advance, sizes: tuple) -> InPlaceStep:
     """Semi-implicit Euler of length h [s]: v⁺ = v + h a, q⁺ = q ⊕ h v⁺."""
+    N, _, nv, _ = sizes
     D = np.empty((N, nv))
 
-    def step(
-        t: float,
-        Q: np.ndarray,
-        V: np.ndarray,
-        TAU: np.ndarray,
-        A: np.ndarray,
-        Q_next: np.ndarray,
-        V_next: np.ndarray,
-    ) -> None:
+    def step(t: float, now: tuple[np.ndarray, ...], after: tuple[np.ndarray, ...]) -> None:
+        Q, V, TAU, A = now
+        Q_next, V_next = after
         dynamics(t, Q, V, TAU, A)
         np.add(V, np.multiply(h, A, out=D), out=V_next)
         advance(Q, np.multiply(h, V_next, out=D), out=Q_next)
@@ -214,16 +204,9 @@ def _euler_in_place(
     return step
 
 
-def _rk4_in_place(
-    h: float,
-    dynamics: Callable[..., None],
-    advance: Callable[..., Any],
-    N: int,
-    nq: int,
-    nv: int,
-    nu: int,
-) -> InPlaceStep:
+def _rk4_rows(h: float, dynamics: BatchDynamics, advance: Advance, sizes: tuple) -> InPlaceStep:
     """The classical Runge–Kutta step of length h [s], the controller at every stage."""
+    N, nq, nv, nu = sizes
     half = 0.5 * h
     sixth = h / 6.0
     D = np.empty((N, nv))
@@ -239,15 +222,9 @@ def _rk4_in_place(
         np.add(D, x4, out=D)
         return np.multiply(sixth, D, out=D)
 
-    def step(
-        t: float,
-        Q: np.ndarray,
-        V: np.ndarray,
-        TAU: np.ndarray,
-        A: np.ndarray,
-        Q_next: np.ndarray,
-        V_next: np.ndarray,
-    ) -> None:
+    def step(t: float, now: tuple[np.ndarray, ...], after: tuple[np.ndarray, ...]) -> None:
+        Q, V, TAU, A = now
+        Q_next, V_next = after
         dynamics(t, Q, V, TAU, A)
         np.add(V, np.multiply(half, A, out=D), out=V2)
         Q2 = advance(Q, np.multiply(half, V, out=D), out=Q_stage)
@@ -264,7 +241,7 @@ def _rk4_in_place(
     return step
 
 
-_IN_PLACE = {semi_implicit_euler: _euler_in_place, rk4: _rk4_in_place}
+_IN_PLACE = {semi_implicit_euler: _euler_rows, rk4: _rk4_rows}
 """The batch step of each integrator factory of :data:`pinarm.sim.integrators.INTEGRATORS`."""
 
 
@@ -545,7 +522,8 @@ def simulate_batch(
     bar = _Bar(n_steps) if progress else None
     advance = np.add if euclidean else functools.partial(_integrate_rows, model)
     make = _IN_PLACE[make_step]
-    step = make(dt, dynamics, advance, N, nq, nv, nu)
+    sizes = (N, nq, nv, nu)
+    step = make(dt, dynamics, advance, sizes)
     final = n_steps - 1
     k = 0
     at = 0  # the sample whose state the states hold
@@ -556,9 +534,9 @@ def simulate_batch(
             stop = min(start + chunk, n_steps)
             for k in range(start, stop):
                 if k == final:
-                    step = make(times[-1] - times[-2], dynamics, advance, N, nq, nv, nu)
+                    step = make(times[-1] - times[-2], dynamics, advance, sizes)
                 i, j = (k, k + 1) if every else (k & 1, (k + 1) & 1)
-                step(times[k], sq[i], sv[i], stau[i], sa[i], sq[j], sv[j])
+                step(times[k], (sq[i], sv[i], stau[i], sa[i]), (sq[j], sv[j]))
                 record_sample(k, i)
                 if stopping:
                     pending.update(stopping)
