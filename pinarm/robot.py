@@ -373,6 +373,22 @@ class Robot:
             engine = self._parallel[n] = ParallelDynamics(self.model, n)
         return engine
 
+    def g_rows(self, Q: np.ndarray, threads: int | None = None) -> NDArray[np.float64]:
+        """:meth:`g` of a checked batch (float64, shape (N, nq), rows finite; the unchecked
+        entry of the batched controllers): shape (N, nv), through ``rneaInParallel``."""
+        zeros = np.zeros((Q.shape[0], self._nv))
+        return self.parallel(threads).rnea_rows(Q, zeros, zeros)
+
+    def rnea_rows(
+        self, Q: np.ndarray, V: np.ndarray, A: np.ndarray, threads: int | None = None
+    ) -> NDArray[np.float64]:
+        """:meth:`rnea` of a checked batch (float64, shapes (N, nq), (N, nv), (N, nv), rows
+        finite), force elements included: shape (N, nv), through ``rneaInParallel``."""
+        out = self.parallel(threads).rnea_rows(Q, V, A)
+        if self._fe is not None:
+            out += self._fe.force_rows(Q, V)
+        return out
+
     def _rows(self, q: ArrayLike, *others: tuple[Any, str, int]) -> tuple[np.ndarray, ...]:
         """A batch checked: q (N, nq), then each (value, name, width) (N, width), N rows each."""
         Q = rows(q, self._nq, "q")
@@ -440,8 +456,7 @@ class Robot:
             pass
         if _is_batch(q):
             (Q,) = self._rows(q)
-            zeros = np.zeros((Q.shape[0], self._nv))
-            return self.parallel(threads).rnea_rows(Q, zeros, zeros)
+            return self.g_rows(Q, threads)
         return _gravity(self.model, self.data, self._q(q))
 
     def force_element_force(self, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
@@ -498,10 +513,7 @@ class Robot:
             pass
         if _is_batch(q):
             Q, V, A = self._rows(q, (v, "v", self._nv), (a, "a", self._nv))
-            out = self.parallel(threads).rnea_rows(Q, V, A)
-            if self._fe is not None:
-                out += self._fe.force_rows(Q, V)
-            return out
+            return self.rnea_rows(Q, V, A, threads)
         q, v, a = self._q(q), vector(v, self._nv, "v"), vector(a, self._nv, "a")
         out = _rnea(self.model, self.data, q, v, a)
         if self._fe is not None:

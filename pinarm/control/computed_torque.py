@@ -65,4 +65,4 @@ class ComputedTorque(TrackingController):
     def unchecked_batch(self, t: float, Q: np.ndarray, V: np.ndarray) -> NDArray[np.float64]:
         """:meth:`batch` for checked Q and V (the contract of ``unchecked``, row by row)."""
         F, a_d = self._pd_rows(t, Q, V)
-        return self._actuated_rows(self.robot.rnea(Q, V, a_d + F))
+        return self._actuated_rows(self.robot.rnea_rows(Q, V, a_d + F))

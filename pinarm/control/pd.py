@@ -65,5 +65,5 @@ class PDGravityCompensation(PD):
         """τ for N checked states: Q, shape (N, nq), V, shape (N, nv) -> [N m, N], shape
         (N, nu); g of every row from the robot's batch ``g`` (Pinocchio's ``rneaInParallel``)."""
         F = self._pd_rows(t, Q, V)[0]
-        F += self.robot.g(Q)
+        F += self.robot.g_rows(Q)
         return self._actuated_rows(F)

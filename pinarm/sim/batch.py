@@ -164,11 +164,14 @@ class BatchTrajectory:
 
 class _BatchFailureError(Exception):
     """Raised inside the loop: a copy failed at (t, q, v) with ``failure="raise"``, or the
-    batch failed (q, v empty); its ``__cause__`` is the exception behind it, if any."""
+    batch failed (q, v empty); its ``__cause__`` is the exception behind it, if any, and
+    ``kind`` that of the SimulationError (None: derived from the cause)."""
 
-    def __init__(self, t: float, q: ArrayLike, v: ArrayLike, reason: str) -> None:
+    def __init__(
+        self, t: float, q: ArrayLike, v: ArrayLike, reason: str, kind: str | None = None
+    ) -> None:
         super().__init__(reason)
-        self.t, self.q, self.v, self.reason = t, q, v, reason
+        self.t, self.q, self.v, self.reason, self.kind = t, q, v, reason, kind
 
 
 def _integrate_rows(model: pin.Model, Q: np.ndarray, D: np.ndarray, out: np.ndarray) -> np.ndarray:
@@ -512,7 +515,7 @@ def simulate_batch(
             if not keep_going:
                 j = int(np.searchsorted(t, first.time))
                 error = _BatchFailureError(
-                    first.time, np.array(Qs[j]), np.array(Vs[j]), f"copy {row}: {reason}"
+                    first.time, np.array(Qs[j]), np.array(Vs[j]), f"copy {row}: {reason}", "limit"
                 )
                 raise error
             stopping.setdefault(row, (first.time, reason, None))
@@ -569,7 +572,9 @@ def simulate_batch(
             rec_q[s], rec_v[s] = sq[i], sv[i]
             rec_a[s] = rec_tau[s] = np.nan
         partial = result(at)
-        raise SimulationError(exc.reason, exc.t, exc.q, exc.v, partial) from exc.__cause__
+        raise SimulationError(
+            exc.reason, exc.t, exc.q, exc.v, partial, exc.kind
+        ) from exc.__cause__
     finally:
         if bar is not None:
             bar.stop()
@@ -640,7 +645,10 @@ def _batched(controller: Any, nu: int, N: int, joints: tuple[str, ...]) -> Law:
         return passive
     nowhere = np.zeros(0)
     expected = f"efforts of shape ({N}, {nu}), one row per copy ({', '.join(joints)})"
-    batch = getattr(controller, "batch", None)
+    # the states of the batch are checked float64 rows, finite: the unchecked entry, if offered
+    batch = getattr(controller, "unchecked_batch", None)
+    if not callable(batch):
+        batch = getattr(controller, "batch", None)
     if callable(batch):
 
         def batched(t: float, Q: np.ndarray, V: np.ndarray, fail: Callable[..., None]) -> Any:

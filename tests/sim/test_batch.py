@@ -148,6 +148,37 @@ def test_a_vectorized_function_is_a_batched_controller() -> None:
     assert_rows_match(batch, separate_runs(r, law, Q0, V0, 0.1, 1e-2))
 
 
+@pytest.mark.parametrize("law", ["pd_gravity", "computed_torque"])
+def test_the_unchecked_batch_entry_is_taken_and_equals_batch(
+    law: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """simulate_batch calls ``unchecked_batch`` (its states are checked) and gets what
+    ``batch`` gives: the same trajectories bit for bit."""
+    r = robot("ur5")
+    reference = Sinusoid(np.full(6, 0.2), 1.0, np.zeros(6), np.zeros(6))
+    if law == "pd_gravity":
+        make = lambda: PDGravityCompensation(r, np.zeros(6), 50.0, 10.0)  # noqa: E731
+    else:
+        make = lambda: ComputedTorque(r, reference, 100.0, 20.0)  # noqa: E731
+    Q0, V0 = initial_states(r, 4, seed=11)
+    checked = simulate_batch(r, make(), Q0, V0, 0.005, 1e-3)
+
+    calls = []
+    controller = make()
+    unchecked = controller.unchecked_batch
+
+    def counted(t: float, Q: np.ndarray, V: np.ndarray) -> np.ndarray:
+        calls.append(t)
+        return unchecked(t, Q, V)
+
+    monkeypatch.setattr(controller, "unchecked_batch", counted)
+    monkeypatch.setattr(controller, "batch", None)  # the checked entry is not used
+    fast = simulate_batch(r, controller, Q0, V0, 0.005, 1e-3)
+    assert len(calls) == 4 * 5 + 1  # RK4: four evaluations per step, and the final sample
+    np.testing.assert_array_equal(fast.q, checked.q)
+    np.testing.assert_array_equal(fast.tau, checked.tau)
+
+
 def test_the_controller_sees_read_only_states() -> None:
     r = robot("planar_2r")
     seen = []
@@ -397,6 +428,8 @@ def test_stop_takes_out_the_copies_at_their_first_violation(integrator: str) -> 
         simulate_batch(r, pd, Q0[:3], V0[:3], 0.1, 1e-2, integrator, limits="stop")
     assert info.value.t == batch.failure_time[0]
     assert info.value.trajectory.t.tolist() == [0.0, 0.01]
+    assert info.value.kind == "limit" == single.value.kind
+    assert not info.value.diverged
 
 
 def test_stop_at_the_start() -> None:
