@@ -16,7 +16,11 @@ Then the C++ batches of :mod:`pinarm.parallel` (issue 13, goal 2): for 10⁴ sta
 and the UR5, ``robot.rnea(Q, V, A)`` (``pinocchio.rneaInParallel`` over a ``ModelPool``, on the
 default threads and on one), ``robot.aba`` and ``robot.M`` on (N, ·) arrays against Python loops
 of ``pin.rnea``, ``pin.aba`` and ``pin.crba``, verified to 1e-12 on every state. Target: the
-Panda's rnea batch ≥ 3× faster per state than the loop.
+Panda's rnea batch ≥ 3× faster per state than the loop. The loop adds the Panda's URDF damping
+for the whole batch as ``robot.rnea`` does (``ForceElements.force_rows``, one elementwise
+product): with a numpy matrix product there instead, OpenBLAS's threads kept spinning on the
+second core after it and the 2-thread batches timed next lost their scaling (measured: the C++
+call 1.55 µs per state on one thread, 1.49 µs on two; 1.14 and 0.77 µs once the product was gone).
 
 two_mass_elastic: pin.rnea has no force elements; its loop adds them for the whole batch after
 the loop with one vectorized numpy expression (K x + D v), as every other variant includes them.
@@ -71,10 +75,8 @@ def pin_loop(robot: pinarm.Robot):
         out = np.empty_like(Q)
         for i in range(Q.shape[0]):
             out[i] = rnea(model, data, Q[i], V[i], A[i])
-        if fe is not None:  # K x + D v (+ F_c sign v) for all states at once
-            out += Q[:, fe.q_index] @ fe.stiffness.T + V @ fe.damping.T
-            if fe.has_coulomb:
-                out += np.sign(V) * fe.coulomb
+        if fe is not None:  # K x + D v (+ F_c sign v) for all states at once, as robot.rnea does
+            out += fe.force_rows(Q, V)
         return out
 
     return loop

@@ -23,6 +23,12 @@ SingularityError naming the first row where M(q) is singular. Pinocchio's thread
 column-major arrays: a C-ordered (N, nq) array's transpose is one, so nothing is copied, and
 the result is written in place into a new C-ordered (N, nv) array.
 
+The threads share the machine's cores with everything else in the process: after a large numpy
+matrix product OpenBLAS's own threads keep spinning for a while, and a batch started then runs
+as if on fewer cores (on the 2-core benchmark machine a 10⁴-state Panda rnea batch lost all its
+2-thread speed-up that way; ``benchmarks/batch.py``). Where batches follow big products, limit
+numpy's threads (``OPENBLAS_NUM_THREADS=1``, or ``threadpoolctl``).
+
 A ParallelDynamics is not thread-safe itself (its pool's Data are shared by its calls); use one
 per calling thread.
 """
