@@ -483,10 +483,7 @@ class Robot:
             pass
         if _is_batch(q):
             Q, V = self._rows(q, (v, "v", self._nv))
-            out = self.parallel(threads).rnea_rows(Q, V, np.zeros_like(V))
-            if self._fe is not None:
-                out += self._fe.force_rows(Q, V)
-            return out
+            return self.rnea_rows(Q, V, np.zeros_like(V), threads)
         q, v = self._q(q), vector(v, self._nv, "v")
         out = _nle(self.model, self.data, q, v)
         if self._fe is not None:
