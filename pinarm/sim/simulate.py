@@ -211,8 +211,7 @@ def simulate(
     exact = closed_loop(plant, control, bounds, disturbance)[0] if deferred else dynamics
 
     n = len(times)
-    grid = np.arange(n) * dt  # the times as an array, bitwise: k * dt, then t_final
-    grid[-1] = times[-1]
+    grid = np.array(times)  # the same times as an array, for the trajectory
     Q = np.empty((n, nq))
     V = np.empty((n, nv))
     A = np.full((n, nv), np.nan)
