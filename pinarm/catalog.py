@@ -68,6 +68,9 @@ class RobotInfo:
             for the textbook robots, whose sources give no joint or actuator limits: their
             URDFs carry placeholder values only because the format requires them, and
             :attr:`pinarm.Robot.limits` then declares none.
+        urdf_text: the canonical URDF document (:mod:`pinarm.urdf_canonical`) the model was
+            built from, set by :func:`pinarm.load` (empty in the catalog): geometry builders
+            read this text (``pinocchio.buildGeomFromUrdfString``), never the file again.
     """
 
     name: str
@@ -88,6 +91,7 @@ class RobotInfo:
     notes: str = ""
     bundled: bool = False
     urdf_limits: bool = True
+    urdf_text: str = field(default="", repr=False, compare=False)
 
     def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
         # MappingProxyType does not pickle: send plain dicts, wrap them again on arrival.

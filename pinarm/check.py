@@ -1,9 +1,11 @@
 """Check a URDF file: parse errors, physical inertia, joint limits, two forward kinematics.
 
 :func:`check_urdf` reads a URDF and never raises for a bad file: it collects findings
-(:class:`~pinarm.urdf.Finding`: parse errors, non-physical inertia, massless moving bodies,
-joint-limit problems) and compares the forward kinematics of two independent implementations,
-yourdfpy's and Pinocchio's, link by link at random configurations. :func:`pinarm.certify`
+(:class:`~pinarm.urdf.Finding`: every refusal of the strict reading, with the element's line
+(:mod:`pinarm.urdf_canonical`), non-physical inertia, massless moving bodies, joint-limit
+problems, the checks of the model Pinocchio built) and compares the forward kinematics of two
+independent implementations, yourdfpy's and Pinocchio's (both reading the canonical document),
+link by link at random configurations. :func:`pinarm.certify`
 certifies a loaded robot's dynamics.
 """
 
@@ -22,7 +24,7 @@ import yourdfpy
 from rich.markup import escape
 from rich.table import Table
 
-from pinarm import meshes
+from pinarm import meshes, urdf_canonical
 from pinarm import urdf as urdf_module
 from pinarm.errors import ResourceLimitError, URDFError
 from pinarm.urdf import Finding
@@ -77,7 +79,12 @@ class UrdfReport:
             "errors": len(self.errors),
             "warnings": len(self.warnings),
             "findings": [
-                {"severity": f.severity, "element": f.element, "message": f.message}
+                {
+                    "severity": f.severity,
+                    "element": f.element,
+                    "message": f.message,
+                    "line": f.line,
+                }
                 for f in self.findings
             ],
             "fk_max_error": self.fk_max_error,
@@ -90,13 +97,15 @@ class UrdfReport:
         """The findings as a rich table (severity, element, message)."""
         table = Table(title=escape(f"URDF check: {self.path}"), min_width=80)
         table.add_column("severity", no_wrap=True)
+        table.add_column("line", justify="right")
         table.add_column("element", overflow="fold")
         table.add_column("message")
         for f in self.findings:
             style = "bold red" if f.severity == "error" else "yellow"
-            table.add_row(f.severity, escape(f.element), escape(f.message), style=style)
+            line = "" if f.line is None else str(f.line)
+            table.add_row(f.severity, line, escape(f.element), escape(f.message), style=style)
         if not self.findings:
-            table.add_row("ok", "robot", "no errors, no warnings", style="green")
+            table.add_row("ok", "", "robot", "no errors, no warnings", style="green")
         if self.fk_max_error is None:
             fk = "yourdfpy vs Pinocchio forward kinematics: not compared"
         else:
@@ -131,9 +140,11 @@ def _mass_findings(parsed: yourdfpy.URDF) -> list[Finding]:
     return findings
 
 
-def _build_pinocchio(path: Path) -> tuple[pin.Model | None, list[Finding]]:
+def _build_pinocchio(
+    document: urdf_canonical.CanonicalURDF,
+) -> tuple[pin.Model | None, list[Finding]]:
     try:
-        return urdf_module.build_model(path), []
+        return urdf_module.build_model(document), []
     except URDFError as exc:
         return None, [Finding("error", exc.element or "robot", exc.problem)]
 
@@ -320,25 +331,28 @@ def check_urdf(
     path = Path(path)
     findings: list[Finding] = []
     try:
-        parsed = urdf_module.read(path)
-    except URDFError as exc:
-        return UrdfReport(
-            str(path), (Finding("error", exc.element or "file", exc.problem),), None, 0
-        )
-    geometric = urdf_module.geometry_findings(parsed, ET.parse(path).getroot())
+        document, refusals = urdf_canonical.refusals(urdf_canonical.read_bytes(path), path)
+        if document is None:
+            refused = tuple(Finding("error", r.element, r.message, r.line) for r in refusals)
+            return UrdfReport(str(path), refused, None, 0)
+        urdf_module.joint_count_guard(document, max_joints)
+        parsed = urdf_module.parse(document)
+    except (URDFError, ResourceLimitError) as exc:
+        element = getattr(exc, "element", None) or "robot"
+        problem = getattr(exc, "problem", None) or str(exc)
+        return UrdfReport(str(path), (Finding("error", element, problem),), None, 0)
+    geometric = urdf_module.geometry_findings(parsed, ET.fromstring(document.text))
     findings += urdf_module.inertia_findings(parsed)
     findings += geometric
     findings += _mass_findings(parsed)
     findings += urdf_module.limit_findings(parsed)
     dirs = (*meshes.package_folders(package_dirs), path.resolve().parent)
     findings += meshes.findings(parsed, path, dirs)
-    try:
-        urdf_module.joint_count_guard(parsed, path, max_joints)
-    except ResourceLimitError as exc:
-        model, build_findings = None, [Finding("error", "robot", str(exc))]
-    else:
-        model, build_findings = _build_pinocchio(path)
+    model, build_findings = _build_pinocchio(document)
     findings += build_findings
+    if model is not None and not any(f.severity == "error" for f in findings):
+        # The second net: what pinarm's reading passed must hold in the model Pinocchio built.
+        findings += urdf_module.model_findings(model)
     fk_max_error, n_links, n_done = None, 0, 0
     # A zero axis or a NaN origin makes the comparison meaningless: its error is named above.
     comparable = not any(f.severity == "error" for f in geometric)

@@ -50,7 +50,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from pinarm import catalog, meshes, urdf
+from pinarm import catalog, meshes, urdf, urdf_canonical
 from pinarm.catalog import ForceElementSpec, RobotInfo
 from pinarm.errors import (
     InputError,
@@ -675,19 +675,28 @@ class Robot:
         return self._visual_files
 
 
+def _document(info: RobotInfo) -> urdf_canonical.CanonicalURDF:
+    """The canonical URDF the robot was loaded from (read again only for an info not made by
+    :func:`load`)."""
+    if info.urdf_text:
+        return urdf_canonical.canonical(info.urdf, info.urdf_text.encode())
+    return urdf_canonical.canonical(info.urdf)
+
+
 def _visual_geometry(info: RobotInfo) -> tuple[pin.GeometryModel, tuple[Path, ...]]:
     """The visual geometry of ``info``'s URDF, reduced like its model, and the files it reads."""
-    parsed = urdf.read(info.urdf)
+    document = _document(info)
+    parsed = urdf.parse(document)
     references = meshes.references(parsed, info.urdf, info.package_dirs)
     # Missing meshes are warnings of `pinarm check`, but playback cannot do without them.
     problems = [r.finding() for r in references if r.severity]
     urdf.refuse(info.urdf, problems, "cannot load the visual geometry: ")
-    full = urdf.build_model(info.urdf)
+    full = urdf.build_model(document)
     try:
         with urdf.quiet():
-            geometry = pin.buildGeomFromUrdf(
+            geometry = pin.buildGeomFromUrdfString(
                 full,
-                str(info.urdf),
+                document.text,
                 pin.GeometryType.VISUAL,
                 package_dirs=[str(p) for p in info.package_dirs],
             )
@@ -844,19 +853,23 @@ def load(
         raise InputError("max_joints", "an integer >= 1", int(max_joints))
     if isinstance(source, os.PathLike) or (isinstance(source, str) and source.endswith(".urdf")):
         path = Path(source)
-        parsed = urdf.read(path)
+        document = urdf_canonical.canonical(path)
+        urdf.joint_count_guard(document, int(max_joints))
+        parsed = urdf.parse(document)
         info = catalog.path_info(path, parsed.robot.name or path.stem)
     elif isinstance(source, str):
         info = catalog.info(source)
-        parsed = urdf.read(info.urdf)
+        document = urdf_canonical.canonical(info.urdf)
+        urdf.joint_count_guard(document, int(max_joints))
+        parsed = urdf.parse(document)
     else:
         raise InputError("source", "a robot name or a URDF path", describe(source))
     extra_dirs = meshes.package_folders(package_dirs)
     dirs = extra_dirs + tuple(p for p in info.package_dirs if p not in extra_dirs)
-    urdf.joint_count_guard(parsed, info.urdf, int(max_joints))
-    found = urdf.findings(parsed, info.urdf) + meshes.findings(parsed, info.urdf, dirs)
+    found = urdf.findings(parsed, document) + meshes.findings(parsed, info.urdf, dirs)
     urdf.refuse(info.urdf, [f for f in found if f.severity == "error"])
-    full = urdf.build_model(info.urdf)
+    full = urdf.build_model(document)
+    urdf.refuse(info.urdf, urdf.model_findings(full))
     locked = dict(info.locked_joints)
     locked.update(_locked(full, locked_joints))
     locked_pairs = tuple(locked.items())
@@ -876,6 +889,7 @@ def load(
         package_dirs=dirs,
         locked_joints=locked_pairs,
         force_elements=info.force_elements if force_elements else (),
+        urdf_text=document.text,
     )
     dynamics = urdf.joint_dynamics(parsed) if force_elements else {}
     specs, dynamics = _without_locked(info.force_elements, dynamics, set(locked))

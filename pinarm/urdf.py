@@ -1,8 +1,10 @@
-"""URDF reading with yourdfpy: clear parse errors, physical-inertia findings, joint dynamics.
+"""URDF models: the canonical document parsed by yourdfpy and built by Pinocchio, and checked.
 
-Pinocchio's parser reports a malformed file with a C++ exception and silently drops
-``<dynamics damping friction>``; this module reads the file first so that pinarm can say which
-element is at fault and keep what Pinocchio drops.
+A URDF file is read once and strictly into its canonical document
+(:mod:`pinarm.urdf_canonical`); yourdfpy parses that text for pinarm's findings (inertia, limits,
+numbers, joint dynamics, which Pinocchio drops) and Pinocchio builds the model from the same text
+(:func:`build_model`), never from the file. The model Pinocchio built is checked as well
+(:func:`model_findings`), so that a disagreement between the two parsers is caught either way.
 """
 
 from __future__ import annotations
@@ -16,7 +18,6 @@ import xml.etree.ElementTree as ET
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -24,6 +25,7 @@ import yourdfpy
 
 from pinarm import native_log
 from pinarm.errors import ResourceLimitError, URDFError
+from pinarm.urdf_canonical import MAX_TREE_DEPTH, MAX_URDF_JOINTS, CanonicalURDF, canonical
 
 #: Largest plausible link mass [kg]; above it a URDF is refused as absurd (a typo or a unit
 #: error: 1e308 overflows the dynamics to inf).
@@ -45,20 +47,37 @@ MAX_JOINTS = 150
 _DATA_BYTES_PER_NV3 = 70.0
 
 
-def joint_count_guard(parsed: Any, path: Path, max_joints: int) -> None:
-    """Refuse a URDF with more joint degrees of freedom than ``max_joints`` (ResourceLimitError
-    with the estimated size of Pinocchio's Data), before Pinocchio builds or allocates anything."""
-    dofs = {"revolute": 1, "continuous": 1, "prismatic": 1, "planar": 3, "floating": 6}
-    nv = sum(dofs.get(joint.type, 0) for joint in parsed.robot.joints)
+def joint_count_guard(document: CanonicalURDF, max_joints: int) -> None:
+    """Refuse, before Pinocchio builds or allocates anything, a URDF whose canonical document
+    has more joint degrees of freedom than ``max_joints`` (with the estimated size of
+    Pinocchio's Data), more joints than :data:`~pinarm.urdf_canonical.MAX_URDF_JOINTS` (fixed ones
+    included) or a chain deeper than :data:`~pinarm.urdf_canonical.MAX_TREE_DEPTH` (Pinocchio's
+    parser overflows the stack). Raises ResourceLimitError."""
+    nv = document.n_dofs
     if nv > max_joints:
         estimate = _DATA_BYTES_PER_NV3 * nv**3
         raise ResourceLimitError(
             "joints",
-            f"{path}: {nv} joint degrees of freedom; Pinocchio's Data would take about "
+            f"{document.path}: {nv} joint degrees of freedom; Pinocchio's Data would take about "
             f"{estimate / 1e9:.3g} GB",
             estimate,
             f"max_joints = {max_joints} (pinarm.urdf.MAX_JOINTS = {MAX_JOINTS}); pass "
             f"max_joints={nv} to load it anyway",
+        )
+    if document.n_joints > MAX_URDF_JOINTS:
+        raise ResourceLimitError(
+            "joints",
+            f"{document.path}: {document.n_joints} joints, fixed ones included",
+            document.n_joints,
+            f"pinarm.urdf_canonical.MAX_URDF_JOINTS = {MAX_URDF_JOINTS} joints of any type",
+        )
+    if document.depth > MAX_TREE_DEPTH:
+        raise ResourceLimitError(
+            "joints in a chain",
+            f"{document.path}: a chain of {document.depth} joints from the root link "
+            f"(Pinocchio's URDF parser recurses once per joint and overflows its stack)",
+            document.depth,
+            f"pinarm.urdf_canonical.MAX_TREE_DEPTH = {MAX_TREE_DEPTH}",
         )
 
 
@@ -75,61 +94,65 @@ class Finding:
         severity: ``"error"`` (non-physical or unusable) or ``"warning"`` (suspicious).
         element: the element at fault, e.g. ``"link 'arm'"``.
         message: what is wrong, with the numbers.
+        line: the element's line in the file, where known.
     """
 
     severity: str
     element: str
     message: str
+    line: int | None = None
 
     def __str__(self) -> str:
-        return f"{self.severity}: {self.element}: {self.message}"
+        where = f"line {self.line}: " if self.line is not None else ""
+        return f"{self.severity}: {where}{self.element}: {self.message}"
 
 
 def refuse(path: str | Path, findings: list[Finding], context: str = "") -> None:
     """Raise a URDFError listing the error findings (naming the first one's element), if any."""
     errors = [f for f in findings if f.severity == "error"] or findings
     if errors:
-        text = "; ".join(f"{f.element}: {f.message}" for f in errors)
+        text = "; ".join(
+            (f"line {f.line}: " if f.line is not None else "") + f"{f.element}: {f.message}"
+            for f in errors
+        )
         raise URDFError(str(path), context + text, errors[0].element)
 
 
-def read(path: str | Path) -> yourdfpy.URDF:
-    """Parse a URDF file (no meshes loaded); raise URDFError naming the faulty element."""
-    path = Path(path)
-    if not path.is_file():
-        raise URDFError(str(path), "no such file")
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as exc:
-        raise URDFError(str(path), f"malformed XML: {exc}") from None
-    if root.tag != "robot":
-        raise URDFError(str(path), f"the root element is <{root.tag}>, expected <robot>")
-    _check_elements(path, root)
+def parse(document: CanonicalURDF) -> yourdfpy.URDF:
+    """yourdfpy's reading of a canonical document (no meshes loaded)."""
     try:
         with quiet():
             return yourdfpy.URDF.load(
-                str(path),
+                io.StringIO(document.text),
                 build_scene_graph=False,
                 build_collision_scene_graph=False,
                 load_meshes=False,
                 load_collision_meshes=False,
             )
     except Exception as exc:  # yourdfpy raises bare ValueError/KeyError/AttributeError
-        raise URDFError(str(path), f"yourdfpy cannot parse it: {exc}") from None
+        raise URDFError(document.path, f"yourdfpy cannot parse it: {exc}") from None
 
 
-def build_model(path: str | Path) -> pin.Model:
-    """Pinocchio's model of a URDF; urdfdom's complaint (on the C-level stderr) becomes the
-    message of a URDFError naming the element, instead of reaching the terminal."""
+def read(path: str | Path) -> yourdfpy.URDF:
+    """Parse a URDF file through its canonical document; raise URDFError naming the element."""
+    return parse(canonical(path))
+
+
+def build_model(document: CanonicalURDF) -> pin.Model:
+    """Pinocchio's model of a canonical document (``buildModelFromXML``); urdfdom's complaint
+    (on the C-level stderr) becomes the message of a URDFError naming the element, instead of
+    reaching the terminal."""
     with quiet() as captured:
         try:
-            return pin.buildModelFromUrdf(str(path))
+            return pin.buildModelFromXML(document.text)
         except Exception as exc:  # Boost.Python raises ValueError/RuntimeError/IndexError
             failure = str(exc)
     text = captured.getvalue()
     detail = urdfdom_problem(text) or failure
     raise URDFError(
-        str(path), f"Pinocchio cannot build a model from it: {detail}", urdfdom_element(text)
+        document.path,
+        f"Pinocchio cannot build a model from it: {detail}",
+        urdfdom_element(text),
     )
 
 
@@ -185,66 +208,6 @@ def urdfdom_problem(text: str) -> str:
         if line.strip() and not line.strip().startswith("at line")
     ]
     return " / ".join(line.removeprefix("Error:").strip() for line in lines[:2])
-
-
-def _number(path: Path, element: str, attrib: dict[str, str], key: str) -> None:
-    if key not in attrib:
-        return
-    try:
-        value = float(attrib[key])
-    except ValueError:
-        raise URDFError(str(path), f"{key}={attrib[key]!r} is not a number", element) from None
-    if not np.isfinite(value):
-        raise URDFError(str(path), f"{key}={attrib[key]!r} is not finite", element)
-
-
-def _check_elements(path: Path, root: ET.Element) -> None:
-    """Structural checks with the element named: links, joints, numbers."""
-    links = {}
-    for link in root.findall("link"):
-        name = link.get("name")
-        if not name:
-            raise URDFError(str(path), "a <link> has no name attribute")
-        if name in links:
-            raise URDFError(str(path), "duplicate link name", f"link {name!r}")
-        links[name] = link
-        for inertial in link.findall("inertial"):
-            element = f"link {name!r} <inertial>"
-            mass = inertial.find("mass")
-            if mass is None or "value" not in mass.attrib:
-                raise URDFError(str(path), "<mass value=...> is missing", element)
-            _number(path, element + " <mass>", mass.attrib, "value")
-            inertia = inertial.find("inertia")
-            if inertia is None:
-                raise URDFError(str(path), "<inertia> is missing", element)
-            for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
-                if key not in inertia.attrib:
-                    raise URDFError(str(path), f"<inertia> lacks {key}", element)
-                _number(path, element + " <inertia>", inertia.attrib, key)
-    joints = set()
-    for joint in root.findall("joint"):
-        name = joint.get("name")
-        element = f"joint {name!r}"
-        if not name:
-            raise URDFError(str(path), "a <joint> has no name attribute")
-        if name in joints:
-            raise URDFError(str(path), "duplicate joint name", element)
-        joints.add(name)
-        for tag in ("parent", "child"):
-            node = joint.find(tag)
-            if node is None or node.get("link") not in links:
-                target = None if node is None else node.get("link")
-                raise URDFError(str(path), f"<{tag} link={target!r}> names no link", element)
-        limit = joint.find("limit")
-        if limit is not None:
-            for key in ("lower", "upper", "effort", "velocity"):
-                _number(path, element + " <limit>", limit.attrib, key)
-        dynamics = joint.find("dynamics")
-        if dynamics is not None:
-            for key in ("damping", "friction"):
-                _number(path, element + " <dynamics>", dynamics.attrib, key)
-    if not links:
-        raise URDFError(str(path), "the robot has no <link>")
 
 
 def inertia_findings(urdf: yourdfpy.URDF) -> list[Finding]:
@@ -438,14 +401,116 @@ def geometry_findings(parsed: yourdfpy.URDF, root: ET.Element) -> list[Finding]:
     return findings
 
 
-def findings(parsed: yourdfpy.URDF, path: str | Path) -> list[Finding]:
+def findings(parsed: yourdfpy.URDF, document: CanonicalURDF) -> list[Finding]:
     """Every finding that needs neither Pinocchio nor the mesh files: inertia, limits, numbers.
 
     :func:`pinarm.load` refuses a URDF with any error among them; ``pinarm check`` adds the
     findings of the meshes, of Pinocchio's parser and of the forward-kinematics comparison.
     """
-    root = ET.parse(path).getroot()
+    root = ET.fromstring(document.text)
     return inertia_findings(parsed) + geometry_findings(parsed, root) + limit_findings(parsed)
+
+
+_UNALIGNED = frozenset(
+    {
+        "JointModelRevoluteUnaligned",
+        "JointModelRevoluteUnboundedUnaligned",
+        "JointModelPrismaticUnaligned",
+    }
+)
+
+
+def _physical(inertia: np.ndarray) -> str:
+    """What is wrong with a rotational inertia about the centre of mass, or ''."""
+    if not np.isfinite(inertia).all():
+        return "is not finite"
+    principal = np.linalg.eigvalsh(0.5 * (inertia + inertia.T))
+    scale = max(float(np.abs(principal).max()), 1e-300)
+    if principal[0] < -INERTIA_TOLERANCE * scale:
+        return f"is not positive semi-definite: principal moments {principal.tolist()} kg m^2"
+    if principal[0] + principal[1] < principal[2] * (1.0 - INERTIA_TOLERANCE):
+        return f"violates the triangle inequality: principal moments {principal.tolist()} kg m^2"
+    return ""
+
+
+def model_findings(model: pin.Model) -> list[Finding]:
+    """Checks of the model Pinocchio built: what pinarm's parse found must hold there too.
+
+    Masses finite, >= 0 and at most :data:`MAX_MASS` per merged link, rotational inertias
+    physical (PSD, triangle inequality), lower <= upper position limits, effort and velocity
+    limits >= 0, unaligned joint axes of unit norm, joint and frame placements finite and within
+    :data:`MAX_DISTANCE` per frame of the model (a placement composes a chain of fixed joints).
+    """
+    found: list[Finding] = []
+    reach = MAX_DISTANCE * max(model.nframes, 1)
+    for jid in range(1, model.njoints):
+        element = f"joint {model.names[jid]!r} (Pinocchio's model)"
+        body = model.inertias[jid]
+        mass = float(body.mass)
+        if not 0.0 <= mass <= MAX_MASS * model.nframes:
+            found.append(
+                Finding(
+                    "error",
+                    element,
+                    f"body mass {mass!r} kg: expected 0 to {MAX_MASS:g} kg per link",
+                )
+            )
+        if not np.isfinite(body.lever).all() or float(np.abs(body.lever).max()) > reach:
+            found.append(
+                Finding(
+                    "error",
+                    element,
+                    f"centre of mass {body.lever.tolist()} m: expected finite, within {reach:g} m",
+                )
+            )
+        problem = _physical(np.asarray(body.inertia))
+        if problem:
+            found.append(Finding("error", element, f"body inertia {problem}"))
+        placement = model.jointPlacements[jid].homogeneous
+        if not np.isfinite(placement).all() or float(np.abs(placement[:3, 3]).max()) > reach:
+            found.append(
+                Finding(
+                    "error",
+                    element,
+                    f"placement {placement[:3, 3].tolist()} m: expected finite, within {reach:g} m",
+                )
+            )
+        joint = model.joints[jid]
+        if joint.shortname() in _UNALIGNED:
+            # The axis is the motion subspace's one column (the binding of the unbounded joint
+            # exposes no ``axis``).
+            data = joint.createData()
+            joint.calc(data, pin.neutral(model))
+            norm = float(np.linalg.norm(np.asarray(data.S)))
+            if not abs(norm - 1.0) <= 1e-9:
+                found.append(Finding("error", element, f"axis of norm {norm!r}: expected 1"))
+        iq, nq, iv, nv = model.idx_qs[jid], model.nqs[jid], model.idx_vs[jid], model.nvs[jid]
+        lower = model.lowerPositionLimit[iq : iq + nq]
+        upper = model.upperPositionLimit[iq : iq + nq]
+        if np.isnan(lower).any() or np.isnan(upper).any() or (lower > upper).any():
+            found.append(
+                Finding(
+                    "error",
+                    element,
+                    f"position limits [{lower.tolist()}, "
+                    f"{upper.tolist()}]: expected lower <= upper",
+                )
+            )
+        for name in ("effortLimit", "velocityLimit"):
+            values = getattr(model, name)[iv : iv + nv]
+            if not (values >= 0.0).all():
+                found.append(Finding("error", element, f"{name} {values.tolist()}: expected >= 0"))
+    for frame in model.frames:
+        placement = frame.placement.homogeneous
+        if not np.isfinite(placement).all() or float(np.abs(placement[:3, 3]).max()) > reach:
+            found.append(
+                Finding(
+                    "error",
+                    f"frame {frame.name!r} (Pinocchio's model)",
+                    f"placement {placement[:3, 3].tolist()} m: expected finite, within {reach:g} m",
+                )
+            )
+    return found
 
 
 def moving_links(urdf: yourdfpy.URDF) -> set[str]:

@@ -209,8 +209,8 @@ def test_continuous_prismatic_and_mimic_joints_fk_agree(tmp_path):
 
 
 def test_fk_disagreement_is_an_error(tmp_path, monkeypatch):
-    def shifted(path):
-        model = pin.buildModelFromUrdf(str(path))
+    def shifted(document):
+        model = pin.buildModelFromXML(document.text)
         model.jointPlacements[1].translation += np.array([0.0, 0.0, 1e-6])
         return model, []
 

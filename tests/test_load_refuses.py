@@ -21,11 +21,12 @@ BAD = {
         "lower limit 2 > upper limit 1",
     ),
     "zero_axis": (('axis xyz="0 0 1"', 'axis xyz="0 0 0"'), "joint 'j1'", "zero joint axis"),
-    "nan_axis": (('axis xyz="0 0 1"', 'axis xyz="0 nan 1"'), "joint 'j1'", "axis"),
+    "nan_axis": (('axis xyz="0 0 1"', 'axis xyz="0 nan 1"'), "joint 'j1'", "<axis xyz="),
+    # urdfdom would drop this <inertial> and leave the link massless: not a C decimal number.
     "nan_in_inertial_origin": (
         ('origin xyz="0.5 0 0"', 'origin xyz="nan 0 0"'),
         "link 'arm'",
-        "urdfdom would drop",
+        "expected a decimal number",
     ),
     "huge_mass": (('mass value="1.0"', 'mass value="1e308"'), "link 'arm'", "beyond 1e+06 kg"),
     "huge_inertia": (('ixx="0.1"', 'ixx="1e300"'), "link 'arm'", "kg m^2"),

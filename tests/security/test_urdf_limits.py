@@ -64,12 +64,11 @@ def test_max_joints_is_an_argument(tmp_path) -> None:
     assert not check_urdf(path, max_joints=10).ok
 
 
-def test_a_1500_fixed_joint_chain_is_checked_without_recursion(tmp_path) -> None:
+def test_the_mass_sums_of_a_1500_fixed_joint_chain_need_no_recursion(tmp_path) -> None:
     # A massless moving body welded to 1500 fixed links (the last one heavy): the rigid-body
-    # mass sums walk 1500 links deep.
+    # mass sums walk 1500 links deep (yourdfpy's reading; Pinocchio refuses such a depth, below).
     kinds = ["revolute"] + ["fixed"] * 1500
     masses = [0.0] * 1500 + [1.0]
-    report = check_urdf(chain(tmp_path / "deep.urdf", kinds, masses), n_configurations=1)
-    assert report.ok, report.errors
-    assert report.n_links == 1502
-    assert report.fk_max_error is not None and report.fk_max_error < 1e-9
+    parsed = urdf.read(chain(tmp_path / "deep.urdf", kinds, masses))
+    assert urdf.massless_moving_links(parsed) == []
+    assert len(urdf.moving_links(parsed)) == 1501
