@@ -257,14 +257,17 @@ class _RefusedError(Exception):
         self.refusal = refusal
 
 
-def read_bytes(path: str | Path, max_bytes: int = MAX_URDF_BYTES) -> bytes:
-    """The bytes of a URDF file (a regular file of at most ``max_bytes``), read once.
+def read_bytes(path: str | Path, max_bytes: int | None = None) -> bytes:
+    """The bytes of a URDF file (a regular file of at most ``max_bytes``, default
+    :data:`MAX_URDF_BYTES`), read once.
 
     Raises:
         URDFError: no such file, not a regular file.
         ResourceLimitError: larger than ``max_bytes``.
     """
     path = Path(path)
+    if max_bytes is None:
+        max_bytes = MAX_URDF_BYTES
     if not path.is_file():
         raise URDFError(str(path), "no such file" if not path.exists() else "not a regular file")
     with path.open("rb") as fh:
