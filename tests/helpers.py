@@ -16,6 +16,7 @@ from types import ModuleType
 from typing import TYPE_CHECKING
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import pinarm
@@ -183,3 +184,58 @@ def read_until(process: subprocess.Popen, pattern: str, timeout: float = 90.0) -
         if match:
             return match
     raise AssertionError("".join(lines))
+
+
+def model_difference(a: pin.Model, b: pin.Model) -> str | None:
+    """The first difference between two Pinocchio models, compared bit for bit (sizes, names,
+    joint types and parents, placements, inertias, limits, damping and friction, frames), or
+    None when they are the same model."""
+    sizes = ("nq", "nv", "njoints", "nbodies", "nframes")
+    if [getattr(a, s) for s in sizes] != [getattr(b, s) for s in sizes]:
+        return f"sizes {[getattr(a, s) for s in sizes]} != {[getattr(b, s) for s in sizes]}"
+    if list(a.names) != list(b.names):
+        return f"joint names {list(a.names)} != {list(b.names)}"
+    for i in range(a.njoints):
+        name = a.names[i]
+        if a.joints[i].shortname() != b.joints[i].shortname() or a.parents[i] != b.parents[i]:
+            return f"joint {name!r}: type or parent"
+        if (a.idx_qs[i], a.idx_vs[i]) != (b.idx_qs[i], b.idx_vs[i]):
+            return f"joint {name!r}: indices"
+        if not np.array_equal(a.jointPlacements[i].homogeneous, b.jointPlacements[i].homogeneous):
+            return f"joint {name!r}: placement"
+        ia, ib = a.inertias[i], b.inertias[i]
+        if not (
+            ia.mass == ib.mass
+            and np.array_equal(ia.lever, ib.lever)
+            and np.array_equal(ia.inertia, ib.inertia)
+        ):
+            return f"joint {name!r}: inertia"
+    for field in (
+        "lowerPositionLimit",
+        "upperPositionLimit",
+        "velocityLimit",
+        "effortLimit",
+        "damping",
+        "friction",
+        "rotorInertia",
+        "rotorGearRatio",
+    ):
+        if not np.array_equal(getattr(a, field), getattr(b, field)):
+            return field
+    for fa, fb in zip(a.frames, b.frames, strict=True):
+        if (fa.name, fa.parentJoint, fa.parentFrame, fa.type) != (
+            fb.name,
+            fb.parentJoint,
+            fb.parentFrame,
+            fb.type,
+        ):
+            return f"frame {fa.name!r}"
+        if not np.array_equal(fa.placement.homogeneous, fb.placement.homogeneous):
+            return f"frame {fa.name!r}: placement"
+        if not (
+            fa.inertia.mass == fb.inertia.mass
+            and np.array_equal(fa.inertia.lever, fb.inertia.lever)
+            and np.array_equal(fa.inertia.inertia, fb.inertia.inertia)
+        ):
+            return f"frame {fa.name!r}: inertia"
+    return None

@@ -29,7 +29,10 @@ def write(tmp_path: Path, text: str) -> Path:
         (('<mass value="2.0"/>', ""), r"link 'link1' <inertial>.*<mass> is missing"),
         (('ixy="0.0" ixz="0.0" iyy', 'ixz="0.0" iyy'), r"<inertia>.*ixy is missing"),
         (('<child link="link2"/>', '<child link="link7"/>'), r"joint 'joint2'.*link7"),
-        (('lower="-6.283185307179586"', 'lower="nan"'), r"joint 'joint1' <limit>.*lower='nan'>: expected a decimal number"),
+        (
+            ('lower="-6.283185307179586"', 'lower="nan"'),
+            r"joint 'joint1' <limit>.*lower='nan'>: expected a decimal number",
+        ),
         (('<joint name="joint2"', '<joint name="joint1"'), r"duplicate joint name"),
     ],
 )
