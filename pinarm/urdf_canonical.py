@@ -497,12 +497,12 @@ def _topology(root: _Node, writer: _Writer) -> tuple[int, int, int]:
         if node.tag != "joint":
             continue
         n_joints += 1
-        name = node.attrib.get("name")
-        element = f"joint {name!r}"
-        if name is not None:
-            if name in joints:
+        joint = node.attrib.get("name")
+        element = f"joint {joint!r}"
+        if joint is not None:
+            if joint in joints:
                 writer.refuse(element, node.line, "duplicate joint name")
-            joints.add(name)
+            joints.add(joint)
         kind = node.attrib.get("type")
         if kind is not None:
             if kind not in JOINT_DOFS:
