@@ -186,10 +186,20 @@ def read_until(process: subprocess.Popen, pattern: str, timeout: float = 90.0) -
     raise AssertionError("".join(lines))
 
 
-def model_difference(a: pin.Model, b: pin.Model) -> str | None:
-    """The first difference between two Pinocchio models, compared bit for bit (sizes, names,
-    joint types and parents, placements, inertias, limits, damping and friction, frames), or
-    None when they are the same model."""
+def model_difference(a: pin.Model, b: pin.Model, tol: float = 0.0) -> str | None:
+    """The first difference between two Pinocchio models (sizes, names, joint types and parents,
+    placements, inertias, limits, damping and friction, frames), or None when they are the same
+    model: bit for bit when ``tol`` is 0, else to ``tol`` (absolute and relative)."""
+
+    def same(x: object, y: object) -> bool:
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        if tol == 0.0:
+            return bool(np.array_equal(x, y))
+        return x.shape == y.shape and bool(np.allclose(x, y, rtol=tol, atol=tol))
+
+    def same_inertia(x: pin.Inertia, y: pin.Inertia) -> bool:
+        return same(x.mass, y.mass) and same(x.lever, y.lever) and same(x.inertia, y.inertia)
+
     sizes = ("nq", "nv", "njoints", "nbodies", "nframes")
     if [getattr(a, s) for s in sizes] != [getattr(b, s) for s in sizes]:
         return f"sizes {[getattr(a, s) for s in sizes]} != {[getattr(b, s) for s in sizes]}"
@@ -201,27 +211,28 @@ def model_difference(a: pin.Model, b: pin.Model) -> str | None:
             return f"joint {name!r}: type or parent"
         if (a.idx_qs[i], a.idx_vs[i]) != (b.idx_qs[i], b.idx_vs[i]):
             return f"joint {name!r}: indices"
-        if not np.array_equal(a.jointPlacements[i].homogeneous, b.jointPlacements[i].homogeneous):
+        if not same(a.jointPlacements[i].homogeneous, b.jointPlacements[i].homogeneous):
             return f"joint {name!r}: placement"
-        ia, ib = a.inertias[i], b.inertias[i]
-        if not (
-            ia.mass == ib.mass
-            and np.array_equal(ia.lever, ib.lever)
-            and np.array_equal(ia.inertia, ib.inertia)
-        ):
+        if not same_inertia(a.inertias[i], b.inertias[i]):
             return f"joint {name!r}: inertia"
     for field in (
         "lowerPositionLimit",
         "upperPositionLimit",
         "velocityLimit",
+        "lowerVelocityLimit",
+        "upperVelocityLimit",
         "effortLimit",
+        "lowerEffortLimit",
+        "upperEffortLimit",
         "damping",
         "friction",
+        "lowerDryFrictionLimit",
+        "upperDryFrictionLimit",
         "rotorInertia",
         "rotorGearRatio",
     ):
-        if not np.array_equal(getattr(a, field), getattr(b, field)):
-            return field
+        if not same(getattr(a, field), getattr(b, field)):
+            return f"{field} {getattr(a, field)} != {getattr(b, field)}"
     for fa, fb in zip(a.frames, b.frames, strict=True):
         if (fa.name, fa.parentJoint, fa.parentFrame, fa.type) != (
             fb.name,
@@ -230,12 +241,8 @@ def model_difference(a: pin.Model, b: pin.Model) -> str | None:
             fb.type,
         ):
             return f"frame {fa.name!r}"
-        if not np.array_equal(fa.placement.homogeneous, fb.placement.homogeneous):
+        if not same(fa.placement.homogeneous, fb.placement.homogeneous):
             return f"frame {fa.name!r}: placement"
-        if not (
-            fa.inertia.mass == fb.inertia.mass
-            and np.array_equal(fa.inertia.lever, fb.inertia.lever)
-            and np.array_equal(fa.inertia.inertia, fb.inertia.inertia)
-        ):
+        if not same_inertia(fa.inertia, fb.inertia):
             return f"frame {fa.name!r}: inertia"
     return None
