@@ -48,6 +48,7 @@ nav:
       - Analysis: guide/analysis.md
       - Visualisation: guide/visualisation.md
       - Benchmarks: guide/benchmarks.md
+      - Security: guide/security.md
       - Benchmark results: benchmarks/RESULTS.md
   - Changelog: changelog.md
   # "Worked examples" and "API reference" are appended by the hook.
