@@ -138,10 +138,13 @@ def read(path: str | Path) -> yourdfpy.URDF:
     return parse(canonical(path))
 
 
-def build_model(document: CanonicalURDF) -> pin.Model:
-    """Pinocchio's model of a canonical document (``buildModelFromXML``); urdfdom's complaint
-    (on the C-level stderr) becomes the message of a URDFError naming the element, instead of
-    reaching the terminal."""
+def build_model(document: CanonicalURDF | str | Path) -> pin.Model:
+    """Pinocchio's model of a canonical document (``buildModelFromXML``), or of a URDF file's
+    (read strictly first: :func:`pinarm.urdf_canonical.canonical`); urdfdom's complaint (on the
+    C-level stderr) becomes the message of a URDFError naming the element, instead of reaching
+    the terminal."""
+    if not isinstance(document, CanonicalURDF):
+        document = canonical(document)
     with quiet() as captured:
         try:
             return pin.buildModelFromXML(document.text)
@@ -401,12 +404,15 @@ def geometry_findings(parsed: yourdfpy.URDF, root: ET.Element) -> list[Finding]:
     return findings
 
 
-def findings(parsed: yourdfpy.URDF, document: CanonicalURDF) -> list[Finding]:
-    """Every finding that needs neither Pinocchio nor the mesh files: inertia, limits, numbers.
+def findings(parsed: yourdfpy.URDF, document: CanonicalURDF | str | Path) -> list[Finding]:
+    """Every finding that needs neither Pinocchio nor the mesh files: inertia, limits, numbers
+    (of ``parsed``, yourdfpy's reading of ``document``: a canonical document or a URDF file's).
 
     :func:`pinarm.load` refuses a URDF with any error among them; ``pinarm check`` adds the
     findings of the meshes, of Pinocchio's parser and of the forward-kinematics comparison.
     """
+    if not isinstance(document, CanonicalURDF):
+        document = canonical(document)
     root = ET.fromstring(document.text)
     return inertia_findings(parsed) + geometry_findings(parsed, root) + limit_findings(parsed)
 

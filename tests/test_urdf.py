@@ -5,8 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from helpers import model_difference
 
-from pinarm import catalog, urdf
+from pinarm import catalog, urdf, urdf_canonical
 from pinarm.errors import URDFError
 
 PLANAR = (catalog.robots_dir() / "planar_2r.urdf").read_text()
@@ -74,3 +75,14 @@ def test_joint_dynamics(tmp_path: Path) -> None:
         '<child link="link2"/>\n    <dynamics damping="0.2" friction="0.0"/>',
     )
     assert urdf.joint_dynamics(urdf.read(write(tmp_path, damped))) == {"joint2": (0.2, 0.0)}
+
+
+def test_build_model_and_findings_read_a_path_strictly(tmp_path: Path) -> None:
+    path = write(tmp_path, PLANAR)
+    document = urdf_canonical.canonical(path)
+    assert model_difference(urdf.build_model(path), urdf.build_model(document)) is None
+    parsed = urdf.parse(document)
+    assert urdf.findings(parsed, path) == urdf.findings(parsed, document) == []
+    hidden = write(tmp_path, PLANAR.replace("<inertial>", '<inertial xmlns="urn:x">', 1))
+    with pytest.raises(URDFError, match="namespace declaration"):
+        urdf.build_model(hidden)
