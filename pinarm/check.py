@@ -361,4 +361,5 @@ def check_urdf(
             fk_max_error, n_links, fk_findings = _fk_compare(parsed, model, n_configurations, seed)
         findings += fk_findings
         n_done = n_configurations if fk_max_error is not None else 0
+    findings = urdf_module.located(findings, document)
     return UrdfReport(str(path), tuple(findings), fk_max_error, n_done, n_links)

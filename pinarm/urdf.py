@@ -16,7 +16,7 @@ import re
 import threading
 import xml.etree.ElementTree as ET
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -105,6 +105,16 @@ class Finding:
     def __str__(self) -> str:
         where = f"line {self.line}: " if self.line is not None else ""
         return f"{self.severity}: {where}{self.element}: {self.message}"
+
+
+def located(found: list[Finding], document: CanonicalURDF) -> list[Finding]:
+    """The findings with the line of their link or joint in the original file, where known."""
+    out = []
+    for f in found:
+        owner = re.match(r"(?:link|joint) '[^']*'", f.element)
+        line = document.lines.get(owner.group(0)) if owner and f.line is None else None
+        out.append(f if line is None else replace(f, line=line))
+    return out
 
 
 def refuse(path: str | Path, findings: list[Finding], context: str = "") -> None:

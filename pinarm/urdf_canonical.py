@@ -232,6 +232,8 @@ class CanonicalURDF:
         n_joints: joints of any type, fixed ones included.
         n_dofs: joint degrees of freedom (velocity coordinates) of the joints.
         depth: the longest chain of joints from a root link.
+        lines: the line in the file of each link and joint (``"link 'arm'"`` -> 12), so that
+            findings on the canonical document can name the line of the original.
     """
 
     path: str
@@ -239,6 +241,7 @@ class CanonicalURDF:
     n_joints: int
     n_dofs: int
     depth: int
+    lines: Mapping[str, int] = field(default_factory=dict, repr=False, compare=False)
 
 
 class _Node:
@@ -570,7 +573,12 @@ def refusals(data: bytes, path: str | Path) -> tuple[CanonicalURDF | None, list[
     if writer.refusals:
         return None, writer.refusals
     text = "\n".join(['<?xml version="1.0"?>', *lines]) + "\n"
-    return CanonicalURDF(str(path), text, n_joints, dofs, depth), []
+    lines = {
+        f"{node.tag} {node.attrib['name']!r}": node.line
+        for node in root.children
+        if node.tag in ("link", "joint") and "name" in node.attrib
+    }
+    return CanonicalURDF(str(path), text, n_joints, dofs, depth, lines), []
 
 
 def canonical(path: str | Path, data: bytes | None = None) -> CanonicalURDF:

@@ -233,3 +233,11 @@ def test_report_json_and_table(tmp_path):
     out = io.StringIO()
     Console(file=out, width=120).print(report.table())
     assert "lower limit 2 > upper limit 1" in out.getvalue()
+
+
+def test_findings_on_the_canonical_document_name_the_line_of_the_original(tmp_path):
+    report = check_urdf(arm(tmp_path, "limits", limit=LIMIT.replace('"-1"', '"2"')))
+    (error,) = report.errors
+    assert (error.element, error.line) == ("joint 'j1'", 4)  # <joint name="j1"> in ARM
+    with pytest.raises(pinarm.URDFError, match="line 4: joint 'j1': lower limit 2 > upper"):
+        pinarm.load(arm(tmp_path, "limits", limit=LIMIT.replace('"-1"', '"2"')))
