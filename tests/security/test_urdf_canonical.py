@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import json
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import pinocchio as pin
@@ -305,3 +307,25 @@ def test_the_built_model_is_checked_as_well(
         with pytest.raises(URDFError, match="Pinocchio's model") as caught:
             pinarm.load(path)
         assert words in str(caught.value), name
+
+
+@pytest.mark.slow
+def test_the_deepest_chain_accepted_builds_in_a_thread_with_a_1_mib_stack(tmp_path: Path) -> None:
+    # Pinocchio's parser recurses once per joint: measured with pin 4.1, a fixed chain of 3770
+    # kills the main thread (8 MiB stack) and one of 500 a thread with a 1 MiB stack. The bound
+    # must build there, in a process of its own should it crash.
+    path = write(tmp_path, "deepest", fixed_joints(urdf_canonical.MAX_TREE_DEPTH, chain=True))
+    code = (
+        "import sys, threading\n"
+        "import pinarm\n"
+        "threading.stack_size(2**20)\n"
+        "out = []\n"
+        "t = threading.Thread(target=lambda: out.append(pinarm.load(sys.argv[1]).model.nframes))\n"
+        "t.start(); t.join()\n"
+        "print(out[0])\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code, str(path)], capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode == 0, done.stderr
+    assert int(done.stdout) == 2 * urdf_canonical.MAX_TREE_DEPTH + 2
