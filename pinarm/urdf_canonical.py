@@ -573,12 +573,12 @@ def refusals(data: bytes, path: str | Path) -> tuple[CanonicalURDF | None, list[
     if writer.refusals:
         return None, writer.refusals
     text = "\n".join(['<?xml version="1.0"?>', *lines]) + "\n"
-    lines = {
+    located = {
         f"{node.tag} {node.attrib['name']!r}": node.line
         for node in root.children
         if node.tag in ("link", "joint") and "name" in node.attrib
     }
-    return CanonicalURDF(str(path), text, n_joints, dofs, depth, lines), []
+    return CanonicalURDF(str(path), text, n_joints, dofs, depth, located), []
 
 
 def canonical(path: str | Path, data: bytes | None = None) -> CanonicalURDF:
