@@ -68,6 +68,8 @@ class RobotInfo:
             for the textbook robots, whose sources give no joint or actuator limits: their
             URDFs carry placeholder values only because the format requires them, and
             :attr:`pinarm.Robot.limits` then declares none.
+        srdf: an SRDF whose ``<disable_collisions>`` pairs the collision checks skip (None:
+            example-robot-data's own where it ships one, see :func:`pinarm.geometry.default_srdf`).
     """
 
     name: str
@@ -88,6 +90,7 @@ class RobotInfo:
     notes: str = ""
     bundled: bool = False
     urdf_limits: bool = True
+    srdf: Path | None = None
 
     def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
         # MappingProxyType does not pickle: send plain dicts, wrap them again on arrival.

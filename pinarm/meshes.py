@@ -37,7 +37,7 @@ class Reference:
     """One file named by a URDF's visual mesh or by a mesh.
 
     Attributes:
-        link: the link whose ``<visual>`` it belongs to.
+        link: the link whose ``<visual>`` (or ``<collision>``) it belongs to.
         mesh: the mesh as the URDF names it (``package://...`` or a path).
         name: the referenced path as written (the mesh itself, or a texture or material).
         path: the file it resolves to (symbolic links resolved), or None.
@@ -167,7 +167,10 @@ def _stamp(path: Path) -> tuple[int, int]:
 
 
 def references(
-    parsed: yourdfpy.URDF, urdf: str | Path, package_dirs: Iterable[str | Path]
+    parsed: yourdfpy.URDF,
+    urdf: str | Path,
+    package_dirs: Iterable[str | Path],
+    kind: str = "visuals",
 ) -> list[Reference]:
     """Every visual mesh of the URDF and every file those meshes reference, resolved and judged.
 
@@ -175,13 +178,14 @@ def references(
         parsed: the URDF (:func:`pinarm.urdf.read`).
         urdf: its file.
         package_dirs: folders where ``package://NAME/...`` resolves (each holds ``NAME/``).
+        kind: ``"visuals"`` (``<visual>`` meshes) or ``"collisions"`` (``<collision>`` meshes).
     """
     dirs = [Path(p).resolve() for p in package_dirs]
     allowed = roots(urdf, dirs)
     base = Path(urdf).resolve().parent
     out: list[Reference] = []
     for link in parsed.robot.links:
-        for visual in link.visuals:
+        for visual in getattr(link, kind):
             mesh = visual.geometry.mesh if visual.geometry is not None else None
             if mesh is None or mesh.filename is None:
                 continue

@@ -50,7 +50,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from pinarm import catalog, meshes, urdf
+from pinarm import catalog, geometry, meshes, urdf
 from pinarm.catalog import ForceElementSpec, RobotInfo
 from pinarm.errors import (
     InputError,
@@ -132,6 +132,7 @@ class Robot:
         self._parallel: dict[int, ParallelDynamics] = {}
         self._frame_ids: dict[str, int] = {}
         self._visual_model: pin.GeometryModel | None = None
+        self._collision_model: geometry.CollisionModel | None = None
         self._visual_files: tuple[Path, ...] = ()
         actuated = info.actuated
         joint_names = list(model.names)[1:]
@@ -230,9 +231,13 @@ class Robot:
         return np.array([inertia.mass for inertia in self.model.inertias][1:])
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
-        # Pickles (for process pools) as its model, metadata and force elements; the copy gets a
-        # fresh Data and loads its visual geometry again when asked.
-        return (Robot, (self.model, self.info, self.force_elements))
+        # Pickles (for process pools) as its model, metadata, force elements and obstacles; the
+        # copy gets a fresh Data and loads its visual and collision geometry again when asked.
+        obstacles = () if self._collision_model is None else self.obstacles.values()
+        return (
+            _restore_robot,
+            (self.model, self.info, self.force_elements, tuple(obstacles)),
+        )
 
     def __repr__(self) -> str:
         return (
@@ -674,6 +679,79 @@ class Robot:
             self.visual_model  # noqa: B018 - loads them
         return self._visual_files
 
+    # ------------------------------------------------------------------- collisions
+    @property
+    def collision_model(self) -> geometry.CollisionModel:
+        """The collision geometry and obstacles (:class:`pinarm.geometry.CollisionModel`, built
+        on first use: the URDF's ``<collision>`` meshes as convex hulls, the joints locked as in
+        the model, the pairs of ``info.srdf`` or example-robot-data's SRDF disabled)."""
+        if self._collision_model is None:
+            info = self.info
+            srdf = info.srdf if info.srdf is not None else geometry.default_srdf(info.urdf)
+            built = geometry.build(
+                urdf.build_model(info.urdf),
+                info.urdf,
+                package_dirs=info.package_dirs,
+                locked=info.locked_joints,
+                srdf=srdf,
+            )
+            self._collision_model = geometry.CollisionModel(built, self.name)
+        return self._collision_model
+
+    @property
+    def collision_pairs(self) -> tuple[tuple[str, str], ...]:
+        """The link pairs checked for contact (obstacles included), by link name."""
+        return self.collision_model.pairs
+
+    @property
+    def has_collision_geometry(self) -> bool:
+        """True when the URDF has ``<collision>`` elements (builds the collision model)."""
+        return self.collision_model.has_geometry
+
+    def in_collision(self, q: ArrayLike) -> bool:
+        """True when any checked pair (self-collision or obstacle) is in contact at q."""
+        return self.collision_model.in_collision(self._q(q))
+
+    def collisions(self, q: ArrayLike) -> tuple[tuple[str, str], ...]:
+        """The link pairs in contact at q, by link (or obstacle) name."""
+        return self.collision_model.collisions(self._q(q))
+
+    def min_distance(self, q: ArrayLike) -> float:
+        """The smallest signed distance over the checked pairs at q [m] (≤ 0 in contact)."""
+        return self.collision_model.min_distance(self._q(q))
+
+    def distances(self, q: ArrayLike) -> tuple[geometry.Distance, ...]:
+        """Each checked link pair's signed distance, closest points (base frame) and normal."""
+        return self.collision_model.distances(self._q(q))
+
+    @property
+    def obstacles(self) -> Mapping[str, geometry.Obstacle]:
+        """The obstacles added with :meth:`add_obstacle`, by name."""
+        return self.collision_model.obstacles
+
+    def add_obstacle(self, name: str, shape: geometry.Shape, placement: Any) -> geometry.Obstacle:
+        """Add an obstacle fixed in the base frame: ``shape`` (``pinarm.geometry.Box``,
+        ``Sphere``, ``Cylinder``, ``Mesh``) at ``placement`` (``pin.SE3`` or 4×4 rigid
+        transform [m]), checked against every link. Copies made by ``with_gravity`` and
+        ``with_scaled_inertias`` do not carry obstacles; pickled copies do."""
+        return self.collision_model.add_obstacle(name, shape, placement)
+
+    def remove_obstacle(self, name: str) -> None:
+        """Remove the obstacle ``name``."""
+        self.collision_model.remove_obstacle(name)
+
+
+def _restore_robot(
+    model: pin.Model,
+    info: RobotInfo,
+    force_elements: ForceElements,
+    obstacles: tuple[geometry.Obstacle, ...],
+) -> Robot:
+    robot = Robot(model, info, force_elements)
+    for obstacle in obstacles:
+        robot.add_obstacle(obstacle.name, obstacle.shape, obstacle.placement)
+    return robot
+
 
 def _visual_geometry(info: RobotInfo) -> tuple[pin.GeometryModel, tuple[Path, ...]]:
     """The visual geometry of ``info``'s URDF, reduced like its model, and the files it reads."""
@@ -805,6 +883,7 @@ def load(
     locked_joints: Sequence[str] | Mapping[str, Any] | None = None,
     force_elements: bool = True,
     max_joints: int = urdf.MAX_JOINTS,
+    srdf: str | os.PathLike[str] | None = None,
 ) -> Robot:
     """Load a robot by catalog name (see :func:`pinarm.robots`) or from a URDF path.
 
@@ -829,10 +908,14 @@ def load(
             dynamics alone, ``robot.rnea`` equal to ``pinocchio.rnea``.
         max_joints: the largest number of joint degrees of freedom accepted (default
             ``pinarm.urdf.MAX_JOINTS``), checked before Pinocchio allocates anything.
+        srdf: an SRDF file whose ``<disable_collisions>`` pairs the collision checks skip
+            (default: example-robot-data's SRDF for its robots that ship one; none otherwise);
+            its link names are checked against the URDF's here.
 
     Raises:
         UnknownNameError: an unknown robot, tip frame or locked joint (with close matches).
-        URDFError: a missing or malformed file, or one that ``pinarm check`` reports an error
+        URDFError: a missing or malformed file (URDF or SRDF; an SRDF naming an unknown link),
+            or one that ``pinarm check`` reports an error
             for (non-physical inertia, lower > upper limit, zero or non-finite axis, absurd
             values, an ``<inertial>`` that urdfdom would drop, a mesh outside the package).
         ResourceLimitError: more joint degrees of freedom than ``max_joints``.
@@ -876,11 +959,21 @@ def load(
         package_dirs=dirs,
         locked_joints=locked_pairs,
         force_elements=info.force_elements if force_elements else (),
+        srdf=info.srdf if srdf is None else _srdf(srdf, parsed),
     )
     dynamics = urdf.joint_dynamics(parsed) if force_elements else {}
     specs, dynamics = _without_locked(info.force_elements, dynamics, set(locked))
     elements = assemble(specs, joint_slots(model), model.nv, dynamics)
     return Robot(model, info, elements)
+
+
+def _srdf(srdf: Any, parsed: Any) -> Path:
+    """load's ``srdf`` argument, checked: a path whose pairs name links of the URDF."""
+    if not isinstance(srdf, str | os.PathLike):
+        raise InputError("srdf", "the path of an SRDF file", describe(srdf))
+    path = Path(srdf).resolve()
+    geometry.disabled_pairs(path, [link.name for link in parsed.robot.links])
+    return path
 
 
 def robots() -> list[str]:
