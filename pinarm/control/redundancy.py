@@ -38,6 +38,12 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from pinarm.control.avoidance import (
+    AVOIDANCE_TASK_WEIGHT,
+    AvoidanceRows,
+    AvoidanceSettings,
+    avoidance_settings,
+)
 from pinarm.control.base import (
     JointSpaceController,
     Rebuilt,
@@ -236,13 +242,32 @@ class TaskAccelerationQP(Rebuilt):
         torque_bounds: limits of M q̈ + n [N m, N], same forms (the robot must be fully
             actuated).
         slack_weight: w_s, the weight of the task slack when the task is infeasible, in W's
-            units (1e6: the task counts a million times more than the preference q̈0).
+            units (default 1e6: the task counts a million times more than the preference q̈0;
+            1e4 with ``avoid_collisions``, see there).
         on_infeasible: ``"slack"`` (default: solve the slack QP and report the shortfall) or
             ``"raise"`` (raise QPError with the solver status).
         eps_abs: solver tolerance (1e-10: agrees with eq. (4) to about 1e-9).
         warm_start: warm-start each solve from the previous one.
+        avoid_collisions: add the second-order velocity damper of
+            :mod:`pinarm.control.avoidance` (one row per checked pair of the robot's collision
+            geometry and obstacles): G q̈ ≤ ω² (d − d_s) − 2ω G q̇ for the pairs closer than
+            ``influence_distance``. While a pair is that close, the task becomes a cost of
+            weight ``slack_weight`` (the slack QP: damped least squares, default 1e4) and the
+            rows stay hard: kept exactly, a task pointing into an obstacle would need joint
+            accelerations without bound (measured on the Panda: 8 rad/s within 0.2 s with
+            the task kept, none with it weighted), while as a cost the arm slides around the
+            obstacle and the result reports the shortfall (``task_met`` False, ``slack``).
+            Farther away the QP is the plain one (the same answer as without avoidance).
+        safety_distance: d_s [m], the distance the rows keep (default 0.02).
+        influence_distance: d_i [m], pairs closer than it get a row (default 0.10).
+        avoidance_bandwidth: ω [rad/s] of the distance dynamics (default 20).
 
     Not thread-safe (it uses the robot's data).
+
+    Attributes:
+        avoidance: the :class:`~pinarm.control.avoidance.AvoidanceRows` (None without
+            ``avoid_collisions``); its ``closest`` holds the pairs within reach at the latest
+            solve (:class:`pinarm.geometry.Distance`).
     """
 
     def __init__(
@@ -253,13 +278,19 @@ class TaskAccelerationQP(Rebuilt):
         weight: ArrayLike | None = None,
         acceleration_bounds: Any = None,
         torque_bounds: ArrayLike | None = None,
-        slack_weight: float = 1e6,
+        slack_weight: float | None = None,
         on_infeasible: str = "slack",
         eps_abs: float = 1e-10,
         warm_start: bool = True,
+        avoid_collisions: bool = False,
+        safety_distance: float = AvoidanceSettings.safety_distance,
+        influence_distance: float = AvoidanceSettings.influence_distance,
+        avoidance_bandwidth: float = AvoidanceSettings.bandwidth,
     ) -> None:
         if not isinstance(robot, Robot):
             raise InputError("robot", "a pinarm.Robot (see pinarm.load)", describe(robot))
+        if not isinstance(avoid_collisions, bool):
+            raise InputError("avoid_collisions", "True or False", describe(avoid_collisions))
         task = TipTask(robot, (0,)) if task is None else task
         if not (
             isinstance(getattr(task, "dim", None), int)
@@ -268,6 +299,8 @@ class TaskAccelerationQP(Rebuilt):
             raise InputError("task", "a task with dim and kinematics(q, v)", describe(task))
         if on_infeasible not in ("slack", "raise"):
             raise InputError("on_infeasible", "'slack' or 'raise'", repr(on_infeasible))
+        if slack_weight is None:
+            slack_weight = AVOIDANCE_TASK_WEIGHT if avoid_collisions else 1e6
         if not (
             isinstance(slack_weight, int | float)
             and math.isfinite(slack_weight)
@@ -295,8 +328,22 @@ class TaskAccelerationQP(Rebuilt):
         self._euclidean = robot.nq == nv
         self._fe = force_element_function(robot)
         self._H = np.eye(nv) if self.W is None else np.array(self.W)
+        self.avoidance = (
+            AvoidanceRows(
+                robot,
+                avoidance_settings(
+                    robot, safety_distance, influence_distance, avoidance_bandwidth
+                ),
+            )
+            if avoid_collisions
+            else None
+        )
+        avoidance_rows = 0 if self.avoidance is None else self.avoidance.rows
         n_in = nv * (self.acceleration_bounds is not None) + nv * (self.torque_bounds is not None)
+        n_in += avoidance_rows
         self.n_in = n_in
+        # The inequalities that change with the state (written at every solve).
+        self._varying = self.torque_bounds is not None or self.avoidance is not None
         problem = f"task-acceleration QP ({robot.name}, {m}-D task)"
         self.problem = problem
         self._qp = DenseQP(nv, m, n_in, eps_abs=eps_abs, warm_start=warm_start, problem=problem)
@@ -311,9 +358,13 @@ class TaskAccelerationQP(Rebuilt):
             self._C[:nv] = np.eye(nv)
             self._l[:nv], self._u[:nv] = self.acceleration_bounds
             row = nv
-        self._torque_rows = slice(row, n_in)
-        self._l_torque = self._l[row:]  # views: written in place at every solve
-        self._u_torque = self._u[row:]
+        torque_end = n_in - avoidance_rows
+        self._torque_rows = slice(row, torque_end)
+        self._l_torque = self._l[row:torque_end]  # views: written in place at every solve
+        self._u_torque = self._u[row:torque_end]
+        self._C_avoid = self._C[torque_end:]
+        self._l_avoid = self._l[torque_end:]
+        self._u_avoid = self._u[torque_end:]
         self._first = True
         self._q_shape, self._v_shape, self._r_shape = (robot.nq,), (nv,), (m,)
         self._zero_v = np.zeros(nv)
@@ -387,6 +438,7 @@ class TaskAccelerationQP(Rebuilt):
         g_vec = -qdd0 if self._identity_weight else -(self._H @ qdd0)
         torque = None
         qp = self._qp
+        near = 0
         if self.n_in:
             C, lower, upper = self._C, self._l, self._u
             if self.torque_bounds is not None:
@@ -394,9 +446,13 @@ class TaskAccelerationQP(Rebuilt):
                 C[self._torque_rows] = M
                 np.subtract(self.torque_bounds[0], n, out=self._l_torque)
                 np.subtract(self.torque_bounds[1], n, out=self._u_torque)
-            if self._first:
+            if self.avoidance is not None:
+                near = self.avoidance.fill(q, v, self._C_avoid, self._l_avoid, self._u_avoid)
+            if near:
+                result = None
+            elif self._first:
                 result = qp.solve(H=self._H, g_vec=g_vec, A=J, b=rhs, C=C, l=lower, u=upper)
-            elif self.torque_bounds is not None:
+            elif self._varying:
                 result = qp.solve(g_vec=g_vec, A=J, b=rhs, C=C, l=lower, u=upper)
             else:
                 result = qp.solve(g_vec=g_vec, A=J, b=rhs)
@@ -404,8 +460,13 @@ class TaskAccelerationQP(Rebuilt):
             result = qp.solve(H=self._H, g_vec=g_vec, A=J, b=rhs)
         else:
             result = qp.solve(g_vec=g_vec, A=J, b=rhs)
-        self._first = False
-        method = "qp"
+        if result is None:
+            # A pair within the influence distance: the task is a cost (see avoid_collisions).
+            result = self._solve_slack(J, rhs, g_vec)
+            method = "qp+slack"
+        else:
+            self._first = False
+            method = "qp"
         if not result.found:
             if self.on_infeasible == "raise":
                 raise QPError(
@@ -516,7 +577,8 @@ class RedundancyController(JointSpaceController):
         task: the task (default: the tip's x coordinate).
         method: ``"qp"`` (default) or ``"closed_form"`` (eq. (4)/(6); bounds not allowed).
         **qp_options: passed to :class:`TaskAccelerationQP` (weight, acceleration_bounds,
-            torque_bounds, slack_weight, on_infeasible, eps_abs, warm_start).
+            torque_bounds, slack_weight, on_infeasible, eps_abs, warm_start,
+            avoid_collisions, safety_distance, influence_distance, avoidance_bandwidth).
 
     Attributes:
         last: the :class:`TaskAccelerationResult` of the latest call.

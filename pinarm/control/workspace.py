@@ -19,6 +19,12 @@ Since d/dt(J⁻¹) = −J⁻¹ J̇ J⁻¹, τ = Jᵀ F equals M J⁻¹ (ẍ* −
 
 J must be square (as many workspace coordinates as joints, MLS's n = p) and invertible:
 otherwise :class:`~pinarm.errors.SingularityError`.
+
+With ``avoid_collisions`` the joint acceleration u = J⁻¹(ẍ* − J̇ v) of the law passes through the
+collision-avoidance rows of :mod:`pinarm.control.avoidance` whenever a pair is within the
+influence distance: q̈ = argmin ½ (q̈ − u)ᵀ M (q̈ − u) subject to G q̈ ≤ ω²(d − d_s) − 2ω G q̇
+(a proxsuite QP; the least change of the torque M(q̈ − u) in M⁻¹'s norm), then τ = rnea(q, v, q̈).
+Far from every obstacle the law is the plain one, bit for bit.
 """
 
 from __future__ import annotations
@@ -30,9 +36,11 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from pinarm.control.avoidance import AvoidanceRows, AvoidanceSettings, avoidance_settings
 from pinarm.control.base import JointSpaceController, apply_gain, gain_matrix
 from pinarm.control.references import as_reference
-from pinarm.errors import InputError, MetadataError, SingularityError
+from pinarm.errors import InputError, MetadataError, QPError, SingularityError
+from pinarm.qp import DenseQP
 from pinarm.robot import Robot
 from pinarm.validation import describe
 
@@ -61,9 +69,20 @@ class WorkspaceComputedTorque(JointSpaceController):
         axes: indices of the workspace coordinates among the tip's (x, y, z); default: those
             the joints move ((0, 1) for the planar arms in the xy-plane).
         singular_tolerance: J is refused as singular when σ_min(J) ≤ tolerance · σ_max(J).
+        avoid_collisions: filter the joint acceleration through the collision-avoidance rows
+            (module docstring; the robot needs collision geometry or obstacles).
+        safety_distance: d_s [m] the rows keep (default 0.02).
+        influence_distance: d_i [m]: pairs closer than it get a row (default 0.10).
+        avoidance_bandwidth: ω [rad/s] of the distance dynamics (default 20).
+
+    Attributes:
+        last_shortfall: with ``avoid_collisions``, the workspace acceleration the rows took
+            away at the latest call, J (u − q̈) [m/s²], shape (p,) (zero when no pair was
+            within reach); None otherwise.
 
     Raises:
         SingularityError: when J is not square (p ≠ nv); at a call, when J(q) is singular.
+        QPError: at a call, when the rows exclude every joint acceleration.
     """
 
     def __init__(
@@ -74,8 +93,15 @@ class WorkspaceComputedTorque(JointSpaceController):
         Kv: ArrayLike,
         axes: Sequence[int] | None = None,
         singular_tolerance: float = 1e-6,
+        *,
+        avoid_collisions: bool = False,
+        safety_distance: float = AvoidanceSettings.safety_distance,
+        influence_distance: float = AvoidanceSettings.influence_distance,
+        avoidance_bandwidth: float = AvoidanceSettings.bandwidth,
     ) -> None:
         super().__init__(robot)
+        if not isinstance(avoid_collisions, bool):
+            raise InputError("avoid_collisions", "True or False", describe(avoid_collisions))
         if robot.tip is None:
             raise MetadataError(f"{robot.name} has no tip frame: workspace control needs one")
         if axes is None:
@@ -107,6 +133,24 @@ class WorkspaceComputedTorque(JointSpaceController):
         self.Kv = gain_matrix(Kv, p, "Kv")
         self._kp = apply_gain(self.Kp)
         self._kv = apply_gain(self.Kv)
+        self.avoidance: AvoidanceRows | None = None
+        self.last_shortfall: np.ndarray | None = None
+        if avoid_collisions:
+            settings = avoidance_settings(
+                robot, safety_distance, influence_distance, avoidance_bandwidth
+            )
+            self.avoidance = rows = AvoidanceRows(robot, settings)
+            self._filter = DenseQP(
+                robot.nv,
+                0,
+                rows.rows,
+                warm_start=False,
+                problem=f"collision-avoidance filter ({robot.name})",
+            )
+            self._C = np.zeros((rows.rows, robot.nv))
+            self._l = np.zeros(rows.rows)
+            self._u = np.zeros(rows.rows)
+            self.last_shortfall = np.zeros(p)
 
     def _kinematics(self, q: np.ndarray, v: np.ndarray):
         """x, ẋ [m, m/s] shape (p,), J shape (p, nv), J̇ v [m/s²] shape (p,) at (q, v)."""
@@ -155,7 +199,30 @@ class WorkspaceComputedTorque(JointSpaceController):
         x_d, xdot_d, xddot_d = self.reference(t)
         command = xddot_d - self._kv(xdot - xdot_d) - self._kp(x - x_d)
         u = np.linalg.solve(J, command - bias)
+        if self.avoidance is not None:
+            u = self._avoid(self.avoidance, q, v, u, J)
         tau = pin.rnea(self._model, self._data, q, v, u)
         if self._fe is not None:
             tau += self._fe(q, v)
         return tau if self._fully_actuated else self._St @ tau
+
+    def _avoid(
+        self, rows: AvoidanceRows, q: np.ndarray, v: np.ndarray, u: np.ndarray, J: np.ndarray
+    ) -> NDArray[np.float64]:
+        """The joint acceleration nearest u (in M's norm) that the avoidance rows allow."""
+        near = rows.fill(q, v, self._C, self._l, self._u)
+        if not near:
+            self.last_shortfall = np.zeros(len(self.axes))
+            return u
+        M = pin.crba(self._model, self._data, q)
+        result = self._filter.solve(H=M, g_vec=-(M @ u), C=self._C, l=self._l, u=self._u)
+        if not result.found:
+            raise QPError(
+                self._filter.problem,
+                result.status,
+                f"the collision-avoidance rows exclude every joint acceleration at q = "
+                f"{q.tolist()}",
+                result,
+            )
+        self.last_shortfall = J @ (u - result.x)
+        return result.x
