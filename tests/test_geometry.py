@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import pickle
 
+import coal
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -103,6 +104,108 @@ def test_panda_pairs_follow_the_srdf(panda_arm):
     # The locked fingers ride on joint 7 with the hand: no pair between them.
     assert ("panda_hand", "panda_leftfinger") not in panda_arm.collision_pairs
     assert model.model.nq == 7
+
+
+# ---------------------------------------------------------------------------- against coal
+@pytest.fixture(scope="module")
+def raw_panda(panda_arm):
+    """Coal on the Panda's URDF meshes as they are (no hulls), the fingers locked as in
+    panda_arm, checking the same geometry pairs: built here without pinarm.geometry."""
+    info = panda_arm.info
+    full = pin.buildModelFromUrdf(str(info.urdf))
+    meshes = pin.buildGeomFromUrdf(
+        full,
+        str(info.urdf),
+        pin.GeometryType.COLLISION,
+        package_dirs=[str(p) for p in info.package_dirs],
+    )
+    q_ref = pin.neutral(full)
+    ids = []
+    for name, values in info.locked_joints:
+        jid = full.getJointId(name)
+        q_ref[full.idx_qs[jid]] = values[0]
+        ids.append(jid)
+    model, (meshes,) = pin.buildReducedModel(full, [meshes], ids, q_ref)
+    ours = panda_arm.collision_model.geometry
+    names = [g.name for g in ours.geometryObjects]
+    for pair in ours.collisionPairs:
+        meshes.addCollisionPair(
+            pin.CollisionPair(
+                meshes.getGeometryId(names[pair.first]), meshes.getGeometryId(names[pair.second])
+            )
+        )
+    return model, model.createData(), meshes, pin.GeometryData(meshes)
+
+
+def _mesh_contact(raw, q):
+    model, data, geometry, geometry_data = raw
+    return pin.computeCollisions(model, data, geometry, geometry_data, q, True)
+
+
+def test_in_collision_never_misses_a_mesh_contact(panda_arm, raw_panda):
+    """Random configurations (few contacts, all far from the boundary) and configurations within
+    1 cm of it (bisection between a free and a colliding one): no mesh contact is missed. The
+    hulls' extra volume gives false alarms only near the boundary: at these seeds 0 of 3000
+    random configurations (111 in contact) and 6 of 1221 near it (555 in contact); the bound
+    asserted is 2 % of the near ones."""
+    rng = np.random.default_rng(0)
+    random = [panda_arm.random_configuration(rng) for _ in range(3000)]
+    free = [q for q in random if not _mesh_contact(raw_panda, q)]
+    colliding = [q for q in random if _mesh_contact(raw_panda, q)]
+    assert len(colliding) > 40
+    missed = [q for q in colliding if not panda_arm.in_collision(q)]
+    false_random = [q for q in free if panda_arm.in_collision(q)]
+    near = []
+    for lo, hi in zip(free, colliding, strict=False):
+        for _ in range(30):
+            mid = (lo + hi) / 2
+            lo, hi = (lo, mid) if _mesh_contact(raw_panda, mid) else (mid, hi)
+        direction = (hi - lo) / np.linalg.norm(hi - lo)
+        near += [lo + s * direction for s in np.linspace(-1e-2, 1e-2, 11)]
+    truth = [_mesh_contact(raw_panda, q) for q in near]
+    ours = [panda_arm.in_collision(q) for q in near]
+    missed += [q for q, t, o in zip(near, truth, ours, strict=True) if t and not o]
+    false_near = sum(o and not t for t, o in zip(truth, ours, strict=True))
+    assert not missed
+    assert len(false_random) == 0
+    assert sum(truth) > 300 and false_near <= 0.02 * len(near)
+    # collisions() names the same contacts as in_collision.
+    for q in colliding[:10]:
+        assert panda_arm.collisions(q)
+    for q in free[:10]:
+        assert panda_arm.collisions(q) == ()
+
+
+def test_distances_equal_coal_on_the_same_hulls(panda_arm, raw_panda):
+    """Each link pair's distance is coal's computeDistances on hulls built here, minimised over
+    the pair's geometries; every hull distance is at most the mesh distance (a hull contains its
+    mesh)."""
+    model, data, meshes, _ = raw_panda
+    hulls = meshes.copy()
+    for g in hulls.geometryObjects:
+        if isinstance(g.geometry, coal.BVHModelBase):
+            g.geometry.buildConvexRepresentation(False)
+            g.geometry = g.geometry.convex
+    hull_data, mesh_data = pin.GeometryData(hulls), pin.GeometryData(meshes)
+    names = panda_arm.collision_model._links
+    rng = np.random.default_rng(5)
+    for _ in range(8):
+        q = panda_arm.random_configuration(rng)
+        pin.computeDistances(model, data, hulls, hull_data, q)
+        pin.computeDistances(model, data, meshes, mesh_data, q)
+        expected: dict[tuple[str, str], float] = {}
+        for k, pair in enumerate(hulls.collisionPairs):
+            links = (names[pair.first], names[pair.second])
+            d = hull_data.distanceResults[k].min_distance
+            expected[links] = min(expected.get(links, np.inf), d)
+            mesh_d = mesh_data.distanceResults[k].min_distance
+            if mesh_d > 0:
+                assert d <= mesh_d + 1e-9
+        found = {d.links: d.distance for d in panda_arm.distances(q)}
+        assert found.keys() == expected.keys()
+        for links, d in expected.items():
+            assert found[links] == pytest.approx(d, abs=1e-6)
+        assert panda_arm.min_distance(q) == pytest.approx(min(expected.values()), abs=1e-6)
 
 
 # ---------------------------------------------------------------------------- closed forms

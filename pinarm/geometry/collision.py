@@ -30,6 +30,10 @@ from pinarm.geometry.shapes import Box, Cylinder, Mesh, Shape, Sphere, placement
 from pinarm.validation import describe, frozen
 
 _SHAPES = (Box, Sphere, Cylinder, Mesh)
+GJK_TOLERANCE = 1e-9
+"""GJK's tolerance in every request. At coal's default (1e-6), 3 of 1500 Panda configurations in
+contact near the boundary were reported apart (hulls overlapping by up to 0.8 mm); at 1e-9 none
+were, for about 5 % more time (tests/test_geometry.py, benchmarks/geometry.py)."""
 
 
 @dataclass(frozen=True)
@@ -90,6 +94,10 @@ class CollisionModel:
     def _refresh(self) -> None:
         """Rebuild the GeometryData and the pair bookkeeping after the geometry changed."""
         self.geometry_data = pin.GeometryData(self.geometry)
+        for request in self.geometry_data.collisionRequests:
+            request.gjk_tolerance = GJK_TOLERANCE
+        for request in self.geometry_data.distanceRequests:
+            request.gjk_tolerance = GJK_TOLERANCE
         # The broad phase (an AABB tree over the placed geometries) skips the pairs whose boxes
         # are apart; it narrows only the pairs of collisionPairs (benchmarks/geometry.py).
         self._broad_phase = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(
