@@ -13,6 +13,7 @@ from pinarm import _openmp  # noqa: F401  (before anything imports pinocchio)
 from pinarm.certify import certify
 from pinarm.check import check_urdf
 from pinarm.errors import (
+    CollisionWarning,
     DependencyError,
     InputError,
     LimitWarning,
@@ -38,6 +39,7 @@ SUBMODULES = frozenset(
         "closed_form",
         "constraints",
         "control",
+        "geometry",
         "ik",
         "qp",
         "sim",
@@ -53,6 +55,7 @@ def __getattr__(name: str) -> ModuleType:
     raise AttributeError(f"module 'pinarm' has no attribute {name!r}")
 
 __all__ = [
+    "CollisionWarning",
     "DependencyError",
     "InputError",
     "LimitWarning",

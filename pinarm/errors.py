@@ -193,6 +193,19 @@ class LimitWarning(UserWarning):
         self.violations = violations
 
 
+class CollisionWarning(UserWarning):
+    """A simulated motion brought links into contact (with each other or an obstacle); emitted
+    once per run, naming each link pair, when it first touched and its deepest penetration.
+
+    Attributes:
+        contacts: the :class:`pinarm.sim.collisions.Contact` records, in order of first time.
+    """
+
+    def __init__(self, message: str, contacts: tuple[Any, ...] = ()) -> None:
+        super().__init__(message)
+        self.contacts = contacts
+
+
 class UnreachableError(PinarmError, ValueError):
     """A point of a constraint surface that the arm cannot reach.
 
@@ -233,7 +246,8 @@ class SimulationError(PinarmError):
         kind: why, one of :data:`SIMULATION_STOPS`: ``"diverged"`` (a non-finite or
             overflowing state, acceleration or effort, or a singular M(q), then chained to
             its SingularityError), ``"raised"`` (an exception of user code, the controller or
-            the disturbance, chained to it) or ``"limit"`` (``limits="stop"``). Given by the
+            the disturbance, chained to it), ``"limit"`` (``limits="stop"``) or
+            ``"collision"`` (``collisions="stop"``). Given by the
             simulator that raises it; when it gives none, derived from the chained cause when
             read (none, or the SingularityError of M(q): ``"diverged"``; any other: ``"raised"``).
         diverged: True when ``kind`` is ``"diverged"``.
@@ -256,7 +270,8 @@ class SimulationError(PinarmError):
 
     @property
     def kind(self) -> str:
-        """Why the simulation stopped: ``"diverged"``, ``"raised"`` or ``"limit"``."""
+        """Why the simulation stopped: ``"diverged"``, ``"raised"``, ``"limit"`` or
+        ``"collision"``."""
         if self._kind is not None:
             return self._kind
         cause = self.__cause__
@@ -270,7 +285,7 @@ class SimulationError(PinarmError):
         return self.kind == "diverged"
 
 
-SIMULATION_STOPS = ("diverged", "raised", "limit")
+SIMULATION_STOPS = ("diverged", "raised", "limit", "collision")
 """The values of :attr:`SimulationError.kind`."""
 
 

@@ -725,6 +725,11 @@ class Robot:
         return self.collision_model.distances(self._q(q))
 
     @property
+    def has_obstacles(self) -> bool:
+        """True when obstacles were added (does not build the collision model)."""
+        return self._collision_model is not None and bool(self._collision_model.obstacles)
+
+    @property
     def obstacles(self) -> Mapping[str, geometry.Obstacle]:
         """The obstacles added with :meth:`add_obstacle`, by name."""
         return self.collision_model.obstacles

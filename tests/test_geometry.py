@@ -11,77 +11,21 @@ import pinocchio as pin
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from sphere_arm import URDF, centres, rigid
+from sphere_arm import load as load_arm
 
 import pinarm
 from pinarm.geometry import Box, Cylinder, Mesh, Sphere, distance_constraints
 
-_INERTIAL = """<inertial><mass value="1"/><origin xyz="0 0 0"/>
-  <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>"""
-
-
-def _link(name: str, collision: str) -> str:
-    return f'<link name="{name}">{_INERTIAL}{collision}</link>'
-
-
-def _sphere(x: float, r: float = 0.05) -> str:
-    return (
-        f'<collision><origin xyz="{x} 0 0"/><geometry><sphere radius="{r}"/></geometry></collision>'
-    )
-
-
-def _joint(name: str, parent: str, child: str, x: float) -> str:
-    return (
-        f'<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
-        f'<origin xyz="{x} 0 0"/><axis xyz="0 0 1"/>'
-        '<limit lower="-3" upper="3" effort="10" velocity="1"/></joint>'
-    )
-
-
-# A 3R planar arm whose links are spheres: closed-form distances. Sphere centres: link1 at 0.25 m
-# along link 1's x, link2 at 0.4 m along link 2's (joint 2 at 0.5 m), link3 at 0.3 m along
-# link 3's (joint 3 at 0.4 m from joint 2); the base carries a sphere at the origin.
-SPHERES_URDF = (
-    '<robot name="spheres">'
-    + _link("base", _sphere(0.0))
-    + _link("link1", _sphere(0.25))
-    + _link("link2", _sphere(0.4))
-    + _link("link3", _sphere(0.3))
-    + _joint("j1", "base", "link1", 0.0)
-    + _joint("j2", "link1", "link2", 0.5)
-    + _joint("j3", "link2", "link3", 0.4)
-    + "</robot>"
-)
-
-
-def _centres(q: np.ndarray) -> dict[str, np.ndarray]:
-    a1, a2, a3 = q[0], q[0] + q[1], q[0] + q[1] + q[2]
-    j2 = 0.5 * np.array([np.cos(a1), np.sin(a1), 0.0])
-    j3 = j2 + 0.4 * np.array([np.cos(a2), np.sin(a2), 0.0])
-    return {
-        "base": np.zeros(3),
-        "link1": j2 / 2,
-        "link2": j2 + 0.4 * np.array([np.cos(a2), np.sin(a2), 0.0]),
-        "link3": j3 + 0.3 * np.array([np.cos(a3), np.sin(a3), 0.0]),
-    }
-
 
 @pytest.fixture
 def spheres(tmp_path):
-    path = tmp_path / "spheres.urdf"
-    path.write_text(SPHERES_URDF)
-    return pinarm.load(path)
+    return load_arm(tmp_path)
 
 
 @pytest.fixture(scope="module")
 def panda_arm():
     return pinarm.load("panda_arm")
-
-
-def _rigid(x: float, y: float, z: float, yaw: float = 0.0) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, :3] = pin.utils.rotate("z", yaw)
-    T[:3, 3] = (x, y, z)
-    return T
 
 
 # ---------------------------------------------------------------------------- pairs
@@ -213,7 +157,7 @@ def test_spheres_distances_closed_form(spheres):
     rng = np.random.default_rng(3)
     for _ in range(20):
         q = rng.uniform(-3, 3, 3)
-        c = _centres(q)
+        c = centres(q)
         for d in spheres.distances(q):
             a, b = d.links
             expected = np.linalg.norm(c[b] - c[a]) - 0.1
@@ -227,10 +171,10 @@ def test_spheres_distances_closed_form(spheres):
 
 def test_obstacle_distances_closed_form(spheres):
     q = np.array([0.3, -0.4, 0.2])
-    c = _centres(q)
-    spheres.add_obstacle("ball", Sphere(0.1), _rigid(0.9, 0.5, 0.0))
+    c = centres(q)
+    spheres.add_obstacle("ball", Sphere(0.1), rigid(0.9, 0.5, 0.0))
     spheres.add_obstacle("crate", Box(0.2, 0.4, 0.6), pin.SE3(np.eye(3), np.array([-0.6, 0, 0])))
-    spheres.add_obstacle("post", Cylinder(0.05, 2.0), _rigid(0.0, -0.8, 0.0))
+    spheres.add_obstacle("post", Cylinder(0.05, 2.0), rigid(0.0, -0.8, 0.0))
     ball, crate, post = np.array([0.9, 0.5, 0]), np.array([-0.6, 0, 0]), np.array([0, -0.8, 0])
     half = np.array([0.1, 0.2, 0.3])
     found = {d.links: d.distance for d in spheres.distances(q)}
@@ -250,11 +194,11 @@ def test_obstacle_distances_closed_form(spheres):
 )
 def test_sphere_obstacle_contact_iff_closer_than_radii(tmp_path_factory, x, y, r):
     path = tmp_path_factory.mktemp("urdf") / "spheres.urdf"
-    path.write_text(SPHERES_URDF)
+    path.write_text(URDF)
     robot = pinarm.load(path)
-    robot.add_obstacle("ball", Sphere(r), _rigid(x, y, 0.0))
+    robot.add_obstacle("ball", Sphere(r), rigid(x, y, 0.0))
     q = np.array([0.4, 0.5, -0.6])
-    gaps = [np.linalg.norm(c - [x, y, 0]) - r - 0.05 for c in _centres(q).values()]
+    gaps = [np.linalg.norm(c - [x, y, 0]) - r - 0.05 for c in centres(q).values()]
     if abs(min(gaps)) > 1e-9:
         assert robot.in_collision(q) == (min(gaps) < 0)
         assert ("link3", "ball") in robot.collision_pairs
@@ -280,7 +224,7 @@ def _fd_distance(robot, q, links, eps=1e-6, side=0):
 
 
 def test_damper_rows_are_minus_the_distance_gradient_for_both_bodies(spheres):
-    spheres.add_obstacle("ball", Sphere(0.1), _rigid(0.9, 0.5, 0.0))
+    spheres.add_obstacle("ball", Sphere(0.1), rigid(0.9, 0.5, 0.0))
     q = np.array([0.3, 2.2, 1.9])  # link3 folded back towards link1 and the base
     G, h, pairs = distance_constraints(spheres, q, influence=10.0, safety=0.01, gain=0.5)
     assert G.shape == (len(pairs), 3) and h.shape == (len(pairs),)
@@ -297,7 +241,7 @@ def test_damper_rows_are_minus_the_distance_gradient_for_both_bodies(spheres):
 
 def test_damper_rows_on_the_panda_match_finite_differences(panda_arm):
     robot = pinarm.load("panda_arm")
-    robot.add_obstacle("box", Box(0.3, 0.3, 0.3), _rigid(0.45, 0.1, 0.35, 0.3))
+    robot.add_obstacle("box", Box(0.3, 0.3, 0.3), rigid(0.45, 0.1, 0.35, 0.3))
     rng = np.random.default_rng(7)
     checked = 0
     while checked < 8:
@@ -319,7 +263,7 @@ def test_damper_rows_on_the_panda_match_finite_differences(panda_arm):
 
 
 def test_normal_points_from_a_to_b(spheres):
-    spheres.add_obstacle("ball", Sphere(0.1), _rigid(0.9, 0.5, 0.0))
+    spheres.add_obstacle("ball", Sphere(0.1), rigid(0.9, 0.5, 0.0))
     for q in (np.array([0.3, -0.4, 0.2]), np.array([0.55, 0.0, 0.0])):
         for d in spheres.distances(q):
             assert np.linalg.norm(d.normal) == pytest.approx(1.0)
@@ -332,17 +276,15 @@ def test_normal_points_from_a_to_b(spheres):
     q = np.array([np.arctan2(0.5, 0.9), 0.0, 0.0])
     contact = {d.links: d for d in spheres.distances(q)}[("link2", "ball")]
     assert contact.distance < 0
-    centres = _centres(q)
-    expected = (np.array([0.9, 0.5, 0.0]) - centres["link2"]) / np.linalg.norm(
-        np.array([0.9, 0.5, 0.0]) - centres["link2"]
-    )
+    offset = np.array([0.9, 0.5, 0.0]) - centres(q)["link2"]
+    expected = offset / np.linalg.norm(offset)
     np.testing.assert_allclose(contact.normal, expected, atol=1e-9)
 
 
 def test_damper_keeps_the_safety_distance(spheres):
     """Steps that satisfy G δq ≤ h never bring a pair below the safety distance (to first
     order): walk link 3 towards a ball along the projected descent direction."""
-    spheres.add_obstacle("ball", Sphere(0.1), _rigid(1.25, 0.0, 0.0))
+    spheres.add_obstacle("ball", Sphere(0.1), rigid(1.25, 0.0, 0.0))
     q = np.array([0.6, -0.3, -0.3])
     for _ in range(200):
         G, h, _ = distance_constraints(spheres, q, influence=0.2, safety=0.02, gain=0.5)
@@ -358,13 +300,13 @@ def test_damper_keeps_the_safety_distance(spheres):
 def test_obstacles_add_remove_and_pickle(spheres):
     q = np.array([0.3, -0.4, 0.2])
     before = spheres.collision_pairs
-    spheres.add_obstacle("ball", Sphere(0.1), _rigid(0.9, 0.5, 0.0))
+    spheres.add_obstacle("ball", Sphere(0.1), rigid(0.9, 0.5, 0.0))
     assert set(spheres.collision_pairs) - set(before) == {
         (link, "ball") for link in ("base", "link1", "link2", "link3")
     }
     copy = pickle.loads(pickle.dumps(spheres))
     assert list(copy.obstacles) == ["ball"]
-    np.testing.assert_array_equal(copy.obstacles["ball"].placement, _rigid(0.9, 0.5, 0.0))
+    np.testing.assert_array_equal(copy.obstacles["ball"].placement, rigid(0.9, 0.5, 0.0))
     assert copy.min_distance(q) == spheres.min_distance(q)
     spheres.remove_obstacle("ball")
     assert spheres.collision_pairs == before and not spheres.obstacles
@@ -382,10 +324,10 @@ def test_mesh_obstacle_is_its_hull(spheres, tmp_path):
         lines += ["endloop", "endfacet"]
     (tmp_path / "cube.stl").write_text("\n".join([*lines, "endsolid cube"]) + "\n")
     q = np.array([0.3, -0.4, 0.2])
-    spheres.add_obstacle("cube", Mesh(tmp_path / "cube.stl"), _rigid(-1.2, 0.3, 0.0, 0.4))
+    spheres.add_obstacle("cube", Mesh(tmp_path / "cube.stl"), rigid(-1.2, 0.3, 0.0, 0.4))
     meshed = {d.links: d.distance for d in spheres.distances(q)}
     spheres.remove_obstacle("cube")
-    spheres.add_obstacle("cube", Box(1, 1, 1), _rigid(-1.2, 0.3, 0.0, 0.4))
+    spheres.add_obstacle("cube", Box(1, 1, 1), rigid(-1.2, 0.3, 0.0, 0.4))
     boxed = {d.links: d.distance for d in spheres.distances(q)}
     for key, value in boxed.items():
         assert meshed[key] == pytest.approx(value, abs=1e-6)
@@ -429,7 +371,7 @@ def test_mesh_path_is_checked(tmp_path):
         ("here", "4×4"),
     ],
 )
-def test_placement_must_be_rigid(spheres, placement, match):
+def test_placement_must_berigid(spheres, placement, match):
     with pytest.raises(pinarm.InputError, match=match) as info:
         spheres.add_obstacle("ball", Sphere(0.1), placement)
     assert info.value.argument == "placement"
@@ -458,7 +400,7 @@ def test_robot_without_collision_geometry_says_so():
 
 
 def test_missing_collision_mesh_is_named(tmp_path):
-    text = SPHERES_URDF.replace(
+    text = URDF.replace(
         '<sphere radius="0.05"/></geometry></collision></link><link name="link2">',
         '<mesh filename="gone.stl"/></geometry></collision></link><link name="link2">',
     )
@@ -472,7 +414,7 @@ def test_missing_collision_mesh_is_named(tmp_path):
 
 def test_srdf_pairs_and_unknown_links(tmp_path):
     path = tmp_path / "spheres.urdf"
-    path.write_text(SPHERES_URDF)
+    path.write_text(URDF)
     srdf = tmp_path / "spheres.srdf"
     srdf.write_text('<robot name="s"><disable_collisions link1="link3" link2="link1"/></robot>')
     robot = pinarm.load(path, srdf=srdf)

@@ -192,6 +192,21 @@ class CollisionModel:
             links for links, ks in self._groups.items() if any(results[k].isCollision() for k in ks)
         )
 
+    def depths(self, q: NDArray[np.float64]) -> dict[tuple[str, str], float]:
+        """The link pairs in contact at q and their penetration depths [m] (>= 0: minus the
+        signed distance of their closest geometries in contact, 0 where they only touch)."""
+        self.require()
+        pin.computeCollisions(self.model, self.data, self.geometry, self.geometry_data, q, False)
+        results = self.geometry_data.collisionResults
+        out: dict[tuple[str, str], float] = {}
+        for links, ks in self._groups.items():
+            for k in ks:
+                if results[k].isCollision():
+                    # the placements are q's already: the distance of this pair alone
+                    d = pin.computeDistance(self.geometry, self.geometry_data, k).min_distance
+                    out[links] = max(out.get(links, 0.0), -d)
+        return out
+
     def min_distance(self, q: NDArray[np.float64]) -> float:
         """The smallest signed distance over the checked pairs [m] (≤ 0 in contact)."""
         self.require()

@@ -41,7 +41,9 @@ to the URDF effort limits at every evaluation, ``"stop"`` tests every copy after
 ``"ignore"`` checks nothing; ``"warn"`` (the default) and ``"saturate"`` compare the recorded
 samples with the limits after the run (with ``record`` other than ``"all"`` only those samples
 are seen) and emit one :class:`pinarm.LimitWarning` per kind summing up every copy. Each copy's
-records are in :attr:`BatchTrajectory.limit_violations`, whatever the policy.
+records are in :attr:`BatchTrajectory.limit_violations`, whatever the policy. Contacts
+(``collisions=``, :mod:`pinarm.sim.collisions`) follow the same pattern; a copy in contact with
+``collisions="stop"`` fails like one over a limit.
 """
 
 from __future__ import annotations
@@ -57,9 +59,17 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from pinarm.errors import InputError, LimitWarning, SimulationError, SingularityError
+from pinarm.errors import (
+    CollisionWarning,
+    InputError,
+    LimitWarning,
+    SimulationError,
+    SingularityError,
+)
 from pinarm.parallel import check_normalized
 from pinarm.robot import Robot
+from pinarm.sim.collisions import Contact, contacts
+from pinarm.sim.collisions import policy_named as collision_policy
 from pinarm.sim.integrators import MAX_MEMORY, rk4, semi_implicit_euler, time_grid
 from pinarm.sim.limits import KINDS, LimitViolation, plant_limits
 from pinarm.sim.simulate import (
@@ -133,6 +143,12 @@ class BatchTrajectory:
             checks.violations(t, Q[:, i], V[:, i], TAU[:, i]) if hit[i] else ()
             for i in range(self.n_copies)
         )
+
+    def collisions(self) -> tuple[tuple[Contact, ...], ...]:
+        """Per copy (length N), the link pairs in contact at some recorded sample
+        (:meth:`pinarm.sim.Trajectory.collisions`; the plant's obstacles as they are now; NaN
+        samples of failed copies skipped). Tests every recorded sample of every copy."""
+        return tuple(contacts(self.plant, self.t, self.q[:, i]) for i in range(self.n_copies))
 
     @property
     def n_copies(self) -> int:
@@ -289,6 +305,7 @@ def simulate_batch(
     failure: str = "raise",
     progress: bool = False,
     max_memory: float = MAX_MEMORY,
+    collisions: str | None = None,
 ) -> BatchTrajectory:
     """Simulate N copies of ``robot`` (or ``plant``) under ``controller`` over [0, t_final].
 
@@ -308,6 +325,10 @@ def simulate_batch(
         record: which samples are kept: ``"all"`` (0, dt, ..., t_final), an integer k (every
             k-th sample, 0, k dt, 2k dt, ..., and t_final) or ``"final"`` (t_final only).
         limits: ``"warn"``, ``"saturate"``, ``"stop"`` or ``"ignore"`` (module docstring).
+        collisions: ``"warn"``, ``"stop"``, ``"ignore"`` or None, as :func:`pinarm.sim.simulate`
+            (:mod:`pinarm.sim.collisions`): "stop" tests every live copy after every step
+            (a copy in contact fails, as with ``failure``); "warn" tests the recorded samples
+            after the run (one :class:`pinarm.CollisionWarning` over all copies).
         torque_limits: symmetric saturation |tau_i| <= limit_i [N m, N]: a scalar, shape (nu,),
             or ``"urdf"``; the recorded tau is the saturated one.
         disturbance: ``disturbance(t, Q, V)`` -> external generalized forces [N m, N], shape
@@ -460,6 +481,8 @@ def simulate_batch(
     failures: list[str | None] = [None] * N
     neutral = pin.neutral(model)
     monitor = checks.exceeded_rows if policy == "stop" else None
+    contact_policy = collision_policy(collisions, plant)
+    touching = plant.collision_model.in_collision if contact_policy == "stop" else None
 
     def result(upto: int) -> BatchTrajectory:
         """The batch trajectory of the recorded samples up to sample index ``upto``."""
@@ -520,6 +543,19 @@ def simulate_batch(
                 raise error
             stopping.setdefault(row, (first.time, reason, None))
 
+    def stop_touching(k: int, Q: np.ndarray, V: np.ndarray) -> None:
+        """collisions="stop": the live copies in contact at sample k (Q, V) stop there: raise,
+        or leave the batch after sample k is recorded."""
+        for row in range(N):
+            if dead[row] or row in stopping or not touching(Q[row]):  # type: ignore[misc]
+                continue
+            found = contacts(plant, np.array([times[k]]), Q[row : row + 1])
+            reason = "collisions='stop': contact of " + ", ".join(str(c) for c in found)
+            if not keep_going:
+                where = (np.array(Q[row]), np.array(V[row]))
+                raise _BatchFailureError(times[k], *where, f"copy {row}: {reason}", "collision")
+            stopping.setdefault(row, (times[k], reason, None))
+
     n_steps = n - 1
     chunk = max(1, n_steps // 200) if progress else max(1, n_steps)
     bar = _Bar(n_steps) if progress else None
@@ -533,6 +569,8 @@ def simulate_batch(
     try:
         if monitor is not None:
             stop_exceeding(0, sq[0], sv[0], np.full((N, nu), np.nan))
+        if touching is not None:
+            stop_touching(0, sq[0], sv[0])
         for start in range(0, n_steps, chunk):
             stop = min(start + chunk, n_steps)
             for k in range(start, stop):
@@ -549,6 +587,8 @@ def simulate_batch(
                 at = k + 1
                 if monitor is not None:
                     stop_exceeding(k + 1, sq[j], sv[j], stau[i], (sq[i], sv[i]))
+                if touching is not None:
+                    stop_touching(k + 1, sq[j], sv[j])
             if bar is not None:
                 bar.advance(stop - start)
         k = n_steps
@@ -561,6 +601,9 @@ def simulate_batch(
             settle(k, None, None)
         if monitor is not None:
             stop_exceeding(k, sq[i], sv[i], stau[i])
+        if touching is not None:
+            stop_touching(k, sq[i], sv[i])
+        if monitor is not None or touching is not None:
             for row, (t, reason, _) in stopping.items():  # at t_final: their samples stay
                 dead[row] = True
                 failure_time[row] = t
@@ -581,7 +624,32 @@ def simulate_batch(
     trajectory = result(n - 1)
     if policy != "ignore":
         _warn(trajectory.limit_violations)
+    if contact_policy == "warn":
+        _warn_contacts(trajectory.collisions())
     return trajectory
+
+
+def _warn_contacts(per_copy: tuple[tuple[Contact, ...], ...]) -> None:
+    """One :class:`~pinarm.CollisionWarning` over all copies: per link pair the number of
+    copies, the first contact time and the deepest penetration among them."""
+    pairs: dict[tuple[str, str], list[Contact]] = {}
+    for found in per_copy:
+        for contact in found:
+            pairs.setdefault(contact.links, []).append(contact)
+    if not pairs:
+        return
+    parts = [
+        f"{a}–{b} in {len(hits)} of {len(per_copy)} copies (first at t = "
+        f"{min(c.time for c in hits):.6g} s, deepest {max(c.depth for c in hits):.3g} m)"
+        for (a, b), hits in pairs.items()
+    ]
+    warnings.warn(
+        CollisionWarning(
+            "the motions brought into contact " + ", ".join(parts),
+            tuple(c for found in per_copy for c in found),
+        ),
+        stacklevel=3,
+    )
 
 
 def _warn(per_copy: tuple[tuple[LimitViolation, ...], ...]) -> None:

@@ -34,6 +34,9 @@ from numpy.typing import ArrayLike, NDArray
 from pinarm.errors import InputError, SimulationError, SingularityError
 from pinarm.force_elements import force_function
 from pinarm.robot import Robot
+from pinarm.sim.collisions import contacts
+from pinarm.sim.collisions import policy_named as collision_policy
+from pinarm.sim.collisions import warn as warn_contacts
 from pinarm.sim.integrators import (
     MAX_MEMORY,
     ONE_EVALUATION,
@@ -135,6 +138,7 @@ def simulate(
     plant: Robot | None = None,
     progress: bool = False,
     max_memory: float = MAX_MEMORY,
+    collisions: str | None = None,
 ) -> Trajectory:
     """Simulate ``robot`` (or ``plant``) under ``controller`` from (q0, v0) over [0, t_final].
 
@@ -166,6 +170,11 @@ def simulate(
         progress: show a progress bar (rich); the library is silent otherwise.
         max_memory: budget of the sample arrays [bytes] (default 1 GiB): a t_final / dt whose
             samples would not fit is refused before anything is allocated.
+        collisions: what to do about contacts of the plant's links with each other and with
+            its obstacles (:mod:`pinarm.sim.collisions`): ``"warn"`` (the samples tested after
+            the run, one :class:`pinarm.CollisionWarning`), ``"stop"`` (tested after every
+            step; SimulationError at the first contact) or ``"ignore"``; None (default):
+            ``"warn"`` when the plant has obstacles, else ``"ignore"`` (no cost).
 
     Returns:
         The :class:`Trajectory` of the samples at 0, dt, 2 dt, ..., t_final; its tip and
@@ -178,10 +187,11 @@ def simulate(
         UnknownNameError: an unknown integrator or limits policy.
         SimulationError: the motion diverged (non-finite acceleration or efforts, singular
             M(q), then chained to a SingularityError), the controller or the disturbance
-            raised an exception (chained to it), or with ``limits="stop"`` a limit was
-            exceeded; it says when (t) and where (q, v) — an RK4 stage state if it happened
-            inside a step —, why (``kind``: ``"diverged"``, ``"raised"`` or ``"limit"``) and
-            carries the partial trajectory up to the last sample reached.
+            raised an exception (chained to it), with ``limits="stop"`` a limit was
+            exceeded, or with ``collisions="stop"`` links touched; it says when (t) and where
+            (q, v) — an RK4 stage state if it happened inside a step —, why (``kind``:
+            ``"diverged"``, ``"raised"``, ``"limit"`` or ``"collision"``) and carries the
+            partial trajectory up to the last sample reached.
     """
     plant = plant_of(robot, plant)
     nq, nv, nu = plant.nq, plant.nv, plant.nu
@@ -202,7 +212,15 @@ def simulate(
     control = None if controller is None else control_of(controller, nu)
     times = time_grid(t_final, dt, 8 * (nq + 2 * nv + nu + 5), max_memory)
     checks = plant_limits(plant)
-    monitor = checks.exceeded if policy == "stop" else None
+    over_limit = checks.exceeded if policy == "stop" else None
+    contact_policy = collision_policy(collisions, plant)
+    monitor = over_limit
+    if contact_policy == "stop":
+        touching = plant.collision_model.in_collision
+        if over_limit is None:
+            monitor = lambda q, v, tau: touching(q)  # noqa: E731
+        else:
+            monitor = lambda q, v, tau: over_limit(q, v, tau) or touching(q)  # noqa: E731
     # One evaluation per step records every acceleration: their range test can wait for a
     # block of samples (one product for all), and a block that fails is run again tested.
     dynamics, deferred = closed_loop(
@@ -302,6 +320,17 @@ def simulate(
             bar.stop()
     if stopped >= 0:
         partial = record_trajectory(plant, grid[: stopped + 1], Q, V, A, TAU, checks)
+        # with limits="stop" any violation stopped the run at once
+        if over_limit is None or not partial.limit_violations:
+            found = contacts(plant, partial.t[-1:], partial.q[-1:])
+            raise SimulationError(
+                "collisions='stop': contact of " + ", ".join(str(c) for c in found),
+                float(partial.t[-1]),
+                partial.q[-1].copy(),
+                partial.v[-1].copy(),
+                partial,
+                "collision",
+            )
         first = partial.limit_violations[0]
         j = int(np.searchsorted(partial.t, first.time))
         raise SimulationError(
@@ -315,6 +344,8 @@ def simulate(
     trajectory = record_trajectory(plant, grid, Q, V, A, TAU, checks)
     if policy != "ignore":
         warn(trajectory.limit_violations, stacklevel=2)
+    if contact_policy == "warn":
+        warn_contacts(trajectory.collisions(), stacklevel=2)
     return trajectory
 
 

@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from pinarm.errors import InputError
 from pinarm.files import writer
 from pinarm.robot import Robot
+from pinarm.sim.collisions import Contact, contacts
 from pinarm.sim.integrators import MAX_MEMORY
 from pinarm.sim.limits import LimitViolation, plant_limits
 from pinarm.validation import array, describe, frozen
@@ -264,6 +265,19 @@ class Trajectory:
     def duration(self) -> float:
         """``t[-1] − t[0]`` [s]."""
         return float(self.t[-1] - self.t[0])
+
+    def collisions(self) -> tuple[Contact, ...]:
+        """The link pairs in contact at some sample (self-collision and the robot's obstacles
+        as they are now), each with its first contact time and deepest penetration
+        (:class:`pinarm.sim.collisions.Contact`), in order of first time; tests every sample.
+
+        Raises:
+            InputError: the trajectory has no robot.
+            PinarmError: the robot has no collision geometry.
+        """
+        if self.robot is None:
+            raise InputError("robot", "a trajectory with a robot (Trajectory(robot=...))", None)
+        return contacts(self.robot, self.t, self.q)
 
     # ------------------------------------------------------------------------- from samples
     @classmethod
