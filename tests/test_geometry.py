@@ -88,10 +88,10 @@ def _mesh_contact(raw, q):
 
 def test_in_collision_never_misses_a_mesh_contact(panda_arm, raw_panda):
     """Random configurations (few contacts, all far from the boundary) and configurations within
-    1 cm of it (bisection between a free and a colliding one): no mesh contact is missed. The
-    hulls' extra volume gives false alarms only near the boundary: at these seeds 0 of 3000
-    random configurations (111 in contact) and 6 of 1221 near it (555 in contact); the bound
-    asserted is 2 % of the near ones."""
+    1 cm of it (bisection between a free and a colliding one): in_collision says what coal says
+    on the raw meshes, neither missing a contact nor raising a false alarm (the pairs whose hulls
+    come within 5 mm are decided on the meshes). At these seeds: 3000 random configurations,
+    111 in contact; 1221 near the boundary, 555 in contact."""
     rng = np.random.default_rng(0)
     random = [panda_arm.random_configuration(rng) for _ in range(3000)]
     free = [q for q in random if not _mesh_contact(raw_panda, q)]
@@ -111,8 +111,8 @@ def test_in_collision_never_misses_a_mesh_contact(panda_arm, raw_panda):
     missed += [q for q, t, o in zip(near, truth, ours, strict=True) if t and not o]
     false_near = sum(o and not t for t, o in zip(truth, ours, strict=True))
     assert not missed
-    assert len(false_random) == 0
-    assert sum(truth) > 300 and false_near <= 0.02 * len(near)
+    assert len(false_random) == 0 and false_near == 0
+    assert sum(truth) > 300
     # collisions() names the same contacts as in_collision.
     for q in colliding[:10]:
         assert panda_arm.collisions(q)

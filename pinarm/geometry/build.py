@@ -10,8 +10,10 @@
    the URDF's text is given) and the locked joints are removed with the model
    (``buildReducedModel`` on both);
 3. every mesh becomes its convex hull (coal's ``buildConvexRepresentation``): a hull contains
-   its mesh, so no contact of the meshes is missed, and hull-hull tests run GJK/EPA, which also
-   gives a signed distance (negative: penetration depth) where mesh-mesh distances cannot;
+   its mesh, and hull-hull tests run GJK/EPA, about 3× faster than the meshes' and with a
+   signed distance (negative: penetration depth) where mesh-mesh distances cannot give one;
+   the meshes as they are stay beside the hulls (:attr:`CollisionGeometry.exact`) to decide the
+   pairs the hulls find close (:mod:`pinarm.geometry.collision`);
 4. the pairs checked are every pair of geometries on different bodies except: two bodies
    joined by a joint (a body and its parent), and the pairs an SRDF disables
    (``<disable_collisions link1 link2>``; example-robot-data's SRDF for its robots that ship
@@ -56,12 +58,15 @@ class CollisionGeometry:
     Attributes:
         model: the (reduced) ``pin.Model`` the geometry is attached to.
         geometry: the ``pin.GeometryModel`` (convex hulls and primitives) with its pairs.
+        exact: the same objects and pairs with the URDF's shapes as they are (meshes as
+            triangle meshes), which decide the pairs the hulls find close.
         links: the link each geometry object belongs to, by geometry index.
         disabled: the link pairs the SRDF disabled (each sorted), in SRDF order.
     """
 
     model: pin.Model
     geometry: pin.GeometryModel
+    exact: pin.GeometryModel
     links: tuple[str, ...]
     disabled: tuple[tuple[str, str], ...]
 
@@ -173,15 +178,17 @@ def build(
     except (RuntimeError, ValueError) as exc:
         raise URDFError(str(urdf_path), f"cannot load the collision geometry: {exc}") from None
     _check_resolved(geometry, urdf_path, meshes.roots(urdf_path, dirs))
-    reduced, geometry = _reduce(model, geometry, locked)
+    reduced, exact = _reduce(model, geometry, locked)
+    geometry = exact.copy()  # the objects' shapes are shared until replaced by their hulls
     for obj in geometry.geometryObjects:
         if isinstance(obj.geometry, coal.BVHModelBase):
             obj.geometry = hull(obj.geometry)
     links = tuple(reduced.frames[obj.parentFrame].name for obj in geometry.geometryObjects)
     names = [link.name for link in parsed.robot.links]
     disabled = () if srdf is None else disabled_pairs(srdf, names)
-    _add_pairs(reduced, geometry, links, {frozenset(p) for p in disabled})
-    return CollisionGeometry(reduced, geometry, links, disabled)
+    for model_ in (geometry, exact):
+        _add_pairs(reduced, model_, links, {frozenset(p) for p in disabled})
+    return CollisionGeometry(reduced, geometry, exact, links, disabled)
 
 
 def _check_resolved(geometry: pin.GeometryModel, urdf_path: Path, allowed: Sequence[Path]) -> None:

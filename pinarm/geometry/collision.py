@@ -2,11 +2,18 @@
 
 :class:`CollisionModel` holds the geometry of :func:`pinarm.geometry.build` (convex hulls of the
 collision meshes, the URDF's primitives) and the obstacles added to it, and answers for a
-configuration q: is any checked pair in contact (``computeCollisions``, stopping at the first),
-which link pairs are, and the signed distance of every link pair (``computeDistances``: GJK,
-and EPA's penetration depth in contact) with its closest points. A Robot builds one on first use
-(:attr:`pinarm.Robot.collision_model`); its methods ``in_collision``, ``collisions``,
-``distances``, ``min_distance`` and ``add_obstacle`` delegate here.
+configuration q: is any checked pair in contact, which link pairs are, and the signed distance
+of every link pair (``computeDistances`` on the hulls: GJK, and EPA's penetration depth in
+contact) with its closest points.
+
+Contacts are found in two stages: a broad phase (an AABB tree) and GJK on the hulls find the
+pairs closer than :data:`MARGIN`; those alone are decided on the exact shapes (the meshes as
+triangle meshes, coal's BVH test). A configuration far from contact costs the hull test only; the
+answer is that of coal on the meshes, unless GJK's error on the hulls exceeds the margin.
+
+A Robot builds one on first use (:attr:`pinarm.Robot.collision_model`); its methods
+``in_collision``, ``collisions``, ``distances``, ``min_distance`` and ``add_obstacle`` delegate
+here.
 
 Distances are per link pair: a link made of several geometries (the Panda's fingers: four
 boxes each) reports its closest one. Sign convention (coal's): ``point_b − point_a = distance ·
@@ -31,9 +38,12 @@ from pinarm.validation import describe, frozen
 
 _SHAPES = (Box, Sphere, Cylinder, Mesh)
 GJK_TOLERANCE = 1e-9
-"""GJK's tolerance in every request. At coal's default (1e-6), 3 of 1500 Panda configurations in
-contact near the boundary were reported apart (hulls overlapping by up to 0.8 mm); at 1e-9 none
-were, for about 5 % more time (tests/test_geometry.py, benchmarks/geometry.py)."""
+"""GJK's tolerance in every request (coal's default: 1e-6)."""
+MARGIN = 5e-3
+"""Pairs whose hulls come within this distance [m] are decided on the exact shapes (meshes as
+triangle meshes). GJK on the Panda's hulls, whose supports coal finds by hill climbing, was seen
+to report pairs 0.1–0.3 mm apart whose meshes intersect (and to disagree with itself by as much
+between GJK variants): the hulls alone missed 5 of 2200 mesh contacts near the boundary."""
 
 
 @dataclass(frozen=True)
@@ -84,6 +94,7 @@ class CollisionModel:
         self.model = built.model
         self.data = built.model.createData()
         self.geometry = built.geometry.copy()
+        self.exact = built.exact.copy()
         self.disabled = built.disabled
         self._name = name
         self._robot_geometries = len(built.links)
@@ -94,8 +105,10 @@ class CollisionModel:
     def _refresh(self) -> None:
         """Rebuild the GeometryData and the pair bookkeeping after the geometry changed."""
         self.geometry_data = pin.GeometryData(self.geometry)
+        self.exact_data = pin.GeometryData(self.exact)
         for request in self.geometry_data.collisionRequests:
             request.gjk_tolerance = GJK_TOLERANCE
+            request.security_margin = MARGIN
         for request in self.geometry_data.distanceRequests:
             request.gjk_tolerance = GJK_TOLERANCE
         # The broad phase (an AABB tree over the placed geometries) skips the pairs whose boxes
@@ -148,12 +161,12 @@ class CollisionModel:
             raise InputError("shape", "a Box, Sphere, Cylinder or Mesh", describe(shape))
         se3 = placement(pose)
         obstacle = Obstacle(name, shape, frozen(se3.homogeneous))
-        index = self.geometry.addGeometryObject(
-            pin.GeometryObject(name, 0, 0, se3, shape.geometry())
-        )
+        exact = shape.exact_geometry() if isinstance(shape, Mesh) else shape.geometry()
+        for model, geometry in ((self.geometry, shape.geometry()), (self.exact, exact)):
+            index = model.addGeometryObject(pin.GeometryObject(name, 0, 0, se3, geometry))
+            for i in range(self._robot_geometries):
+                model.addCollisionPair(pin.CollisionPair(i, index))
         self._links.append(name)
-        for i in range(self._robot_geometries):
-            self.geometry.addCollisionPair(pin.CollisionPair(i, index))
         self._obstacles[name] = obstacle
         self._refresh()
         return obstacle
@@ -164,6 +177,7 @@ class CollisionModel:
             raise InputError("name", f"one of the obstacles {sorted(self._obstacles)}", repr(name))
         index = self.geometry.getGeometryId(name)
         self.geometry.removeGeometryObject(name)
+        self.exact.removeGeometryObject(name)
         del self._links[index]
         del self._obstacles[name]
         self._refresh()
@@ -178,34 +192,45 @@ class CollisionModel:
 
     # ------------------------------------------------------------------------ queries
     def in_collision(self, q: NDArray[np.float64]) -> bool:
-        """True when any checked pair is in contact at q (stops at the first contact)."""
+        """True when any checked pair is in contact at q (the meshes as they are decide the
+        pairs whose hulls come within :data:`MARGIN`)."""
         if not self._robot_geometries:
             self.require()
-        return bool(pin.computeCollisions(self.model, self.data, self._broad_phase, q, True))
+        if not pin.computeCollisions(self.model, self.data, self._broad_phase, q, True):
+            return False
+        return bool(self._touching(q, first=True))
+
+    def _touching(self, q: NDArray[np.float64], first: bool = False) -> list[int]:
+        """The pairs in contact at q: those whose hulls come within the margin, decided on the
+        exact shapes (only the first one found with ``first``)."""
+        pin.computeCollisions(self.model, self.data, self.geometry, self.geometry_data, q, False)
+        pin.updateGeometryPlacements(self.model, self.data, self.exact, self.exact_data)
+        results = self.geometry_data.collisionResults
+        out = []
+        for k in range(len(results)):
+            if results[k].isCollision() and pin.computeCollision(self.exact, self.exact_data, k):
+                out.append(k)
+                if first:
+                    break
+        return out
 
     def collisions(self, q: NDArray[np.float64]) -> tuple[tuple[str, str], ...]:
         """The link pairs in contact at q, in the order of :attr:`pairs`."""
         self.require()
-        pin.computeCollisions(self.model, self.data, self.geometry, self.geometry_data, q, False)
-        results = self.geometry_data.collisionResults
-        return tuple(
-            links for links, ks in self._groups.items() if any(results[k].isCollision() for k in ks)
-        )
+        touching = set(self._touching(q))
+        return tuple(links for links, ks in self._groups.items() if touching.intersection(ks))
 
     def depths(self, q: NDArray[np.float64]) -> dict[tuple[str, str], float]:
         """The link pairs in contact at q and their penetration depths [m] (>= 0: minus the
         signed distance of their closest geometries in contact, 0 where they only touch)."""
         self.require()
-        pin.computeCollisions(self.model, self.data, self.geometry, self.geometry_data, q, False)
-        results = self.geometry_data.collisionResults
         out: dict[tuple[str, str], float] = {}
-        for links, ks in self._groups.items():
-            for k in ks:
-                if results[k].isCollision():
-                    # the placements are q's already: the distance of this pair alone
-                    d = pin.computeDistance(self.geometry, self.geometry_data, k).min_distance
-                    out[links] = max(out.get(links, 0.0), -d)
-        return out
+        for k in self._touching(q):
+            links = self._pair_links[k]
+            # the placements are q's already: the distance of this pair alone
+            d = pin.computeDistance(self.geometry, self.geometry_data, k).min_distance
+            out[links] = max(out.get(links, 0.0), -d)
+        return {links: out[links] for links in self._groups if links in out}
 
     def min_distance(self, q: NDArray[np.float64]) -> float:
         """The smallest signed distance over the checked pairs [m] (≤ 0 in contact)."""

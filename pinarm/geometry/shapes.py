@@ -123,13 +123,17 @@ class Mesh:
 
     def geometry(self) -> coal.CollisionGeometry:
         """The convex hull of the mesh (coal's ``buildConvexRepresentation``)."""
+        return hull(self.exact_geometry())
+
+    def exact_geometry(self) -> coal.CollisionGeometry:
+        """The mesh as it is (a coal BVH of its triangles)."""
         try:
             mesh = coal.MeshLoader().load(str(self.path))
         except (RuntimeError, ValueError) as exc:
             raise InputError("path", "a mesh file coal reads", str(self.path), str(exc)) from None
         if mesh.num_vertices < 4:
             raise InputError("path", "a mesh with at least 4 vertices", str(self.path))
-        return hull(mesh)
+        return mesh
 
 
 Shape = Box | Sphere | Cylinder | Mesh
