@@ -236,9 +236,14 @@ def _declared(report: Report, folder: Path | None) -> tuple[list[Motion], list[s
 
 
 def _resolve(motion: Motion, folder: Path | None) -> _Resolved:
-    robot = pinarm.load(motion.robot)
-    npz = None
     trajectory = motion.trajectory
+    # a simulated robot with obstacles is played as it is (the playback draws them)
+    simulated = getattr(trajectory, "robot", None)
+    if isinstance(simulated, pinarm.Robot) and simulated.has_obstacles:
+        robot = simulated
+    else:
+        robot = pinarm.load(motion.robot)
+    npz = None
     if isinstance(trajectory, str | os.PathLike):
         npz = Path(trajectory)
         if not npz.is_absolute() and folder is not None:

@@ -5,7 +5,8 @@ The scene layout in the viewer (meshcat paths, under ``/meshcat``):
 - ``pinarm``: the view transform (robot base frame -> viewer: gravity points down, the motion is
   centred on the orbit camera's target, the origin);
 - ``pinarm/robot/visuals/<geometry>``: the robot, loaded by Pinocchio's ``MeshcatVisualizer``;
-- ``pinarm/overlays/{desired,slot,trace/<k>,tip,force,force_head}``: the overlays.
+- ``pinarm/overlays/{desired,slot,trace/<k>,tip,force,force_head,contacts/<k>}``: the overlays;
+- ``pinarm/obstacles/<name>``: the robot's obstacles (:mod:`pinarm.viz.collision`).
 
 :class:`SceneRecorder` is a meshcat window kept in this process: it stores the commands in the
 scene tree meshcat's server keeps (``meshcat.servers.tree``) and writes the same self-contained
@@ -30,6 +31,7 @@ import pinocchio as pin
 
 from pinarm.errors import DependencyError
 from pinarm.robot import Robot
+from pinarm.viz import collision
 from pinarm.viz.overlays import Overlays
 
 ROOT = "pinarm"
@@ -43,12 +45,16 @@ COLORS = {
     "tip": 0xFF7F0E,
     "slot": 0x444444,
     "force": 0xD62728,
+    "obstacles": 0x8C564B,
+    "contacts": 0xD62728,
 }
 LEGEND = {
     "desired": "desired tip path",
     "trace": "tip trace",
     "slot": "slot",
     "force": "force at the tip",
+    "obstacles": "obstacles",
+    "contacts": "first contacts",
 }
 
 
@@ -467,6 +473,7 @@ class Scene:
     force_scale: float
     trace_chunks: list[tuple[int, int]]  # frame ranges [start, end] of the trace pieces
     legend: list[str]
+    contact_frames: list[int]  # the frame from which each contact marker shows
 
     def pose(self, k: int) -> None:
         """Pose the robot and the moving overlays at frame k (direct commands)."""
@@ -483,6 +490,9 @@ class Scene:
         for j, (_, end) in enumerate(self.trace_chunks):
             if end == k:
                 self.viewer[f"{OVERLAYS}/trace/{j}"].set_property("visible", True)
+        for j, start in enumerate(self.contact_frames):
+            if start == k:
+                self.viewer[f"{OVERLAYS}/contacts/{j}"].set_property("visible", True)
 
     def hide_trace(self) -> None:
         for j in range(len(self.trace_chunks)):
@@ -533,6 +543,11 @@ class Scene:
             if float(self.frames.times[end]) * fps < last:
                 with anim.at_frame(self.viewer, last) as frame:
                     frame[f"{OVERLAYS}/trace/{j}"].set_property("visible", "boolean", True)
+        for j, start in enumerate(self.contact_frames):
+            shown = float(self.frames.times[start]) * fps
+            for time, visible in ((0.0, start == 0), (shown, True), (last, True)):
+                with anim.at_frame(self.viewer, time) as frame:
+                    frame[f"{OVERLAYS}/contacts/{j}"].set_property("visible", "boolean", visible)
         return anim
 
 
@@ -564,8 +579,10 @@ def build_scene(
     frames: Frames,
     overlays: Overlays,
     force: np.ndarray | None,
+    marks: tuple[collision.ContactMark, ...] = (),
 ) -> Scene:
-    """Load the robot and the overlays into ``viewer`` and pose them at the first frame."""
+    """Load the robot, its obstacles and the overlays into ``viewer`` (``marks``: the contacts
+    to highlight) and pose them at the first frame."""
     require_meshcat()
     import meshcat.geometry as mg
     from pinocchio.visualize import MeshcatVisualizer
@@ -576,6 +593,9 @@ def build_scene(
         extra.append(overlays.desired_tip)
     if overlays.slot is not None:
         extra.append(overlays.slot)
+    show_obstacles = overlays.collisions and robot.has_obstacles
+    if show_obstacles:
+        extra.append(np.array([o.placement[:3, 3] for o in robot.obstacles.values()]))
     view = compute_view(robot, np.concatenate(extra))
 
     viewer[ROOT].delete()
@@ -661,8 +681,29 @@ def build_scene(
         legend.append("force")
     else:
         force = None
+    contact_frames: list[int] = []
+    if show_obstacles:
+        collision.draw_obstacles(viewer, robot)
+        legend.append("obstacles")
+        if marks:
+            collision.draw_contacts(viewer, marks, 3 * thickness)
+            last = len(frames.indices) - 1
+            contact_frames = [
+                min(int(np.searchsorted(frames.indices, m.sample)), last) for m in marks
+            ]
+            legend.append("contacts")
     scene = Scene(
-        viewer, visualizer, poses, frames, view, overlays, force, force_scale, chunks, legend
+        viewer,
+        visualizer,
+        poses,
+        frames,
+        view,
+        overlays,
+        force,
+        force_scale,
+        chunks,
+        legend,
+        contact_frames,
     )
     scene.pose(0)
     return scene

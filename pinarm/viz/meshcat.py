@@ -36,7 +36,7 @@ from pinarm.files import write_text
 from pinarm.robot import Robot
 from pinarm.sim.trajectory import Trajectory
 from pinarm.validation import describe, scalar
-from pinarm.viz import _scene, server
+from pinarm.viz import _scene, collision, server
 from pinarm.viz.overlays import Overlays
 
 __all__ = ["FRAME_BUDGET", "Playback", "export_html", "network_references", "play"]
@@ -209,9 +209,10 @@ def _scene_for(
     overlays: Overlays,
 ) -> _scene.Scene:
     frames = _scene.select_frames(trajectory.t, speed, fps, max_frames)
+    marks = collision.contact_marks(robot, trajectory) if overlays.collisions else ()
     try:
         return _scene.build_scene(
-            viewer, robot, trajectory.q, trajectory.tip, frames, overlays, overlays.force
+            viewer, robot, trajectory.q, trajectory.tip, frames, overlays, overlays.force, marks
         )
     except PinarmError:
         raise

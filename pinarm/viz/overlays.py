@@ -44,6 +44,8 @@ class Overlays:
         force_scale: arrow length per newton [m/N]; default: the largest force is drawn a
             quarter of the scene's size long.
         trace: draw the tip's path as it is travelled (orange), and a marker on the tip.
+        collisions: draw the robot's obstacles and a red marker at each link pair's first
+            contact during the motion (:mod:`pinarm.viz.collision`; robots with obstacles only).
     """
 
     desired_tip: np.ndarray | None = None
@@ -51,6 +53,7 @@ class Overlays:
     force: np.ndarray | None = None
     force_scale: float | None = None
     trace: bool = True
+    collisions: bool = True
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -72,6 +75,8 @@ class Overlays:
             set_(self, "force_scale", scalar(self.force_scale, "force_scale", positive=True))
         if not isinstance(self.trace, bool):
             raise InputError("overlays.trace", "True or False", describe(self.trace))
+        if not isinstance(self.collisions, bool):
+            raise InputError("overlays.collisions", "True or False", describe(self.collisions))
 
     def check(self, samples: int) -> None:
         """Raise InputError if ``force`` does not have one row per trajectory sample."""
