@@ -47,6 +47,7 @@ COLORS = {
     "force": 0xD62728,
     "obstacles": 0x8C564B,
     "contacts": 0xD62728,
+    "collision": 0x1F77B4,
 }
 LEGEND = {
     "desired": "desired tip path",
@@ -55,6 +56,7 @@ LEGEND = {
     "force": "force at the tip",
     "obstacles": "obstacles",
     "contacts": "first contacts",
+    "collision": "collision geometry",
 }
 
 
@@ -474,6 +476,7 @@ class Scene:
     trace_chunks: list[tuple[int, int]]  # frame ranges [start, end] of the trace pieces
     legend: list[str]
     contact_frames: list[int]  # the frame from which each contact marker shows
+    shapes: collision.CollisionShapes | None  # the robot's collision shapes, if drawn
 
     def pose(self, k: int) -> None:
         """Pose the robot and the moving overlays at frame k (direct commands)."""
@@ -493,6 +496,9 @@ class Scene:
         for j, start in enumerate(self.contact_frames):
             if start == k:
                 self.viewer[f"{OVERLAYS}/contacts/{j}"].set_property("visible", True)
+        if self.shapes is not None:
+            for name, M in zip(self.shapes.names, self.shapes.placements[k], strict=True):
+                self.viewer[name].set_transform(M)
 
     def hide_trace(self) -> None:
         for j in range(len(self.trace_chunks)):
@@ -526,6 +532,9 @@ class Scene:
             with anim.at_frame(self.viewer, time) as frame:
                 for g, name in enumerate(self.poses.names):
                     frame[f"{ROBOT}/visuals/{name}"].set_transform(self.poses.placements[k, g])
+                if self.shapes is not None:
+                    for name, M in zip(self.shapes.names, self.shapes.placements[k], strict=True):
+                        frame[name].set_transform(M)
                 if tips is not None:
                     frame[f"{OVERLAYS}/tip"].set_transform(_matrix(p=tips[k]))
                 if self.force is not None:
@@ -692,6 +701,10 @@ def build_scene(
                 min(int(np.searchsorted(frames.indices, m.sample)), last) for m in marks
             ]
             legend.append("contacts")
+    shapes = None
+    if overlays.collision_geometry:
+        shapes = collision.draw_collision_geometry(viewer, robot, q[frames.indices])
+        legend.append("collision")
     scene = Scene(
         viewer,
         visualizer,
@@ -704,6 +717,7 @@ def build_scene(
         chunks,
         legend,
         contact_frames,
+        shapes,
     )
     scene.pose(0)
     return scene

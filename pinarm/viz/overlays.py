@@ -46,6 +46,8 @@ class Overlays:
         trace: draw the tip's path as it is travelled (orange), and a marker on the tip.
         collisions: draw the robot's obstacles and a red marker at each link pair's first
             contact during the motion (:mod:`pinarm.viz.collision`; robots with obstacles only).
+        collision_geometry: draw the robot's own collision shapes moving with it (a robot
+            with collision geometry only).
     """
 
     desired_tip: np.ndarray | None = None
@@ -54,6 +56,7 @@ class Overlays:
     force_scale: float | None = None
     trace: bool = True
     collisions: bool = True
+    collision_geometry: bool = False
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -75,8 +78,9 @@ class Overlays:
             set_(self, "force_scale", scalar(self.force_scale, "force_scale", positive=True))
         if not isinstance(self.trace, bool):
             raise InputError("overlays.trace", "True or False", describe(self.trace))
-        if not isinstance(self.collisions, bool):
-            raise InputError("overlays.collisions", "True or False", describe(self.collisions))
+        for name in ("collisions", "collision_geometry"):
+            if not isinstance(getattr(self, name), bool):
+                raise InputError(f"overlays.{name}", "True or False", describe(getattr(self, name)))
 
     def check(self, samples: int) -> None:
         """Raise InputError if ``force`` does not have one row per trajectory sample."""

@@ -84,3 +84,25 @@ def test_left_out_when_asked_or_without_obstacles(crash, tmp_path):
     assert bare._collision_model is None  # the playback did not build it
     with pytest.raises(pinarm.InputError, match=r"overlays\.collisions"):
         Overlays(collisions="yes")
+
+
+def test_the_robots_collision_shapes_move_with_it(crash, tmp_path):
+    robot, trajectory = crash
+    overlays = Overlays(collision_geometry=True)
+    page = export_html(robot, trajectory, tmp_path / "shapes.html", overlays=overlays)
+    commands = _commands(page.path.read_text(encoding="utf-8"))
+    objects = {c["path"] for c in commands if c["type"] == "set_object"}
+    names = [g.name for g in robot.collision_model.exact.geometryObjects][:4]  # the 4 spheres
+    paths = [f"/meshcat/pinarm/collision/{name}" for name in names]
+    assert set(paths) <= objects
+    assert not any(p.startswith("/meshcat/pinarm/collision/ball") for p in objects)
+    (animation,) = [c for c in commands if c["type"] == "set_animation"]
+    clips = {a["path"]: a["clip"] for a in animation["animations"]}
+    # link 3's sphere at the last frame: where the closed form puts it
+    keys = clips[paths[3]]["tracks"][0]["keys"]
+    position = np.array(keys[-1]["value"])
+    np.testing.assert_allclose(position, centres(trajectory.q[-1])["link3"], atol=1e-6)
+    bare = pinarm.load("planar_2r")
+    still = simulate(bare, None, [0.1, 0.2], [0.0, 0.0], 0.1, 0.01)
+    with pytest.raises(pinarm.PinarmError, match="no collision geometry"):
+        export_html(bare, still, tmp_path / "none.html", overlays=overlays)
