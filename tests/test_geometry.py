@@ -152,6 +152,16 @@ def test_distances_equal_coal_on_the_same_hulls(panda_arm, raw_panda):
         assert panda_arm.min_distance(q) == pytest.approx(min(expected.values()), abs=1e-6)
 
 
+@pytest.mark.parametrize(("name", "disabled"), [("ur5", 10), ("xarm7", 18), ("talos", 459)])
+def test_example_robot_data_srdfs_apply(name, disabled):
+    robot = pinarm.load(name)
+    model = robot.collision_model
+    assert model.has_geometry and len(model.disabled) == disabled
+    assert robot.info.srdf is None and pinarm.geometry.default_srdf(robot.info.urdf) is not None
+    checked = {frozenset(pair) for pair in robot.collision_pairs}
+    assert not checked & {frozenset(pair) for pair in model.disabled}
+
+
 # ---------------------------------------------------------------------------- closed forms
 def test_spheres_distances_closed_form(spheres):
     rng = np.random.default_rng(3)

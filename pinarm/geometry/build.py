@@ -41,13 +41,13 @@ from pinarm.geometry.shapes import hull
 MAX_SRDF_BYTES = 8 * 2**20
 """The largest SRDF file read [bytes]."""
 
-# URDF below example-robot-data/robots -> its SRDF there (links of the two checked by a test).
+# URDF below example-robot-data/robots -> its SRDF there (every link it names is the URDF's:
+# tests/test_geometry.py builds each).
 _SRDF = {
     "panda_description/urdf/panda.urdf": "panda_description/srdf/panda.srdf",
     "ur_description/urdf/ur5_robot.urdf": "ur_description/srdf/ur5.srdf",
-    "kinova_description/robots/kinova.urdf": "kinova_description/srdf/kinova.srdf",
-    "z1_description/urdf/z1.urdf": "z1_description/srdf/z1.srdf",
     "xarm_description/urdf/xarm7.urdf": "xarm_description/srdf/xarm7.srdf",
+    "talos_data/robots/talos_reduced.urdf": "talos_data/srdf/talos.srdf",
 }
 
 
