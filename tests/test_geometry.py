@@ -201,18 +201,25 @@ def test_obstacle_distances_closed_form(spheres):
     x=st.floats(-1.5, 1.5),
     y=st.floats(-1.5, 1.5),
     r=st.floats(0.01, 0.5),
+    q=st.lists(st.floats(-3.0, 3.0), min_size=3, max_size=3),
 )
-def test_sphere_obstacle_contact_iff_closer_than_radii(tmp_path_factory, x, y, r):
-    path = tmp_path_factory.mktemp("urdf") / "spheres.urdf"
-    path.write_text(URDF)
-    robot = pinarm.load(path)
+def test_sphere_obstacle_contact_iff_closer_than_radii(tmp_path_factory, x, y, r, q):
+    """For any ball and configuration: contact exactly when a closed-form gap is negative, and
+    min_distance the smallest closed-form gap (self pairs and ball pairs)."""
+    robot = load_arm(tmp_path_factory.mktemp("urdf"))
     robot.add_obstacle("ball", Sphere(r), rigid(x, y, 0.0))
-    q = np.array([0.4, 0.5, -0.6])
-    gaps = [np.linalg.norm(c - [x, y, 0]) - r - 0.05 for c in centres(q).values()]
+    q = np.array(q)
+    c = centres(q)
+    gaps = [np.linalg.norm(p - [x, y, 0]) - r - 0.05 for p in c.values()]
+    gaps += [np.linalg.norm(c[a] - c[b]) - 0.1 for a, b in spheres_pairs()]
+    assert robot.min_distance(q) == pytest.approx(min(gaps), abs=1e-9)
     if abs(min(gaps)) > 1e-9:
         assert robot.in_collision(q) == (min(gaps) < 0)
-        assert ("link3", "ball") in robot.collision_pairs
-    assert robot.min_distance(q) == pytest.approx(min(min(gaps), 0.3), abs=1e-9) or min(gaps) > 0.3
+
+
+def spheres_pairs() -> list[tuple[str, str]]:
+    """The sphere arm's checked self pairs (the bodies joined by a joint left out)."""
+    return [("base", "link2"), ("base", "link3"), ("link1", "link3")]
 
 
 # ---------------------------------------------------------------------------- the damper
