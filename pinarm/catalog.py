@@ -71,6 +71,8 @@ class RobotInfo:
         urdf_text: the canonical URDF document (:mod:`pinarm.urdf_canonical`) the model was
             built from, set by :func:`pinarm.load` (empty in the catalog): geometry builders
             read this text (``pinocchio.buildGeomFromUrdfString``), never the file again.
+        srdf: an SRDF whose ``<disable_collisions>`` pairs the collision checks skip (None:
+            example-robot-data's own where it ships one, see :func:`pinarm.geometry.default_srdf`).
     """
 
     name: str
@@ -92,6 +94,7 @@ class RobotInfo:
     bundled: bool = False
     urdf_limits: bool = True
     urdf_text: str = field(default="", repr=False, compare=False)
+    srdf: Path | None = None
 
     def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
         # MappingProxyType does not pickle: send plain dicts, wrap them again on arrival.
