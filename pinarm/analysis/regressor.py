@@ -312,6 +312,37 @@ def base_parameters(
     names = parameter_names(robot, force_elements)
     W = stacked_regressor(robot, n_samples, generator, force_elements)
     removed = assumptions.removed(robot) if assumptions is not None else []
+    return factor_stack(
+        W, names, standard_parameters(robot, force_elements), removed=removed, rtol=rtol
+    )
+
+
+def factor_stack(
+    W: ArrayLike,
+    names: Sequence[str],
+    values: ArrayLike,
+    *,
+    removed: Sequence[int] = (),
+    rtol: float = RTOL,
+) -> BaseParameters:
+    """Base parameters of any stacked regressor W (rows: stacked states, p columns).
+
+    The factorization of :func:`base_parameters` (module docstring) on a matrix built by the
+    caller, for regressors with other columns (friction, armature: :mod:`pinarm.identification`).
+
+    Args:
+        W: the stacked regressor, shape (rows, p).
+        names: the p parameter names.
+        values: the parameters' values π, shape (p,): ``BaseParameters.values`` is E π.
+        removed: indices of parameters set to zero beforehand (left out of the factorization).
+        rtol: rank tolerance on |R_ii| / |R_00|.
+    """
+    rtol = scalar(rtol, "rtol", positive=True)
+    names = tuple(names)
+    W = np.asarray(W, dtype=float)
+    if W.ndim != 2 or W.shape[1] != len(names):
+        raise InputError("W", f"a 2-D array with {len(names)} columns (one per name)", describe(W))
+    pi = vector(values, len(names), "values")
     kept = [i for i in range(len(names)) if i not in set(removed)]
     norms = np.linalg.norm(W, axis=0)
     scale = float(norms.max()) if norms.size else 1.0
@@ -333,7 +364,6 @@ def base_parameters(
             # β_i (unscaled) = π_i + Σ_j T_ij (norm_j / norm_i) π_j
             E[i, cols[r + j]] = T[i, j] * norms[cols[r + j]] / norms[cols[i]]
     E[np.abs(E) < 1e-10] = 0.0
-    pi = standard_parameters(robot, force_elements)
     return BaseParameters(
         names=names,
         removed=tuple(names[i] for i in removed),
