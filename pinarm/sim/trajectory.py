@@ -463,71 +463,108 @@ class Trajectory:
                 repeated columns, a row of the wrong length, a value that is not a number),
                 or naming the column at fault.
         """
-        path = Path(path)
-        try:
-            size = path.stat().st_size
-        except OSError as exc:
-            raise InputError("path", "a readable CSV file", str(path), str(exc)) from None
-        if size > max_bytes:
-            raise InputError(
-                "path",
-                f"a CSV file of at most max_bytes = {max_bytes} bytes",
-                f"{path} of {size} bytes",
-            )
-        try:
-            with path.open(encoding="utf-8", newline="") as stream:
-                header = next(csv.reader(stream), None)
-                if not header:
-                    raise InputError("path", "a CSV file with a header row", f"{path}: empty")
-                rows = _rows(stream, len(header), max_rows, path)
-        except (OSError, UnicodeDecodeError) as exc:
-            raise InputError("path", "a readable UTF-8 CSV file", str(path), str(exc)) from None
-        header = [name.strip() for name in header]
-        index = _column_index(header, path)
-        q_names, v_names, u_names = _names(robot, None, None, None)
-
-        def block(prefix: str, names: tuple[str, ...] | None, required: bool) -> Any:
-            present = [name for name in header if name.startswith(prefix)]
-            if names is None:
-                if required and not present:
-                    raise InputError("path", f"columns {prefix}*", f"{path}: none")
-                return rows[:, [index[x] for x in present]] if present else None
-            wanted = [prefix + x for x in names]
-            if not present and not required:
-                return None
-            if present != wanted:
-                raise InputError(
-                    "path",
-                    f"the columns {', '.join(wanted)} ({robot.name if robot else ''})",
-                    f"{path}: {', '.join(present) or 'none'}",
-                )
-            return rows[:, [index[x] for x in wanted]]
-
-        known = {"t", "tip_x", "tip_y", "tip_z", "energy"}
-        unknown = [
-            x for x in header if x not in known and not x.startswith(("q_", "v_", "a_", "tau_"))
-        ]
-        if unknown or "t" not in index:
-            raise InputError(
-                "path",
-                "columns t, q_*, and optionally v_*, a_*, tau_*, tip_x/y/z, energy",
-                f"{path}: " + (f"unknown columns {', '.join(unknown)}" if unknown else "no t"),
-            )
+        columns = read_csv_columns(path, robot, max_bytes, max_rows)
         trajectory = cls.from_samples(
-            rows[:, index["t"]],
-            block("q_", q_names, True),
-            block("v_", v_names, False),
-            block("a_", v_names, False),
-            block("tau_", u_names, False),
-            robot=robot,
+            columns.t, columns.q, columns.v, columns.a, columns.tau, robot=robot
         )
-        if robot is None and {"tip_x", "tip_y", "tip_z"} <= index.keys():
-            object.__setattr__(
-                trajectory, "tip", frozen(rows[:, [index[x] for x in ("tip_x", "tip_y", "tip_z")]])
-            )
-        if robot is None and "energy" in index:
-            object.__setattr__(trajectory, "energy", frozen(rows[:, index["energy"]]))
+        if robot is None and columns.tip is not None:
+            object.__setattr__(trajectory, "tip", frozen(columns.tip))
+        if robot is None and columns.energy is not None:
+            object.__setattr__(trajectory, "energy", frozen(columns.energy))
         return trajectory
+
+
+@dataclass(frozen=True)
+class CsvColumns:
+    """The sample blocks of a trajectory CSV file as read (:func:`read_csv_columns`), unchecked
+    beyond the file's own format: each an array of the file's rows, or None when absent.
+
+    Attributes:
+        t: shape (N,) [s].
+        q: shape (N, nq).
+        v: shape (N, nv) or None.
+        a: shape (N, nv) or None.
+        tau: shape (N, nu) or None.
+        tip: shape (N, 3) or None.
+        energy: shape (N,) or None.
+    """
+
+    t: NDArray[np.float64]
+    q: NDArray[np.float64]
+    v: NDArray[np.float64] | None
+    a: NDArray[np.float64] | None
+    tau: NDArray[np.float64] | None
+    tip: NDArray[np.float64] | None
+    energy: NDArray[np.float64] | None
+
+
+def read_csv_columns(
+    path: str | os.PathLike[str],
+    robot: Robot | None = None,
+    max_bytes: int = MAX_CSV_BYTES,
+    max_rows: int = MAX_ROWS,
+) -> CsvColumns:
+    """The columns of a trajectory CSV file (:meth:`Trajectory.read_csv`'s reading and its
+    checks of the file, without :meth:`Trajectory.from_samples`'s checks of the samples: a
+    log with repeated or unordered times is read as it is)."""
+    path = Path(path)
+    try:
+        size = path.stat().st_size
+    except OSError as exc:
+        raise InputError("path", "a readable CSV file", str(path), str(exc)) from None
+    if size > max_bytes:
+        raise InputError(
+            "path",
+            f"a CSV file of at most max_bytes = {max_bytes} bytes",
+            f"{path} of {size} bytes",
+        )
+    try:
+        with path.open(encoding="utf-8", newline="") as stream:
+            header = next(csv.reader(stream), None)
+            if not header:
+                raise InputError("path", "a CSV file with a header row", f"{path}: empty")
+            rows = _rows(stream, len(header), max_rows, path)
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError("path", "a readable UTF-8 CSV file", str(path), str(exc)) from None
+    header = [name.strip() for name in header]
+    index = _column_index(header, path)
+    q_names, v_names, u_names = _names(robot, None, None, None)
+
+    def block(prefix: str, names: tuple[str, ...] | None, required: bool) -> Any:
+        present = [name for name in header if name.startswith(prefix)]
+        if names is None:
+            if required and not present:
+                raise InputError("path", f"columns {prefix}*", f"{path}: none")
+            return rows[:, [index[x] for x in present]] if present else None
+        wanted = [prefix + x for x in names]
+        if not present and not required:
+            return None
+        if present != wanted:
+            raise InputError(
+                "path",
+                f"the columns {', '.join(wanted)} ({robot.name if robot else ''})",
+                f"{path}: {', '.join(present) or 'none'}",
+            )
+        return rows[:, [index[x] for x in wanted]]
+
+    known = {"t", "tip_x", "tip_y", "tip_z", "energy"}
+    unknown = [x for x in header if x not in known and not x.startswith(("q_", "v_", "a_", "tau_"))]
+    if unknown or "t" not in index:
+        raise InputError(
+            "path",
+            "columns t, q_*, and optionally v_*, a_*, tau_*, tip_x/y/z, energy",
+            f"{path}: " + (f"unknown columns {', '.join(unknown)}" if unknown else "no t"),
+        )
+    tip_names = ("tip_x", "tip_y", "tip_z")
+    return CsvColumns(
+        t=rows[:, index["t"]],
+        q=block("q_", q_names, True),
+        v=block("v_", v_names, False),
+        a=block("a_", v_names, False),
+        tau=block("tau_", u_names, False),
+        tip=rows[:, [index[x] for x in tip_names]] if set(tip_names) <= index.keys() else None,
+        energy=rows[:, index["energy"]] if "energy" in index else None,
+    )
 
 
 def _read_only(x: ArrayLike, ndim: int, name: str) -> NDArray[np.float64]:
