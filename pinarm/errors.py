@@ -219,6 +219,21 @@ class DependencyError(PinarmError, ImportError):
     """An optional dependency is missing; the message says how to install it."""
 
 
+class IdentificationError(PinarmError):
+    """Identified parameters that cannot be had or used: the consistency problem not solved,
+    or a least-squares estimate that is no physical body (and a Robot was asked of it).
+
+    Attributes:
+        body: the body (link) or joint at fault, or None.
+        status: the solver's status, or ``"not_physical"``.
+    """
+
+    def __init__(self, message: str, body: str | None = None, status: str = "") -> None:
+        self.body = body
+        self.status = status
+        super().__init__(message)
+
+
 class SimulationError(PinarmError):
     """A simulation stopped before ``t_final``: the state diverged (NaN, inf) or M(q) or a
     controller's Jacobian became singular, user code raised, or a limit was exceeded.

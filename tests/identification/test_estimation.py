@@ -1,0 +1,234 @@
+"""identify: exact data give the base parameters, %σ are honest, consistent models are physical."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+from helpers import robot
+
+import pinarm
+from pinarm.examples.prr_regressor import _coefficient_rows, exam_coefficients
+from pinarm.identification import (
+    METHODS,
+    Identification,
+    IdentificationError,
+    Measurements,
+    base_columns,
+    identify,
+    pseudo_inertia,
+)
+
+
+def _bodies_physical(result: Identification) -> np.ndarray:
+    inertial = result.parameters[:70].reshape(7, 10)
+    return np.array([np.linalg.eigvalsh(pseudo_inertia(row))[0] for row in inertial])
+
+
+@pytest.mark.parametrize("method", ["ols", "wls"])
+def test_panda_exact_data_give_its_base_parameters(truth: Any, method: str) -> None:
+    data = truth.exact(200, seed=1)
+    result = identify(truth.nominal, data, method=method)
+    expected = base_columns(truth.nominal).base(truth.parameters)
+    assert result.base_parameters.shape == (64,)
+    assert np.abs(result.base_parameters - expected).max() <= 1e-8 * np.abs(expected).max()
+    assert result.residual_rms.max() < 1e-10
+    friction = result.friction["panda_joint4"]
+    assert friction["viscous"] == pytest.approx(truth.viscous[3], abs=1e-9)
+    assert friction["coulomb"] == pytest.approx(truth.coulomb[3], abs=1e-9)
+    assert friction["offset"] == pytest.approx(truth.offset[3], abs=1e-9)
+    # predictions on other states: the true plant's torques, friction and offsets included
+    Q, V, A = truth.states(truth.robot, 30, seed=2)
+    assert np.allclose(result.predict(Q, V, A), truth.torque(Q, V, A), atol=1e-9)
+    assert result.rms(truth.exact(30, seed=3)).max() < 1e-9
+    assert result.samples == 200 and result.method == method
+
+
+def test_several_logs_are_stacked(truth: Any) -> None:
+    logs = [truth.exact(60, seed) for seed in (4, 5)]
+    both = identify(truth.nominal, logs)
+    expected = base_columns(truth.nominal).base(truth.parameters)
+    assert both.samples == 120
+    assert np.allclose(both.base_parameters, expected, atol=1e-8 * np.abs(expected).max())
+    with pytest.raises(pinarm.InputError) as error:
+        identify(truth.nominal, [])
+    assert error.value.argument == "data"
+
+
+def test_prr_exact_data_give_the_exams_five_coefficients(truth: Any) -> None:
+    """Exam Ex. 1: a1…a5 = T β̂, T from the base map (test_columns), to 1e-9."""
+    r = robot("prr")
+    Q, V, A = truth.states(r, 50, seed=6)
+    data = Measurements(np.arange(50) * 1e-2, Q, r.rnea(Q, V, A), V, A, cutoff=None)
+    result = identify(r, data)
+    base = result.base
+    T = _coefficient_rows(base.names) @ np.linalg.pinv(base.combinations)
+    a = T @ result.base_parameters
+    assert np.abs(a - exam_coefficients(r.parameters)).max() <= 1e-9
+
+
+def test_relative_standard_deviations_are_honest(truth: Any) -> None:
+    """White torque noise: the true base parameters lie within ±3σ in ≥ 99 % of 100 draws
+    (pooled over the 64 parameters; ±3σ of a normal holds 99.73 %)."""
+    Q, V, A = truth.states(truth.robot, 80, seed=7)
+    clean = truth.torque(Q, V, A)
+    expected = base_columns(truth.nominal).base(truth.parameters)
+    inside = []
+    rng = np.random.default_rng(8)
+    for _ in range(100):
+        noisy = clean + 0.05 * rng.standard_normal(clean.shape)
+        data = Measurements(np.arange(80) * 1e-3, Q, noisy, V, A, cutoff=None)
+        result = identify(truth.nominal, data)
+        sigma = result.std_percent / 100 * np.abs(result.base_parameters)
+        inside.append(np.abs(result.base_parameters - expected) <= 3 * sigma)
+        assert np.allclose(np.sqrt(np.diag(result.covariance)), sigma)
+    fraction = float(np.mean(inside))
+    assert fraction >= 0.99, fraction
+    assert fraction < 1.0  # σ not inflated either: some of 6400 draws fall outside ±3σ
+
+
+def test_wls_weighs_the_noisy_joints_down(truth: Any) -> None:
+    Q, V, A = truth.states(truth.robot, 150, seed=9)
+    clean = truth.torque(Q, V, A)
+    noise = np.array([0.01, 0.01, 0.01, 0.01, 0.5, 0.5, 0.5])
+    rng = np.random.default_rng(10)
+    expected = base_columns(truth.nominal).base(truth.parameters)
+    errors = {"ols": [], "wls": []}
+    for _ in range(10):
+        noisy = clean + noise * rng.standard_normal(clean.shape)
+        data = Measurements(np.arange(150) * 1e-3, Q, noisy, V, A, cutoff=None)
+        for method in errors:
+            beta = identify(truth.nominal, data, method=method).base_parameters
+            errors[method].append(np.abs(beta - expected) / np.abs(expected).max())
+    assert np.median(errors["wls"]) < 0.7 * np.median(errors["ols"])
+
+
+@pytest.mark.slow
+def test_consistent_estimates_are_physical(truth: Any) -> None:
+    """Five noisy draws (not 100: each solves an SDP): every body's pseudo-inertia positive
+    definite, friction coefficients non-negative, the base parameters close to the truth."""
+    Q, V, A = truth.states(truth.robot, 150, seed=11)
+    clean = truth.torque(Q, V, A)
+    rng = np.random.default_rng(12)
+    expected = base_columns(truth.nominal).base(truth.parameters)
+    for _ in range(5):
+        noisy = clean + 0.05 * rng.standard_normal(clean.shape)
+        data = Measurements(np.arange(150) * 1e-3, Q, noisy, V, A, cutoff=None)
+        result = identify(truth.nominal, data, method="consistent")
+        assert (_bodies_physical(result) > 0).all()
+        for values in result.friction.values():
+            assert values["viscous"] >= -1e-9 and values["coulomb"] >= -1e-9
+        assert np.allclose(result.base_parameters, result.base.base(result.parameters))
+        ols = identify(truth.nominal, data)
+        # the constraints are inactive at the truth: consistent ≈ ols, within their noise
+        assert np.abs(result.base_parameters - ols.base_parameters).max() < 0.05
+        assert np.abs(result.base_parameters - expected).max() < 0.1
+        # the identified robot simulates and predicts like the estimate (no offsets in it)
+        assert np.allclose(
+            result.robot.rnea(Q, V, A) + [v["offset"] for v in result.friction.values()],
+            result.predict(Q, V, A),
+            atol=1e-8,
+        )
+
+
+def test_consistent_holds_what_the_data_cannot_see(truth: Any) -> None:
+    """Exact data: base parameters to 1e-8 relative, the rest from the prior; and a static log,
+    which least squares refuses, gives the prior back where it sees nothing."""
+    data = truth.exact(120, seed=13)
+    result = identify(truth.nominal, data, method="consistent")
+    expected = base_columns(truth.nominal).base(truth.parameters)
+    assert np.abs(result.base_parameters - expected).max() <= 1e-8 * np.abs(expected).max()
+    assert (_bodies_physical(result) > 0).all()
+    rng = np.random.default_rng(14)
+    Q = np.array([truth.robot.random_configuration(rng) for _ in range(50)])
+    zero = np.zeros((50, 7))
+    static = Measurements(
+        np.arange(50) * 1e-2, Q, truth.robot.rnea(Q, zero, zero), zero, zero, cutoff=None
+    )
+    with pytest.raises(pinarm.InputError) as error:
+        identify(truth.nominal, static)
+    assert error.value.argument == "data" and "consistent" in str(error.value)
+    held = identify(truth.nominal, static, method="consistent", friction=())
+    names = held.names
+    # link 1's rotational inertia about its axis never acts without motion: the prior's value
+    k = names.index("panda_link1.I_zz")
+    assert held.parameters[k] == pytest.approx(held.prior[k], rel=1e-3)
+    assert (_bodies_physical(held) > 0).all()
+    # what a static log does see, gravity's moments, it fits
+    assert held.residual_rms.max() < 1e-3
+
+
+def test_the_robot_of_a_least_squares_estimate(truth: Any) -> None:
+    """The reconstruction keeps β̂ and is the full vector closest to the prior: the prior itself
+    when the data agree with it; a body that is not physical is refused by name."""
+    result = identify(truth.nominal, truth.exact(150, seed=15))
+    assert np.allclose(result.base.base(result.parameters), result.base_parameters)
+    with pytest.raises(IdentificationError) as error:
+        result.robot  # noqa: B018
+    assert error.value.status == "not_physical" and error.value.body == "panda_link2"
+    assert "method='consistent'" in str(error.value)
+    # data of the true plant, the true plant as the prior: the reconstruction is the truth
+    exact = identify(truth.nominal, truth.exact(150, seed=15), prior=truth.robot)
+    assert np.allclose(exact.parameters[:70], truth.parameters[:70], rtol=1e-8, atol=1e-10)
+    Q, V, A = truth.states(truth.robot, 10, seed=16)
+    assert np.allclose(exact.robot.rnea(Q, V, A), truth.robot.rnea(Q, V, A), atol=1e-8)
+    assert exact.robot is exact.robot  # built once
+
+
+def test_bad_input_names_the_argument(truth: Any) -> None:
+    panda = truth.nominal
+    data = truth.exact(20, seed=17)
+
+    def refused(argument: str, error: type = pinarm.InputError, **kwargs: object) -> str:
+        with pytest.raises(error) as info:
+            identify(**{"robot": panda, "data": data, **kwargs})  # type: ignore[arg-type]
+        assert info.value.argument == argument, info.value
+        return str(info.value)
+
+    refused("method", method="lsq")
+    refused("friction", pinarm.UnknownNameError, friction=("viscous", "stribeck"))
+    refused("friction", friction="viscous")
+    refused("robot", robot="panda_arm")
+    with pytest.raises(pinarm.InputError) as info:
+        identify(panda, [data, "log.csv"])  # type: ignore[list-item]
+    assert info.value.argument == "data[1]"
+    refused("data", data=np.zeros((20, 7)))
+    refused("armature", armature=1)
+    refused("progress", progress="yes")
+    refused("margin", margin=0.0)
+    refused("prior_weight", prior_weight=-1.0)
+    refused("cutoff", cutoff="none")
+    refused("prior", prior=np.zeros(5))
+    refused("prior", prior=robot("prr"))
+    prr_data = Measurements(np.arange(5) * 1e-3, np.zeros((5, 3)), np.zeros((5, 3)), cutoff=None)
+    assert "nq = 7" in refused("data", data=prr_data)
+    # too few samples for 64 base parameters: the message says how many
+    few = truth.exact(9, seed=18)
+    assert "at least 10 samples" in refused("data", data=few)
+    # a prior that is no physical body names the body
+    bad = truth.parameters.copy()
+    bad[20] = -1.0  # panda_link3's mass
+    assert "panda_link3" in refused("prior", prior=bad)
+    # NaN in a log: refused when the log is built
+    with pytest.raises(pinarm.InputError):
+        Measurements(np.arange(3.0), np.full((3, 7), np.nan), np.zeros((3, 7)), cutoff=None)
+
+
+def test_a_solver_failure_names_a_body(truth: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    import cvxpy as cp
+
+    def fail(self: cp.Problem, *args: object, **kwargs: object) -> None:
+        for variable in self.variables():
+            variable.value = -np.ones(variable.shape)
+        self._status = "infeasible"
+
+    monkeypatch.setattr(cp.Problem, "solve", fail)
+    with pytest.raises(IdentificationError) as error:
+        identify(truth.nominal, truth.exact(20, seed=19), method="consistent")
+    assert error.value.status == "infeasible"
+    assert error.value.body in error.value.args[0] and error.value.body.startswith("panda_link")
+
+
+def test_methods() -> None:
+    assert METHODS == ("ols", "wls", "consistent")
