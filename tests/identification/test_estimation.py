@@ -232,3 +232,40 @@ def test_a_solver_failure_names_a_body(truth: Any, monkeypatch: pytest.MonkeyPat
 
 def test_methods() -> None:
     assert METHODS == ("ols", "wls", "consistent")
+
+
+def test_progress_bar_and_cutoff_override(truth: Any, capsys: pytest.CaptureFixture[str]) -> None:
+    data = truth.exact(100, seed=23)
+    quiet = identify(truth.nominal, data)
+    shown = identify(truth.nominal, data, progress=True)
+    assert np.array_equal(quiet.base_parameters, shown.base_parameters)
+    # cutoff=None on a log prepared without one is the same log
+    same = identify(truth.nominal, data, cutoff=None)
+    assert np.array_equal(same.base_parameters, quiet.base_parameters)
+    capsys.readouterr()
+
+
+def test_armature_and_known_force_elements(truth: Any) -> None:
+    """Armature: joints 3-7's drive inertias are base parameters of their own; two_mass_elastic:
+    its spring and damper are known torques, its viscous friction is identified."""
+    model = truth.robot.model.copy()
+    model.armature[:] = [0.3, 0.3, 0.2, 0.2, 0.1, 0.1, 0.05]
+    plant = pinarm.Robot(model, truth.robot.info, truth.robot.force_elements)
+    Q, V, A = truth.states(plant, 150, seed=24)
+    tau = plant.rnea(Q, V, A) + truth.offset
+    data = Measurements(np.arange(150) * 1e-3, Q, tau, V, A, cutoff=None)
+    result = identify(truth.nominal, data, armature=True)
+    assert result.base.rank == 69 and result.residual_rms.max() < 1e-9
+    assert result.friction["panda_joint5"]["armature"] == pytest.approx(0.1, abs=1e-9)
+    assert np.allclose(result.predict(Q, V, A), tau, atol=1e-9)
+
+    r = robot("two_mass_elastic")
+    rng = np.random.default_rng(25)
+    Q = rng.uniform(-1, 1, (80, 2))
+    V, A = rng.uniform(-2, 2, (80, 2)), rng.uniform(-2, 2, (80, 2))
+    tau = r.rnea(Q, V, A)  # spring K (q - θ) and damper D (q̇ - θ̇) included
+    data = Measurements(np.arange(80) * 1e-2, Q, tau, V, A, cutoff=None)
+    result = identify(r, data)
+    assert result.friction["B_theta"]["viscous"] == pytest.approx(0.5, abs=1e-9)
+    assert result.friction["M_q"]["viscous"] == pytest.approx(0.3, abs=1e-9)
+    assert np.allclose(result.predict(Q, V, A), tau, atol=1e-9)
