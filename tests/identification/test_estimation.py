@@ -68,6 +68,7 @@ def test_prr_exact_data_give_the_exams_five_coefficients(truth: Any) -> None:
     assert np.abs(a - exam_coefficients(r.parameters)).max() <= 1e-9
 
 
+@pytest.mark.slow
 def test_relative_standard_deviations_are_honest(truth: Any) -> None:
     """White torque noise: the true base parameters lie within ±3σ in ≥ 99 % of 100 draws
     (pooled over the 64 parameters; ±3σ of a normal holds 99.73 %)."""
@@ -84,6 +85,7 @@ def test_relative_standard_deviations_are_honest(truth: Any) -> None:
         inside.append(np.abs(result.base_parameters - expected) <= 3 * sigma)
         assert np.allclose(np.sqrt(np.diag(result.covariance)), sigma)
     fraction = float(np.mean(inside))
+    print(f"true base parameters within ±3σ: {100 * fraction:.2f} % of 6400")
     assert fraction >= 0.99, fraction
     assert fraction < 1.0  # σ not inflated either: some of 6400 draws fall outside ±3σ
 
@@ -132,6 +134,7 @@ def test_consistent_estimates_are_physical(truth: Any) -> None:
         )
 
 
+@pytest.mark.slow
 def test_consistent_holds_what_the_data_cannot_see(truth: Any) -> None:
     """Exact data: base parameters to 1e-8 relative, the rest from the prior; and a static log,
     which least squares refuses, gives the prior back where it sees nothing."""
@@ -210,6 +213,17 @@ def test_bad_input_names_the_argument(truth: Any) -> None:
     bad = truth.parameters.copy()
     bad[20] = -1.0  # panda_link3's mass
     assert "panda_link3" in refused("prior", prior=bad)
+    # predictions on states of another shape or with NaN
+    result = identify(panda, truth.exact(20, seed=26))
+    with pytest.raises(pinarm.InputError) as info:
+        result.predict(np.zeros((3, 6)), np.zeros((3, 7)), np.zeros((3, 7)))
+    assert info.value.argument == "q"
+    with pytest.raises(pinarm.InputError) as info:
+        result.predict(np.zeros((3, 7)), np.full((3, 7), np.nan), np.zeros((3, 7)))
+    assert info.value.argument == "v"
+    with pytest.raises(pinarm.InputError) as info:
+        result.rms([])
+    assert info.value.argument == "data"
     # NaN in a log: refused when the log is built
     with pytest.raises(pinarm.InputError):
         Measurements(np.arange(3.0), np.full((3, 7), np.nan), np.zeros((3, 7)), cutoff=None)
