@@ -307,8 +307,11 @@ class Measurements:
             path: the CSV file.
             robot: names the columns after its joints (and maps nu efforts to nv); None: read
                 in the file's order.
-            cutoff, dt, decimate: as the constructor's.
-            max_bytes, max_rows: as :meth:`pinarm.sim.Trajectory.read_csv`'s.
+            cutoff: as the constructor's.
+            dt: as the constructor's.
+            decimate: as the constructor's.
+            max_bytes: as :meth:`pinarm.sim.Trajectory.read_csv`'s.
+            max_rows: as :meth:`pinarm.sim.Trajectory.read_csv`'s.
         """
         columns = read_csv_columns(path, robot, max_bytes, max_rows)
         if columns.tau is None:

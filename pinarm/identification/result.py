@@ -12,9 +12,10 @@ the full parameters (``pinocchio.Inertia.FromDynamicParameters``), the identifie
 Coulomb friction as its force elements (the nominal springs and two-joint dampers kept, and the
 friction kinds not identified kept at their nominal values), the identified armature as
 ``model.armature``. The offsets f_o are not in it: they are no force of the mechanism (a torque
-sensor's bias, a cable) and a controller should not compensate them as such; :meth:`predict`
-includes them. For a least-squares estimate it raises IdentificationError when a body is not
-physical or a friction coefficient is negative (use ``method="consistent"``).
+sensor's bias, a cable) and a controller should not compensate them as such;
+:meth:`Identification.predict` includes them. For a least-squares estimate it raises
+IdentificationError when a body is not physical or a friction coefficient is negative (use
+``method="consistent"``).
 """
 
 from __future__ import annotations
