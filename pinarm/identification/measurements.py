@@ -351,6 +351,14 @@ def _process(
 ) -> tuple[dict[str, NDArray[np.float64]], dict[str, Any]]:
     """Steps 2-6 of the module docstring."""
     t = raw.t
+    if raw.q.shape[1] != raw.tau.shape[1]:
+        raise InputError(
+            "cutoff",
+            f"None for configurations that are not vectors (nq = {raw.q.shape[1]} ≠ nv = "
+            f"{raw.tau.shape[1]}: interpolated and filtered unit quaternions or complex numbers "
+            "would leave their manifold)",
+            cutoff,
+        )
     step = float(np.median(np.diff(t))) if dt is None else scalar(dt, "dt", positive=True)
     cutoff = scalar(cutoff, "cutoff", positive=True)
     nyquist = 0.5 / step
