@@ -69,23 +69,31 @@ def test_prr_exact_data_give_the_exams_five_coefficients(truth: Any) -> None:
 
 
 @pytest.mark.slow
-def test_relative_standard_deviations_are_honest(truth: Any) -> None:
+@pytest.mark.parametrize(
+    ("method", "noise"),
+    [("ols", [0.05] * 7), ("wls", [0.02, 0.02, 0.05, 0.05, 0.1, 0.1, 0.2])],
+    ids=["ols-equal-noise", "wls-noise-per-joint"],
+)
+def test_relative_standard_deviations_are_honest(
+    truth: Any, method: str, noise: list[float]
+) -> None:
     """White torque noise: the true base parameters lie within ±3σ in ≥ 99 % of 100 draws
-    (pooled over the 64 parameters; ±3σ of a normal holds 99.73 %)."""
+    (pooled over the 64 parameters; ±3σ of a normal holds 99.73 %; measured 99.67 % for ols
+    with equal noise, 99.69 % for wls with noise per joint, where ols's pooled σ gives 99.33 %)."""
     Q, V, A = truth.states(truth.robot, 80, seed=7)
     clean = truth.torque(Q, V, A)
     expected = base_columns(truth.nominal).base(truth.parameters)
     inside = []
     rng = np.random.default_rng(8)
     for _ in range(100):
-        noisy = clean + 0.05 * rng.standard_normal(clean.shape)
+        noisy = clean + np.array(noise) * rng.standard_normal(clean.shape)
         data = Measurements(np.arange(80) * 1e-3, Q, noisy, V, A, cutoff=None)
-        result = identify(truth.nominal, data)
+        result = identify(truth.nominal, data, method=method)
         sigma = result.std_percent / 100 * np.abs(result.base_parameters)
         inside.append(np.abs(result.base_parameters - expected) <= 3 * sigma)
         assert np.allclose(np.sqrt(np.diag(result.covariance)), sigma)
     fraction = float(np.mean(inside))
-    print(f"true base parameters within ±3σ: {100 * fraction:.2f} % of 6400")
+    print(f"{method}: true base parameters within ±3σ in {100 * fraction:.2f} % of 6400")
     assert fraction >= 0.99, fraction
     assert fraction < 1.0  # σ not inflated either: some of 6400 draws fall outside ±3σ
 
