@@ -22,8 +22,8 @@ base parameters, a Fourier excitation of condition number 121.88, validation tor
    tracked the same way: the held-out torque RMS per joint of the identified model against the
    nominal URDF's.
 5. Computed torque along the validation trajectory with the identified model (its inertias
-   and friction, :attr:`Identification.robot`) and with the nominal one, both on the true arm:
-   the tracking errors side by side.
+   and friction, :attr:`pinarm.identification.Identification.robot`) and with the nominal
+   one, both on the true arm: the tracking errors side by side.
 """
 
 from __future__ import annotations
@@ -58,7 +58,9 @@ SHIFT = 0.01  # centre-of-mass shift per axis [m]
 PAYLOAD, FLANGE = 1.0, "panda_link8"  # [kg]
 VISCOUS = np.array([0.6, 0.5, 0.4, 0.35, 0.15, 0.1, 0.05])  # [N m s/rad]
 COULOMB = np.array([1.2, 1.0, 0.8, 0.9, 0.4, 0.3, 0.2])  # [N m]
-PERIOD, ITERATIONS, SAMPLES = 10.0, 25, 60  # excitation: [s], SLSQP iterations, objective grid
+PERIOD = 10.0  # the excitation's period [s]
+ITERATIONS = 25  # its SLSQP iterations
+SAMPLES = 60  # its objective's time samples per period
 VALIDATION_SEED = 7
 KP, KV = 100.0, 20.0
 DT = 2e-3  # simulation step [s]

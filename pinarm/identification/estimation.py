@@ -17,7 +17,7 @@ here: exact data give the base parameters to 1e-12 relative on the Panda).
   :func:`~pinarm.identification.column_names` order). It accepts logs that do not excite every
   base parameter (the prior holds those); least squares refuses them.
 
-The linear algebra runs on one OpenBLAS thread (``excitation._one_blas_thread``): on this
+The linear algebra runs on one OpenBLAS thread (``blas.one_blas_thread``): on this
 2-core machine under load, OpenBLAS's two threads made an 80-state Panda identification 14×
 slower (127 ms against 9 ms).
 
@@ -41,6 +41,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from pinarm.analysis.regressor import body_names
 from pinarm.errors import InputError
+from pinarm.identification.blas import one_blas_thread
 from pinarm.identification.columns import (
     FRICTION,
     BaseColumns,
@@ -53,7 +54,6 @@ from pinarm.identification.columns import (
     nominal_parameters,
 )
 from pinarm.identification.consistent import MARGIN, PRIOR_WEIGHT, solve_consistent
-from pinarm.identification.excitation import _one_blas_thread
 from pinarm.identification.measurements import Measurements, as_logs
 from pinarm.identification.physical import body_scales, check_physical
 from pinarm.identification.result import Identification, friction_table
@@ -276,7 +276,7 @@ def identify(
             "one more row for the residual variance)",
             f"{samples} samples",
         )
-    with _progress(progress, len(logs) + 3) as bar, _one_blas_thread():
+    with _progress(progress, len(logs) + 3) as bar, one_blas_thread():
         bar.update(f"regressor of {samples} samples")
         stack = _Stack(robot, base, logs)
         y = stack.tau.reshape(-1)

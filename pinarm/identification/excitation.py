@@ -40,13 +40,10 @@ random start (``rng``) scaled into the limits.
 
 from __future__ import annotations
 
-import ctypes
 import math
 import time
-from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -57,6 +54,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from pinarm.control.references import Reference
 from pinarm.errors import InputError
+from pinarm.identification.blas import one_blas_thread
 from pinarm.identification.columns import (
     FRICTION,
     BaseColumns,
@@ -79,41 +77,6 @@ REPORT_SAMPLES = 2000
 
 #: Samples per period of the final check of the limits (module docstring).
 FINE_SAMPLES = 4000
-
-
-@contextmanager
-def _one_blas_thread() -> Iterator[None]:
-    """Run numpy's and SciPy's OpenBLAS on one thread inside the block (restored after).
-
-    The objective's SVD of a 700 × 64 matrix took 2.4 ms on one thread and 290 ms on OpenBLAS's
-    default two at a load average of 6 on this 2-core machine (its threads spin against each
-    other); what threadpoolctl does, for the OpenBLAS builds numpy and SciPy ship. A no-op when
-    none is found.
-    """
-    handles = []
-    for package, pattern in ((np, "numpy.libs"), (scipy, "scipy.libs")):
-        for path in sorted(Path(str(package.__file__)).parent.parent.glob(f"{pattern}/*openblas*")):
-            try:
-                lib = ctypes.CDLL(str(path))
-            except OSError:  # pragma: no cover - a build without a loadable OpenBLAS
-                continue
-            for stem in ("scipy_openblas", "openblas"):
-                for suffix in ("64_", ""):  # the C entry points, not Fortran's
-                    setter = getattr(lib, f"{stem}_set_num_threads{suffix}", None)
-                    getter = getattr(lib, f"{stem}_get_num_threads{suffix}", None)
-                    if setter is not None and getter is not None:
-                        handles.append((setter, int(getter())))
-                        break
-                else:
-                    continue
-                break
-    for setter, _ in handles:
-        setter(1)
-    try:
-        yield
-    finally:
-        for setter, threads in handles:
-            setter(threads)
 
 
 def _basis(t: np.ndarray, omega: float, harmonics: int) -> tuple[np.ndarray, ...]:
@@ -443,7 +406,7 @@ def excitation(
     Raises:
         InputError: a robot without limits, a bad argument, too few samples for the rank.
     """
-    with _one_blas_thread():
+    with one_blas_thread():
         return _excitation(
             robot,
             harmonics,

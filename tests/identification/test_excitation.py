@@ -12,13 +12,13 @@ from helpers import argument_error, limited, robot
 from pinarm.control import ComputedTorque
 from pinarm.errors import InputError, UnknownNameError
 from pinarm.identification import base_columns, condition_number, excitation
+from pinarm.identification.blas import one_blas_thread
 from pinarm.identification.excitation import (
     ACCELERATION,
     OMEGA,
     REPORT_SAMPLES,
     Excitation,
     _Objective,
-    _one_blas_thread,
 )
 from pinarm.sim import simulate
 
@@ -86,7 +86,7 @@ def test_objective_gradient_against_finite_differences() -> None:
     rng = np.random.default_rng(3)
     m = objective.N.shape[1]
     x = np.concatenate([0.3 * rng.standard_normal(7 * m), (r.limits.lower + r.limits.upper) / 2])
-    with _one_blas_thread():
+    with one_blas_thread():
         f, g = objective(x)
         assert math.isclose(math.exp(f), condition_number(_stack(objective, x)), rel_tol=1e-10)
         h = 1e-6
