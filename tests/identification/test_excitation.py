@@ -120,6 +120,13 @@ def test_computed_torque_tracks_it(panda_excitation: Excitation) -> None:
     assert np.abs(traj.v).max() > 0.05  # it moves
 
 
+def test_progress_bar(capsys: pytest.CaptureFixture[str]) -> None:
+    r = robot(PANDA)
+    quiet = excitation(r, iterations=2, samples=20, constraint_samples=40)
+    shown = excitation(r, iterations=2, samples=20, constraint_samples=40, progress=True)
+    assert np.array_equal(quiet.a, shown.a) and shown.iterations == 2
+
+
 def test_zero_iterations_is_the_scaled_random_start() -> None:
     r = robot(PANDA)
     ex = excitation(r, iterations=0, rng=1, samples=20, constraint_samples=40)
