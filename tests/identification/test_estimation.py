@@ -291,3 +291,35 @@ def test_armature_and_known_force_elements(truth: Any) -> None:
     assert result.friction["B_theta"]["viscous"] == pytest.approx(0.5, abs=1e-9)
     assert result.friction["M_q"]["viscous"] == pytest.approx(0.3, abs=1e-9)
     assert np.allclose(result.predict(Q, V, A), tau, atol=1e-9)
+
+
+def test_consistent_is_the_closed_form_where_no_constraint_acts(truth: Any) -> None:
+    """With the inequalities inactive, the SDP's answer is the ridge closed form
+    π = π₀ + S (MᵀM + λ 1)⁻¹ Mᵀ c, M = W_w E S, c = y_w − W_w E π₀ (consistent's module
+    docstring), computed here from public pieces: a second algorithm for the same problem."""
+    from pinarm.identification.physical import body_scales, smallest_eigenvalues
+
+    r = robot("prr")
+    Q, V, A = truth.states(r, 200, seed=27)
+    rng = np.random.default_rng(28)
+    tau = r.rnea(Q, V, A) + 0.002 * rng.standard_normal((200, 3))
+    data = Measurements(np.arange(200) * 1e-2, Q, tau, V, A, cutoff=None)
+    result = identify(r, data, method="consistent", friction=())
+    bodies = body_scales(r, result.prior)
+    assert (smallest_eigenvalues(r, result.parameters, bodies) > 1e-3).all()  # inactive
+    ols = identify(r, data, friction=())
+    base = ols.base
+    residual = tau - ols.predict(Q, V, A)
+    sigma = np.sqrt((residual**2).sum(axis=0) / (200 - base.rank / 3))
+    weights = np.tile(1.0 / sigma, 200)
+    W = base.regressor(r, Q, V, A) * weights[:, None]
+    y = tau.reshape(-1) * weights
+    S = bodies.parameters()
+    M = W @ base.combinations * S
+    c = y - W @ base.combinations @ result.prior
+    x = np.linalg.solve(M.T @ M + np.eye(M.shape[1]), M.T @ c)
+    expected = result.prior + S * x
+    # to 1e-5 of each parameter's scale (Clarabel's tolerance; measured 2.3e-6), where the
+    # prior's pull x itself reaches 1e-3
+    assert np.abs(x).max() > 1e-4
+    assert np.abs((result.parameters - expected) / S).max() < 1e-5
