@@ -266,7 +266,9 @@ def report(data: dict[str, Any]) -> str:
         "One simulated Panda log (the tour's true arm on an excitation, exact q, v, a, torque "
         "noise 0.05 N m), identified by pinarm's `identify` and by FIGAROH's estimation step "
         "(regressor, zero columns out, double QR and least squares, %σ) on the same arrays; "
-        "held-out RMS on another trajectory.\n"
+        "held-out RMS on another trajectory. The median %σ are not comparable one to one: "
+        "each tool picks its own base parameters (other pivot columns, so other "
+        "combinations of the standard ones).\n"
     )
     rows = []
     for name in (*METHODS, "FIGAROH ols"):
