@@ -162,3 +162,14 @@ def test_bad_input_names_the_argument() -> None:
     with pytest.raises(pinarm.InputError) as error:
         condition_number(np.zeros((2, 5)))
     assert error.value.argument == "W"
+
+
+def test_factor_stack_refuses_a_mismatched_stack() -> None:
+    from pinarm.analysis.regressor import factor_stack
+
+    with pytest.raises(pinarm.InputError) as error:
+        factor_stack(np.zeros((10, 3)), ("a", "b"), np.zeros(2))
+    assert error.value.argument == "W"
+    with pytest.raises(pinarm.InputError) as error:
+        factor_stack(np.ones((10, 2)), ("a", "b"), np.zeros(3))
+    assert error.value.argument == "values"
