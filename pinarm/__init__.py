@@ -38,6 +38,7 @@ SUBMODULES = frozenset(
         "closed_form",
         "constraints",
         "control",
+        "identification",
         "ik",
         "qp",
         "sim",
