@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import pinarm
-from pinarm.identification import Measurements, identify
+from pinarm.identification import Measurements, identify, pseudo_inertia
 from pinarm.sim import Trajectory
 
 
@@ -52,11 +52,16 @@ def test_a_real_log_is_identified(truth: Any, log: tuple[np.ndarray, ...], metho
     q, v, a = multisine(truth.robot, t, seed=2)
     error = result.predict(q, v, a) - truth.torque(q, v, a)
     assert np.sqrt(np.mean(error**2, axis=0)).max() < 0.04
+    if method == "consistent":
+        inertial = result.parameters[:70].reshape(7, 10)
+        assert all(np.linalg.eigvalsh(pseudo_inertia(row))[0] > 0 for row in inertial)
+        assert result.robot.nv == 7  # a physical Robot, ready for simulate and the controllers
     friction = result.friction["panda_joint4"]
     assert friction["coulomb"] == pytest.approx(truth.coulomb[3], abs=0.05)
     assert friction["viscous"] == pytest.approx(truth.viscous[3], abs=0.05)
 
 
+@pytest.mark.slow
 def test_a_real_log_from_a_csv_file(
     truth: Any, log: tuple[np.ndarray, ...], tmp_path: Path
 ) -> None:
