@@ -122,6 +122,14 @@ class _Solved:
             math.sqrt(top / eigenvalues[0]) if eigenvalues.size and eigenvalues[0] > 0 else np.inf
         )
 
+    def compressed(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(F, z) with ‖W β − y‖² = ‖F β − z‖² + const, F = Λ^½ Uᵀ N (N the column norms,
+        U Λ Uᵀ the scaled Gram matrix; its null directions left out): r rows, whatever the
+        number of samples."""
+        root = np.sqrt(self.eigenvalues[self.keep])
+        F = (root[:, None] * self.U[:, self.keep].T) * self.norms[None, :]
+        return F, (self.U[:, self.keep].T @ self.rhs) / root
+
     def covariance(self, sigma2: float) -> NDArray[np.float64]:
         return sigma2 * self.inverse / np.outer(self.norms, self.norms)
 
@@ -196,6 +204,18 @@ def _check_logs(robot: Robot, logs: Sequence[Measurements], cutoff: Any) -> list
     return out
 
 
+def _joint_weights(
+    residual: NDArray[np.float64], tau: NDArray[np.float64], rank: int
+) -> NDArray[np.float64]:
+    """1 / σ_j per joint, σ_j² = ‖r_j‖² / (N − r / nv) from the OLS residual r (N, nv); on
+    exact data no joint is trusted beyond :data:`SIGMA_FLOOR` of its torque RMS, so that the
+    weights and the consistent program's scale stay finite."""
+    samples, nv = residual.shape
+    sigma = np.sqrt((residual**2).sum(axis=0) / max(samples - rank / nv, 1.0))
+    floor = np.maximum(SIGMA_FLOOR * np.sqrt(np.mean(tau**2, axis=0)), np.finfo(float).tiny)
+    return 1.0 / np.maximum(sigma, floor)
+
+
 def _friction_scales(
     stack: _Stack, robot: Robot, kinds: tuple[str, ...], armature: bool
 ) -> NDArray[np.float64]:
@@ -210,6 +230,15 @@ def _friction_scales(
             rms = float(np.sqrt(np.mean(x**2)))
             out.append(torque / rms if rms > 1e-12 else torque)
     return np.array(out)
+
+
+def _closest_full(
+    E: NDArray[np.float64], scale: NDArray[np.float64], prior: NDArray[np.float64], beta: Any
+) -> NDArray[np.float64]:
+    """π = π₀ + S (E S)⁺ (β − E π₀): E π = β, and ‖S⁻¹ (π − π₀)‖ the least (result's module
+    docstring)."""
+    ES = E * scale
+    return prior + scale * (ES.T @ scipy.linalg.solve(ES @ ES.T, beta - E @ prior))
 
 
 def identify(
@@ -298,13 +327,7 @@ def identify(
         dof = max(stack.W.shape[0] - r, 1)
         solved, sigma2 = ols, float(ols.residual @ ols.residual) / dof
         if method in ("wls", "consistent"):
-            sigma_j = np.sqrt((residual**2).sum(axis=0) / max(samples - r / nv, 1.0))
-            # exact data: no joint is trusted beyond 1e-6 of its torque RMS (the weights' and
-            # the consistent program's scale stay finite)
-            torque_rms = np.sqrt(np.mean(stack.tau**2, axis=0))
-            floor = np.maximum(SIGMA_FLOOR * torque_rms, np.finfo(float).tiny)
-            weights = 1.0 / np.maximum(sigma_j, floor)
-            row_weights = np.tile(weights, samples)
+            row_weights = np.tile(_joint_weights(residual, stack.tau, r), samples)
             solved = _Solved(stack.W, y, row_weights)
             sigma2 = float(solved.residual @ solved.residual) / dof
         covariance = solved.covariance(sigma2)
@@ -317,11 +340,7 @@ def identify(
         E = np.asarray(base.combinations)
         if method == "consistent":
             bar.update("semidefinite program (Clarabel)")
-            keep = solved.keep
-            root = np.sqrt(solved.eigenvalues[keep])
-            # ‖W_w β − y_w‖² = ‖F β − z‖² + const, F = Λ^½ Uᵀ N (N: the column norms)
-            F = (root[:, None] * solved.U[:, keep].T) * solved.norms[None, :]
-            z = (solved.U[:, keep].T @ solved.rhs) / root
+            F, z = solved.compressed()
             nonnegative = [
                 i for i, name in enumerate(base.names) if name.endswith((".f_v", ".f_c", ".I_a"))
             ]
@@ -341,8 +360,7 @@ def identify(
             beta = E @ pi
         else:
             beta = solved.beta
-            ES = E * scale
-            pi = pi0 + scale * (ES.T @ scipy.linalg.solve(ES @ ES.T, beta - E @ pi0))
+            pi = _closest_full(E, scale, pi0, beta)
         bar.update("residuals")
         predicted = (stack.W @ beta).reshape(-1, nv)
         residual_rms = np.sqrt(np.mean((stack.tau - predicted) ** 2, axis=0))
