@@ -132,6 +132,7 @@ def _tracking_figure(
         top.semilogy(run.t, np.linalg.norm(error, axis=1) + 1e-12, lw=1.0, label=label)
         x = np.arange(len(joints)) + (m - (len(runs) - 1) / 2) * width
         bottom.bar(x, _rms(error), width, label=label)
+    top.set_ylim(bottom=1e-4)  # both start on the reference: e(0) = 0
     top.set_xlabel("t [s]")
     top.set_ylabel("‖q − q_d‖ [rad]")
     top.legend(fontsize=8)
