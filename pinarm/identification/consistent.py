@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pinarm.errors import IdentificationError
-from pinarm.identification.physical import PSEUDO_INERTIA_MAP, BodyScales
+from pinarm.identification.physical import PSEUDO_INERTIA_MAP, BodyScales, pseudo_inertia
 
 #: Default weight λ of the prior (module docstring).
 PRIOR_WEIGHT = 1.0
@@ -119,4 +119,18 @@ def solve_consistent(
             body,
             str(problem.status),
         )
-    return prior + scale * np.asarray(x.value)
+    pi = prior + scale * np.asarray(x.value)
+    # the bounds hold to the solver's tolerance (-1e-10 happens): make them exact, so that the
+    # identified robot's force elements are valid
+    pi[index] = np.maximum(pi[index], 0.0)
+    for b, name in enumerate(bodies.names):
+        smallest = float(np.linalg.eigvalsh(pseudo_inertia(pi[10 * b : 10 * b + 10]))[0])
+        if not smallest > 0:
+            raise IdentificationError(
+                f"consistent identification: body {name!r} came out of the solver (status "
+                f"{problem.status!r}) with pseudo-inertia eigenvalue {smallest:.3g}, not "
+                "positive definite; a larger margin may help",
+                name,
+                str(problem.status),
+            )
+    return pi

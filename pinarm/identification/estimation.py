@@ -64,8 +64,11 @@ from pinarm.validation import describe, scalar, vector
 METHODS = ("ols", "wls", "consistent")
 #: ``cutoff`` default of :func:`identify`: each log as its Measurements prepared it.
 AS_PREPARED = "as prepared"
-#: Smallest residual standard deviation of a joint, relative to its torque RMS (weights).
-SIGMA_FLOOR = 1e-6
+#: Smallest residual standard deviation of a joint, relative to its torque RMS (the weights
+#: of exact data): the consistent program stays well scaled (at 1e-6, exact data with an
+#: active bound made Clarabel report the always-feasible program infeasible) and exact data
+#: still give its base parameters to 1e-7.
+SIGMA_FLOOR = 1e-4
 #: Least squares refuses a column-scaled base regressor of condition number above this.
 MAX_CONDITION = 1e8
 

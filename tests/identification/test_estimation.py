@@ -144,12 +144,14 @@ def test_consistent_estimates_are_physical(truth: Any) -> None:
 
 @pytest.mark.slow
 def test_consistent_holds_what_the_data_cannot_see(truth: Any) -> None:
-    """Exact data: base parameters to 1e-8 relative, the rest from the prior; and a static log,
-    which least squares refuses, gives the prior back where it sees nothing."""
+    """Exact data: base parameters to 1e-7 relative (the prior still pulls: exact data get the
+    weight of a noise of 1e-4 of each joint's torque RMS, estimation.SIGMA_FLOOR), the rest
+    from the prior; and a static log, which least squares refuses, gives the prior back where
+    it sees nothing."""
     data = truth.exact(120, seed=13)
     result = identify(truth.nominal, data, method="consistent")
     expected = base_columns(truth.nominal).base(truth.parameters)
-    assert np.abs(result.base_parameters - expected).max() <= 1e-8 * np.abs(expected).max()
+    assert np.abs(result.base_parameters - expected).max() <= 1e-7 * np.abs(expected).max()
     assert (_bodies_physical(result) > 0).all()
     rng = np.random.default_rng(14)
     Q = np.array([truth.robot.random_configuration(rng) for _ in range(50)])
@@ -323,3 +325,19 @@ def test_consistent_is_the_closed_form_where_no_constraint_acts(truth: Any) -> N
     # prior's pull x itself reaches 1e-3
     assert np.abs(x).max() > 1e-4
     assert np.abs((result.parameters - expected) / S).max() < 1e-5
+
+
+def test_consistent_bounds_hold_exactly(truth: Any) -> None:
+    """Torques with a negative Coulomb term (no physical joint has one): least squares finds
+    f_c < 0, the consistent estimate puts it on its bound f_c >= 0, exactly (the solver's
+    -1e-10 made exact), so the identified robot can be built."""
+    nominal = truth.nominal
+    Q, V, A = truth.states(nominal, 100, seed=29)
+    tau = nominal.rnea(Q, V, A) - 0.1 * np.sign(V)
+    data = Measurements(np.arange(100) * 1e-3, Q, tau, V, A, cutoff=None)
+    ols = identify(nominal, data)
+    assert all(values["coulomb"] < -0.09 for values in ols.friction.values())
+    result = identify(nominal, data, method="consistent")
+    coulomb = np.array([values["coulomb"] for values in result.friction.values()])
+    assert (coulomb >= 0.0).all() and coulomb.max() < 1e-6
+    assert result.robot.force_elements.coulomb.min() >= 0.0
