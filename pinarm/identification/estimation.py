@@ -40,7 +40,7 @@ import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from pinarm.analysis.regressor import body_names
-from pinarm.errors import InputError
+from pinarm.errors import InputError, ResourceLimitError
 from pinarm.identification.blas import one_blas_thread
 from pinarm.identification.columns import (
     FRICTION,
@@ -58,6 +58,7 @@ from pinarm.identification.measurements import Measurements, as_logs
 from pinarm.identification.physical import body_scales, check_physical
 from pinarm.identification.result import Identification, friction_table
 from pinarm.robot import Robot
+from pinarm.sim.integrators import MAX_MEMORY
 from pinarm.validation import describe, scalar, vector
 
 #: The estimation methods.
@@ -256,6 +257,7 @@ def identify(
     margin: float = MARGIN,
     prior_weight: float = PRIOR_WEIGHT,
     progress: bool = False,
+    max_memory: float = MAX_MEMORY,
 ) -> Identification:
     """Identify a robot's base parameters, or a physically consistent model (module docstring).
 
@@ -274,8 +276,12 @@ def identify(
         margin: ε of the pseudo-inertia inequalities (consistent).
         prior_weight: λ of the prior (consistent).
         progress: show a progress bar (rich); the library is silent otherwise.
+        max_memory: the budget of the stacked regressors [bytes] (default 1 GiB: 87 000 Panda
+            samples used as they are; preprocessed logs are decimated far below that).
 
     Raises:
+        ResourceLimitError: the stacked regressors would exceed ``max_memory`` (refused before
+            they are built).
         InputError: naming the argument: an unknown method, a log of another robot, too few
             samples for the rank (the message says how many are needed), a log that does not
             excite every base parameter (least squares), a prior that is no physical body.
@@ -307,6 +313,16 @@ def identify(
             f"at least {needed} samples ({r} base parameters, {nv} torque rows per sample, and "
             "one more row for the residual variance)",
             f"{samples} samples",
+        )
+    p = len(base.names)
+    estimate = 8.0 * samples * nv * (p + 2 * r)  # W, its base columns, their weighted copy
+    if not estimate <= scalar(max_memory, "max_memory", positive=True):
+        raise ResourceLimitError(
+            "regressor rows",
+            f"{samples} samples of {nv} joints need about {estimate:.3g} bytes of regressors",
+            estimate,
+            f"max_memory = {max_memory:.3g} bytes (decimate the logs, Measurements' default, "
+            "or raise max_memory)",
         )
     with _progress(progress, len(logs) + 3) as bar, one_blas_thread():
         bar.update(f"regressor of {samples} samples")

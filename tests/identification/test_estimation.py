@@ -223,6 +223,11 @@ def test_bad_input_names_the_argument(truth: Any) -> None:
     bad = truth.parameters.copy()
     bad[20] = -1.0  # panda_link3's mass
     assert "panda_link3" in refused("prior", prior=bad)
+    # more rows than the memory budget: refused before they are built
+    with pytest.raises(pinarm.ResourceLimitError) as limit:
+        identify(panda, data, max_memory=1e5)
+    assert "max_memory" in str(limit.value) and limit.value.estimate > 1e5
+    refused("max_memory", max_memory=-1.0)
     # predictions on states of another shape or with NaN
     result = identify(panda, truth.exact(20, seed=26))
     with pytest.raises(pinarm.InputError) as info:
