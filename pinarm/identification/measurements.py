@@ -7,7 +7,8 @@ A real log has jittered sample times, repeated rows, noisy q, v and tau and no a
    then increase strictly (an InputError naming ``t`` otherwise, as for NaN anywhere).
 2. **Resampling** to the uniform grid t_0 + k dt (``dt``: the median sample spacing unless
    given) by cubic-spline interpolation of q, tau and the v and a given (skipped when the times
-   are already on that grid).
+   are already on that grid). A log whose grid would hold more than twice its samples has
+   gaps and is refused (split it into several logs).
 3. **Low-pass**: a zero-phase Butterworth filter of order :data:`ORDER` (``scipy.signal.butter``
    applied forward and backward, ``sosfiltfilt``: magnitude |H|², no delay) with cutoff
    ``cutoff`` [Hz] (default :data:`CUTOFF` = 10 Hz, well above the 0.4 Hz of a Gaz et al.
@@ -368,7 +369,18 @@ def _process(
             f"a frequency below the Nyquist frequency 1 / (2 dt) = {nyquist:.6g} Hz",
             f"{cutoff:.6g} Hz",
         )
-    n = math.floor((t[-1] - t[0]) / step + 1e-9) + 1
+    ratio = (t[-1] - t[0]) / step
+    if not ratio < 2 * t.shape[0] + 10:
+        gap = int(np.argmax(np.diff(t)))
+        raise InputError(
+            "t",
+            f"sample times without long gaps (the uniform grid of step dt = {step:.6g} s holds "
+            f"at most twice the {t.shape[0]} samples given)",
+            f"{ratio + 1:.4g} grid samples; the longest gap is {t[gap + 1] - t[gap]:.6g} s "
+            f"after t[{gap}] = {t[gap]:.9g} s",
+            "split the log at its gaps into several Measurements",
+        )
+    n = math.floor(ratio + 1e-9) + 1
     grid = t[0] + step * np.arange(n)
     edge = math.ceil(EDGE_PERIODS / (cutoff * step))
     if n < 2 * edge + 1:

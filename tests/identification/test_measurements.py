@@ -173,6 +173,10 @@ def test_bad_input_names_the_argument() -> None:
     refused("dt", dt=0.0)
     refused("decimate", decimate=0)
     refused("decimate", decimate=1.5)
+    # a log with a long gap would be resampled across it (and the grid could be huge)
+    gap = t.copy()
+    gap[1000:] += 100.0
+    assert "gap" in refused("t", t=gap)
     # a configuration that is not a vector (nq = 3, nv = 2) cannot be filtered
     assert "manifold" in refused("cutoff", q=np.zeros((2001, 3)), v=np.zeros((2001, 2)))
     assert "at least 1201 samples" in refused("t", t=t[:1000], q=q[:1000], tau=q[:1000])
