@@ -46,6 +46,7 @@ nav:
       - Controllers: guide/controllers.md
       - QPs and constraints: guide/qp.md
       - Analysis: guide/analysis.md
+      - Identification: guide/identification.md
       - Visualisation: guide/visualisation.md
       - Benchmarks: guide/benchmarks.md
       - Benchmark results: benchmarks/RESULTS.md
