@@ -15,6 +15,7 @@ from pinarm.check import check_urdf
 from pinarm.errors import (
     CollisionWarning,
     DependencyError,
+    IdentificationError,
     InputError,
     LimitWarning,
     MetadataError,
@@ -40,6 +41,7 @@ SUBMODULES = frozenset(
         "constraints",
         "control",
         "geometry",
+        "identification",
         "ik",
         "qp",
         "sim",
@@ -57,6 +59,7 @@ def __getattr__(name: str) -> ModuleType:
 __all__ = [
     "CollisionWarning",
     "DependencyError",
+    "IdentificationError",
     "InputError",
     "LimitWarning",
     "MetadataError",
