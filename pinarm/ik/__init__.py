@@ -3,5 +3,15 @@
 
 from pinarm.ik.solver import IKResult, PositionLimits, position_limits, solve
 from pinarm.ik.targets import pose, reach
+from pinarm.ik.tracking import IKTrack, track
 
-__all__ = ["IKResult", "PositionLimits", "pose", "position_limits", "reach", "solve"]
+__all__ = [
+    "IKResult",
+    "IKTrack",
+    "PositionLimits",
+    "pose",
+    "position_limits",
+    "reach",
+    "solve",
+    "track",
+]
