@@ -1,4 +1,4 @@
-"""Inverse kinematics: ``pinarm.ik.solve`` with restarts, against one start and against pink.
+"""Inverse kinematics: ``pinarm.ik.solve`` with restarts, against one start, pink and TRAC-IK.
 
 Targets, per robot (``panda_arm``, the Panda with its fingers locked, and ``ur5``): forward
 kinematics of random configurations within the joint limits, angles clipped to ±3 rad (so all
@@ -13,7 +13,16 @@ same start:
 * ``pink, one start`` (when ``pin-pink`` is installed: the ``bench`` extra): pink's
   differential IK, one ``FrameTask`` (position and orientation costs 1), its
   ``ConfigurationLimit`` (the URDF position limits), ``solve_ik`` with proxsuite's proxqp
-  (eps_abs 1e-12), dt = 1 (the step is the displacement), at most 100 steps.
+  (eps_abs 1e-12), dt = 1 (the step is the displacement), at most 100 steps;
+* ``TRAC-IK`` (when ``pytracik`` is installed: the ``bench`` extra): TRAC-IK's Speed mode
+  (Beeson and Ames 2015: KDL's Newton–Raphson with joint limits and an SQP, run in two threads,
+  random restarts), the same 20 ms budget, its chain from the URDF's root link to the tip and
+  its joint limits set from Pinocchio's (pytracik reads the Panda's as zeros). Its ``eps`` is
+  a tolerance on each component of its own error twist, and its answers are checked here at
+  1e-6 (m, rad), not 1e-9: with its default eps 1e-5 only 28–54 % of its answers pass 1e-6,
+  with eps 1e-9 only 40 % pass 1e-9 (the rest run out of time); eps = 1e-7 is the largest
+  whose answers pass 1e-6 (93–96 % measured here), so TRAC-IK runs with eps 1e-7 and is
+  judged at 1e-6, a tolerance a thousand times looser than pinarm's.
 
 A solve succeeds when the frame's position error and orientation error are both <= 1e-9 (m,
 rad), decided by forward kinematics of the returned q in a Data of its own; pinarm's own
@@ -22,12 +31,14 @@ verdict must agree with it and its q must lie within the limits, or the benchmar
 times of whole solves (``time.perf_counter_ns``); the per-iteration time is a variant's total
 time over its total number of steps (QP solves).
 
-Targets: success >= 99 % on both arms, median time per solve <= 5 ms, time per iteration below
-pink's (measured side by side, or the issue's 150 µs when pink is not installed).
+Targets: success >= 99.5 % on both arms, median time per solve <= TRAC-IK's (side by side; the
+issue's 5 ms when pytracik is not installed), time per iteration below pink's (side by side, or
+the issue's 150 µs when pink is not installed).
 """
 
 from __future__ import annotations
 
+import math
 import random
 import time
 from collections.abc import Callable, Sequence
@@ -45,8 +56,18 @@ NAME = "ik"
 ROBOTS = ("panda_arm", "ur5")
 TOLERANCE = 1e-9
 PINK_STEPS = 100
-TARGET_SUCCESS = 99.0  # %
+TARGET_SUCCESS = 99.5  # %
 TARGET_MEDIAN_NS = 5e6
+BUDGET = 0.02  # s, pinarm's default time_budget, also TRAC-IK's timeout
+#: TRAC-IK's eps and the tolerance its answers are checked at (module docstring).
+TRACIK_EPS = 1e-7
+TRACIK_TOLERANCE = 1e-6
+TRACIK = "TRAC-IK"
+#: The issue's measurements before this round (300 targets per arm, 20 ms budget): median [ns].
+ISSUE_MEDIAN_NS = {
+    "panda_arm": {"pinarm": 1.63e6, "TRAC-IK": 0.62e6},
+    "ur5": {"pinarm": 1.05e6, "TRAC-IK": 0.28e6},
+}
 #: The issue's measurements on the same kind of targets (single starts): success [%].
 ISSUE_SUCCESS = {
     "panda_arm": {"pink": 62, "Pinocchio CLIK": 49, "scipy least_squares": 49},
@@ -55,7 +76,8 @@ ISSUE_SUCCESS = {
 ISSUE_PINK_ITERATION_NS = 150e3
 ISSUE_PINK_SUCCESS_NS = 1.7e6
 
-Outcome = tuple[np.ndarray, int, int, bool | None]  # (q, iterations, restarts, success said)
+# (q, iterations (None: not reported), restarts, success said (None: not reported))
+Outcome = tuple[np.ndarray, int | None, int, bool | None]
 
 
 def problems(robot: pinarm.Robot, n: int, seed: int) -> list[tuple[pin.SE3, np.ndarray]]:
@@ -113,6 +135,37 @@ def pink_solver(robot: pinarm.Robot, pink: Any) -> Callable[..., Outcome]:
     return run
 
 
+def tracik_solver(robot: pinarm.Robot, pytracik: Any) -> Callable[..., Outcome]:
+    model = robot.model
+    root = next(f.name for f in model.frames if f.parentJoint == 0 and f.type == pin.BODY)
+    solver = pytracik.TRAC_IK(
+        root,
+        robot.tip,
+        robot.info.urdf.read_text(),
+        BUDGET,
+        TRACIK_EPS,
+        pytracik.SolveType.Speed,
+    )
+    pytracik.set_joint_limits(
+        solver, model.lowerPositionLimit.tolist(), model.upperPositionLimit.tolist()
+    )
+    if not np.allclose(
+        pytracik.fk(solver, robot.neutral()), robot.frame_placement(robot.neutral())
+    ):
+        raise harness.VerificationError(
+            f"{robot.name}: TRAC-IK's chain {root} → {robot.tip} "
+            "disagrees with Pinocchio's forward kinematics"
+        )
+
+    def run(target: pin.SE3, start: np.ndarray, seed: int) -> Outcome:
+        x, y, z, w = pin.Quaternion(target.rotation).coeffs().tolist()
+        p = target.translation.tolist()
+        out = pytracik.ik(solver, start, p[0], p[1], p[2], x, y, z, w)
+        return (out[1:] if out[0] >= 0 else start), None, 0, None
+
+    return run
+
+
 def errors(placement: pin.SE3, target: pin.SE3) -> tuple[float, float]:
     """(position error [m], orientation error [rad]) of a placement against the target."""
     position = float(np.linalg.norm(placement.translation - target.translation))
@@ -129,16 +182,19 @@ def limit_violation(robot: pinarm.Robot, q: np.ndarray) -> float:
     return float(max(below.max(), above.max(), 0.0))
 
 
-def reaches(robot: pinarm.Robot, data: pin.Data, q: np.ndarray, target: pin.SE3) -> bool:
+def reaches(
+    robot: pinarm.Robot, data: pin.Data, q: np.ndarray, target: pin.SE3, tolerance: float
+) -> bool:
     """Whether q puts the tip at the target, by forward kinematics in a Data of its own."""
     pin.framesForwardKinematics(robot.model, data, q)
-    return max(errors(data.oMf[robot.frame_id()], target)) <= TOLERANCE
+    return max(errors(data.oMf[robot.frame_id()], target)) <= tolerance
 
 
 def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
     times = np.array([r["time_ns"] for r in records], dtype=float)
     successes = [r for r in records if r["success"]]
-    iterations = np.array([r["iterations"] for r in records], dtype=float)
+    counted = [r["iterations"] for r in records if r["iterations"] is not None]
+    iterations = np.array(counted or [math.nan], dtype=float)
     return {
         "solves": len(records),
         "success_percent": 100.0 * len(successes) / len(records),
@@ -152,12 +208,12 @@ def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
         "mean_restarts": float(np.mean([r["restarts"] for r in records])),
         "max_restarts": int(max(r["restarts"] for r in records)),
         "max_limit_violation": max(r["limit_violation"] for r in records),
-        "per_iteration_ns": float(times.sum() / max(iterations.sum(), 1.0)),
+        "per_iteration_ns": float(times.sum() / iterations.sum()) if counted else None,
         "times_us": [round(t / 1e3, 1) for t in times],
     }
 
 
-def _robot(bench: Benchmark, name: str, n: int, rounds: int, pink: Any) -> None:
+def _robot(bench: Benchmark, name: str, n: int, rounds: int, pink: Any, pytracik: Any) -> None:
     robot = pinarm.load(name)
     solvers: dict[str, Callable[..., Outcome]] = {
         "pinarm": pinarm_solver(robot),
@@ -166,6 +222,8 @@ def _robot(bench: Benchmark, name: str, n: int, rounds: int, pink: Any) -> None:
     }
     if pink is not None:
         solvers["pink, one start"] = pink_solver(robot, pink)
+    if pytracik is not None:
+        solvers[TRACIK] = tracik_solver(robot, pytracik)
     cases = problems(robot, n, seed=2026)
     data = robot.model.createData()
     records: dict[str, list[dict[str, Any]]] = {v: [] for v in solvers}
@@ -181,7 +239,8 @@ def _robot(bench: Benchmark, name: str, n: int, rounds: int, pink: Any) -> None:
                 q, iterations, restarts, said = solvers[variant](target, start, k)
                 elapsed = time.perf_counter_ns() - t0
                 violation = limit_violation(robot, q)
-                success = reaches(robot, data, q, target)
+                tolerance = TRACIK_TOLERANCE if variant == TRACIK else TOLERANCE
+                success = reaches(robot, data, q, target, tolerance)
                 if said is not None and (violation > 0.0 or said != success):
                     raise harness.VerificationError(
                         f"{name}, target {k}: pinarm says success={said}, forward kinematics "
@@ -202,6 +261,7 @@ def _robot(bench: Benchmark, name: str, n: int, rounds: int, pink: Any) -> None:
         "rounds": rounds,
         "nq": robot.nq,
         "tip": robot.tip,
+        "tolerance": {v: TRACIK_TOLERANCE if v == TRACIK else TOLERANCE for v in summary},
         "variants": summary,
     }
     main = summary["pinarm"]
@@ -214,15 +274,29 @@ def _robot(bench: Benchmark, name: str, n: int, rounds: int, pink: Any) -> None:
         family=f"IK success ≥ {TARGET_SUCCESS:g} %",
         unit="%",
     )
-    bench.target(
-        f"median time per solve, {name}",
-        main["median_ns"],
-        "<=",
-        TARGET_MEDIAN_NS,
-        note="pinarm.ik.solve, default 20 ms budget",
-        family=f"IK median ≤ {harness.fmt_ns(TARGET_MEDIAN_NS)} per solve",
-        unit="ns",
-    )
+    tracik = summary.get(TRACIK)
+    if tracik is not None:
+        bench.target(
+            f"median time per solve ÷ TRAC-IK's, {name}",
+            main["median_ns"] / tracik["median_ns"],
+            "<=",
+            1.0,
+            note=(
+                f"pinarm {harness.fmt_ns(main['median_ns'])} at 1e-9, TRAC-IK "
+                f"{harness.fmt_ns(tracik['median_ns'])} at 1e-6, side by side"
+            ),
+            family="IK median per solve ÷ TRAC-IK's ≤ 1",
+        )
+    else:
+        bench.target(
+            f"median time per solve, {name}",
+            main["median_ns"],
+            "<=",
+            TARGET_MEDIAN_NS,
+            note="pinarm.ik.solve, default 20 ms budget (pytracik not installed)",
+            family=f"IK median ≤ {harness.fmt_ns(TARGET_MEDIAN_NS)} per solve",
+            unit="ns",
+        )
     pink_iteration = (
         summary["pink, one start"]["per_iteration_ns"]
         if "pink, one start" in summary
@@ -245,8 +319,18 @@ def run(bench: Benchmark, robots: Sequence[str] = ROBOTS, targets: int | None = 
     pink, missing = harness.optional("pink")
     if pink is None:
         bench.notes.append(f"pink not measured ({missing}): install the bench extra")
+    pytracik, missing = harness.optional("pytracik")
+    if pytracik is None:
+        bench.notes.append(f"TRAC-IK not measured ({missing}): install the bench extra")
+    else:
+        bench.notes.append(
+            f"TRAC-IK runs with eps {TRACIK_EPS:g} and its answers are checked at "
+            f"{TRACIK_TOLERANCE:g} (m, rad), pinarm's at {TOLERANCE:g}: with TRAC-IK's default "
+            "eps 1e-5 only 28–54 % of its answers pass 1e-6, with eps 1e-9 only about 40 % pass "
+            "1e-9 in 20 ms (measured here); eps 1e-7 is the largest whose answers pass 1e-6."
+        )
     for name in robots:
-        _robot(bench, name, n, rounds, pink)
+        _robot(bench, name, n, rounds, pink, pytracik)
     bench.notes.append(
         "Each solve is timed whole, from its call to its return (including pinarm's input "
         "checks and result); per-target variants run in a shuffled order."
@@ -261,10 +345,12 @@ def report(data: dict[str, Any]) -> str:
         "Reachable targets (forward kinematics of random configurations within the limits, "
         "angles clipped to ±3 rad), each from a random start within the limits; success when "
         "both the position and the orientation errors are at most 1e-9 (m, rad), checked by "
-        "forward kinematics of the returned q. `pinarm` is `pinarm.ik.solve` with its default "
-        "20 ms budget and random restarts; `one start` variants stop at their first local "
-        "answer. The issue's figures (pink, Pinocchio's CLIK and scipy's least_squares from "
-        "single starts, measured before this solver existed) are beside them.\n"
+        "forward kinematics of the returned q (TRAC-IK's at 1e-6: see the notes). `pinarm` is "
+        "`pinarm.ik.solve` with its default 20 ms budget and random restarts; `one start` "
+        "variants stop at their first local answer; `TRAC-IK` is pytracik with the same budget. "
+        "The issue's figures (pink, Pinocchio's CLIK and scipy's least_squares from single "
+        "starts, measured before this solver existed; pinarm and TRAC-IK before this round) are "
+        "beside them.\n"
     )
     rows = []
     for name in ROBOTS:
@@ -280,12 +366,30 @@ def report(data: dict[str, Any]) -> str:
                     fmt(s["median_ns"]),
                     fmt(s["p95_ns"]),
                     fmt(s["median_success_ns"]),
-                    f"{s['median_iterations']:g} / {s['mean_iterations']:.1f}",
+                    (
+                        f"{s['median_iterations']:g} / {s['mean_iterations']:.1f}"
+                        if s["per_iteration_ns"] is not None
+                        else "—"
+                    ),
                     f"{s['mean_restarts']:.2f} (max {s['max_restarts']})",
                     fmt(s["per_iteration_ns"]),
                 ]
             )
         issue = ISSUE_SUCCESS[name]
+        before = ISSUE_MEDIAN_NS[name]
+        rows.append(
+            [
+                f"`{name}`",
+                "the issue's, before this round",
+                "",
+                ", ".join(f"{k} {fmt(v)}" for k, v in before.items()),
+                "",
+                "",
+                "",
+                "",
+                "",
+            ]
+        )
         rows.append(
             [
                 f"`{name}`",
@@ -352,6 +456,15 @@ def _statements(data: dict[str, Any]) -> list[str]:
             f"{fmt(main['per_iteration_ns'])} per iteration; with a 100 ms budget "
             f"{longer['success_percent']:.1f} %"
         )
+        tracik = v.get(TRACIK)
+        if tracik is not None:
+            text += (
+                f"; TRAC-IK, on the same targets and starts, {tracik['success_percent']:.1f} % "
+                f"(at 1e-6) in a median {fmt(tracik['median_ns'])}: pinarm's median is "
+                f"{main['median_ns'] / tracik['median_ns']:.2f}× TRAC-IK's (the issue measured "
+                f"{fmt(ISSUE_MEDIAN_NS[name]['pinarm'])} against "
+                f"{fmt(ISSUE_MEDIAN_NS[name]['TRAC-IK'])} before this round)"
+            )
         pink = v.get("pink, one start")
         if pink is not None:
             ratio = main["per_iteration_ns"] / pink["per_iteration_ns"]
