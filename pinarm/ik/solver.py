@@ -51,6 +51,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.linalg.lapack import dposv as _dposv
 
 from pinarm.errors import InputError
+from pinarm.ik.avoidance import INFLUENCE_DISTANCE, SAFETY_DISTANCE, Avoidance, avoidance
 from pinarm.ik.targets import pose, reach_hint
 from pinarm.robot import Robot
 from pinarm.validation import describe, scalar, vector
@@ -183,6 +184,9 @@ def solve(
     rng: np.random.Generator | int | None = None,
     posture: ArrayLike | None = None,
     posture_weight: float = 1.0,
+    avoid_collisions: bool = False,
+    safety_distance: float = SAFETY_DISTANCE,
+    influence_distance: float = INFLUENCE_DISTANCE,
 ) -> IKResult:
     """Joint positions that put ``frame`` at ``target``, within the joint position limits.
 
@@ -208,6 +212,17 @@ def solve(
             over the configurations that reach the target).
         posture_weight: w in (0, 1], the fraction of the null-space posture error each step
             removes (1: all of it, to first order).
+        avoid_collisions: succeed only with an answer free of self-collision and of contact
+            with the robot's obstacles (``robot.in_collision`` false: answers in collision are
+            discarded and the search restarts), and keep the link pairs closer than
+            ``influence_distance`` apart by velocity-damper rows in each step's QP
+            (:mod:`pinarm.ik.avoidance`), so that a start near an obstacle slides along it.
+            Off by default: it needs the robot's collision geometry, and the distances cost
+            about 0.3–0.7 ms a step on the Panda, tens of times a step without them.
+        safety_distance: d_s, the distance the damper rows keep between the links of a pair
+            [m], >= 0 (default 1 cm).
+        influence_distance: pairs closer than this get a damper row [m], > safety_distance
+            (default 5 cm).
 
     Returns:
         The :class:`IKResult`; an unreachable target gives ``success=False`` and the closest
@@ -216,14 +231,16 @@ def solve(
     Raises:
         InputError: a target that is not a pose (or a position with ``position_only``), a
             rotation that is not orthonormal, a wrong q0 or posture, a non-positive budget or
-            tolerance, a posture_weight outside (0, 1].
+            tolerance, a posture_weight outside (0, 1], influence_distance <= safety_distance.
         UnknownNameError: an unknown frame name.
         MetadataError: ``frame`` is None and the robot has no tip frame.
+        PinarmError: ``avoid_collisions`` on a robot without collision geometry.
     """
     if not isinstance(robot, Robot):
         raise InputError("robot", "a pinarm.Robot (pinarm.load(...))", describe(robot))
     fid = robot.frame_id(frame)
     oMt = pose(target, "target", position_only=position_only)
+    avoid = avoidance(robot, avoid_collisions, safety_distance, influence_distance)
     time_budget = scalar(time_budget, "time_budget", positive=True)
     tolerance = scalar(tolerance, "tolerance", positive=True)
     if max_restarts is not None and (
@@ -256,6 +273,7 @@ def solve(
         rng=rng,
         q_ref=q_ref,
         weight=weight,
+        avoid=avoid,
     )
 
 
@@ -273,6 +291,7 @@ def _solve(
     rng: np.random.Generator | int | None,
     q_ref: np.ndarray | None,
     weight: float,
+    avoid: Avoidance | None = None,
 ) -> IKResult:
     """The restarted Levenberg–Marquardt iteration of the module docstring (inputs checked).
 
@@ -318,8 +337,15 @@ def _solve(
     steps = restarts = attempt_steps = posture_steps = 0
     moved = math.inf  # the last posture step's ∞-norm
     history = [error]  # the error after each step of this start
+    colliding = 0  # answers discarded because they were in collision
+    sliding = False  # the last step had damper rows
     while True:
-        if error <= bound and _errors(oMf, p_t, R_t, position_only) <= tolerance:
+        reached = error <= bound and _errors(oMf, p_t, R_t, position_only) <= tolerance
+        discard = reached and avoid is not None and avoid.in_collision(q)
+        if discard:  # reached, but in collision: restart
+            reached = False
+            colliding += 1
+        if reached:
             if q_ref is None:
                 best_q, best_error, found = q, error, True
                 break
@@ -331,14 +357,20 @@ def _solve(
                 break
         elif found:  # a posture step lost the pose: keep the best reached one
             break
-        elif error < best_error:
+        elif error < best_error and (avoid is None or not (discard or avoid.in_collision(q))):
             best_error, best_q = error, q
         if clock() > deadline:
             break
         if found:
             posture_steps += 1
-        elif attempt_steps >= MAX_STEPS or (
-            attempt_steps >= PATIENCE and error > STALL * history[-1 - PATIENCE]
+        elif (
+            discard
+            or attempt_steps >= MAX_STEPS
+            or (
+                attempt_steps >= PATIENCE
+                and error > STALL * history[-1 - PATIENCE]
+                and not sliding  # along an obstacle the error falls slowly
+            )
         ):
             if max_restarts is not None and restarts >= max_restarts:
                 break
@@ -365,7 +397,9 @@ def _solve(
             step = _with_posture(model, q, q_ref, weight, H, B, step, work)
         if info != 0:  # not positive definite to working precision: a gradient step
             step = rhs / float(np.abs(H).max())
-        if euclidean:
+        if avoid is not None:
+            q_next, sliding = avoid.step(model, q, H, rhs, limits, iq)
+        elif euclidean:
             stepped = q + step
             q_next = minimum(maximum(stepped, lower), upper)
             if q_next.tolist() != stepped.tolist():  # the step leaves the limits
@@ -400,7 +434,13 @@ def _solve(
         math.nan if position_only else hypot(*pin.log3(oMf.rotation.T @ R_t).tolist())
     )
     success = position_error <= tolerance and (position_only or orientation_error <= tolerance)
-    message = "" if success else _failure(robot, fid, oMt, time.perf_counter() - start, restarts)
+    if success and avoid is not None and avoid.in_collision(best_q):
+        success = False
+    message = ""
+    if not success:
+        message = _failure(robot, fid, oMt, time.perf_counter() - start, restarts)
+        if colliding:
+            message += f"; {colliding} configurations reaching the target were in collision"
     return IKResult(
         best_q.copy(), success, position_error, orientation_error, steps, restarts, message
     )
