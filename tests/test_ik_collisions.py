@@ -51,9 +51,7 @@ def test_a_target_behind_a_box_is_reached_without_contact(panda: pinarm.Robot) -
     assert not panda.in_collision(ready(panda))
     plain = ik.solve(panda, target, q0=ready(panda), max_restarts=0)
     assert plain.success and panda.in_collision(plain.q)
-    assert ("panda_link3", "box") in panda.collisions(plain.q) or any(
-        "box" in pair for pair in panda.collisions(plain.q)
-    )
+    assert panda.collisions(plain.q) == (("panda_link3", "box"),)  # the elbow
     result = ik.solve(
         panda, target, q0=ready(panda), rng=2, time_budget=BUDGET, avoid_collisions=True
     )

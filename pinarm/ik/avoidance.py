@@ -134,7 +134,7 @@ def bounded_step(
     """
     n, k, m = H.shape[0], iv.size, rows.h.size
     if k + m == 0:
-        return np.linalg.solve(H, rhs)
+        return np.asarray(np.linalg.solve(H, rhs), dtype=np.float64)
     C = np.zeros((k + m, n))
     C[np.arange(k), iv] = 1.0
     C[k:] = rows.G

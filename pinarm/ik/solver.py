@@ -32,9 +32,10 @@ One step, at configuration q with frame placement ``oMf`` and target ``oMt``:
   angle), the bounded coordinates clipped to their limits.
 
 A start is abandoned when its error has not halved in 4 steps or after 30 steps; the next start
-is a random configuration within the limits. With a posture, once the pose is reached the
-null-space steps go on (at most 50, while the pose stays within the tolerance) until they move
-q by less than 1e-9 per step; the reached configuration nearest q_ref is returned.
+is a random configuration within the limits. With a posture, once the pose is reached the steps
+go on (at most 50 more: a null-space step leaves the pose by its second-order term, which the
+next steps remove) until one moves q by less than 1e-9; the reached configuration nearest q_ref
+is returned.
 """
 
 from __future__ import annotations
@@ -355,8 +356,9 @@ def _solve(
             found = True
             if moved <= POSTURE_STEP or posture_steps >= POSTURE_STEPS:
                 break
-        elif found:  # a posture step lost the pose: keep the best reached one
-            break
+        elif found:  # a posture step left the tolerance: the next steps bring it back
+            if posture_steps >= POSTURE_STEPS:
+                break
         elif error < best_error and (avoid is None or not (discard or avoid.in_collision(q))):
             best_error, best_q = error, q
         if clock() > deadline:
@@ -394,7 +396,7 @@ def _solve(
         rhs = B.T @ r
         _, step, info = _dposv(H, rhs)
         if q_ref is not None and info == 0:
-            step = _with_posture(model, q, q_ref, weight, H, B, step, work)
+            step, moved = _with_posture(model, q, q_ref, weight, H, B, step, work)
         if info != 0:  # not positive definite to working precision: a gradient step
             step = rhs / float(np.abs(H).max())
         if avoid is not None:
@@ -464,21 +466,23 @@ def _with_posture(
     B: np.ndarray,
     step: np.ndarray,
     work: _Workspace,
-) -> np.ndarray:
-    """``step`` plus the null-space posture move w N (q_ref ⊖ q), scaled to the limits."""
+) -> tuple[np.ndarray, float]:
+    """``step`` plus the null-space posture move w N (q_ref ⊖ q), scaled to stay within the
+    limits (none when the task step alone leaves them), and the move's ∞-norm."""
     p = weight * pin.difference(model, q, q_ref)
     _, projected, info = _dposv(H, B.T @ (B @ p))
     if info != 0:
-        return step
+        return step, 0.0
     move = p - projected
     limits = work.limits
     if limits.iv.size:
         iq = slice(None) if work.euclidean else limits.iq
         lower_step, upper_step = limits.lower - q[iq], limits.upper - q[iq]
         task = step[limits.iv]
-        if not ((task < lower_step).any() or (task > upper_step).any()):
-            move *= _fraction(task, move[limits.iv], lower_step, upper_step)
-    return step + move
+        if (task < lower_step).any() or (task > upper_step).any():
+            return step, 0.0
+        move *= _fraction(task, move[limits.iv], lower_step, upper_step)
+    return step + move, float(np.abs(move).max())
 
 
 def _fraction(step: np.ndarray, move: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> float:
