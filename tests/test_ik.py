@@ -189,3 +189,33 @@ def test_other_refusals() -> None:
     with pytest.raises(InputError) as info:
         ik.solve(kinova, np.eye(4), q0=np.ones(kinova.nq))  # (cos, sin) pairs of norm √2
     assert info.value.argument == "q0"
+
+
+def test_reach_bounds_the_frame_and_is_exact_for_the_planar_arm() -> None:
+    planar = robot("planar_2r_point_mass")  # L1 = 1.0 m, L2 = 0.8 m: the tip reaches 1.8 m
+    origin, radius = ik.reach(planar, planar.frame_id())
+    assert radius == pytest.approx(1.8, abs=1e-12)
+    assert np.allclose(origin, raw_placement(planar, np.zeros(2)).translation - [1.8, 0, 0])
+    for name in ("ur5", "panda_arm"):
+        r = robot(name)
+        origin, radius = ik.reach(r, r.frame_id())
+        distances = [
+            np.linalg.norm(raw_placement(r, q).translation - origin)
+            for q in reachable(r, 300, seed=8)
+        ]
+        assert max(distances) <= radius < 1.5 * max(distances)
+
+
+def test_a_target_far_beyond_reach_gets_a_hint() -> None:
+    r = robot("ur5")
+    origin, radius = ik.reach(r, r.frame_id())
+    millimetres = pin.SE3(np.eye(3), np.array([957.0, 12.0, 30.0]))  # 0.957 m, in mm
+    result = ik.solve(r, millimetres, rng=0, time_budget=0.01)
+    assert not result.success
+    assert "was the target in millimetres?" in result.message
+    distance = np.linalg.norm(millimetres.translation - origin)
+    assert f"{radius:.3g} m" in result.message and f"{distance:.4g} m" in result.message
+    metres = ik.solve(r, pin.SE3(np.eye(3), np.array([3.0, 0.0, 0.5])), rng=0, time_budget=0.01)
+    assert "never gets farther" in metres.message and "millimetres" not in metres.message
+    within = ik.solve(r, pin.SE3(np.eye(3), np.array([0.3, 0.2, 0.3])), rng=0, time_budget=0.01)
+    assert within.success and within.message == ""
