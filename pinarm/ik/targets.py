@@ -110,7 +110,9 @@ def reach(robot: Robot, fid: int) -> tuple[np.ndarray, float]:
 
 
 def reach_hint(robot: Robot, fid: int, target: pin.SE3) -> str:
-    """A sentence for a target beyond the arm's reach ("" when it may be within it)."""
+    """A sentence for a target beyond the arm's reach ("" when it may be within it); when the
+    target is more than 100 times the reach away but within it once divided by 1000, it asks
+    whether the target was given in millimetres."""
     origin, radius = reach(robot, fid)
     distance = float(np.linalg.norm(target.translation - origin))
     if not distance > radius:
@@ -119,6 +121,6 @@ def reach_hint(robot: Robot, fid: int, target: pin.SE3) -> str:
         f"the target is {distance:.4g} m from the arm's first joint, which its frame "
         f"{robot.model.frames[fid].name!r} never gets farther from than about {radius:.3g} m"
     )
-    if distance / 1000.0 <= radius:
+    if distance >= 100.0 * radius and distance / 1000.0 <= radius:  # a unit slip, likely
         text += ": was the target in millimetres?"
     return text
