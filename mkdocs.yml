@@ -44,6 +44,7 @@ nav:
       - Closed forms and symbolic derivation: guide/closed-forms.md
       - Simulation: guide/simulation.md
       - Controllers: guide/controllers.md
+      - Inverse kinematics: guide/ik.md
       - QPs and constraints: guide/qp.md
       - Analysis: guide/analysis.md
       - Visualisation: guide/visualisation.md

@@ -23,7 +23,8 @@ One step, at configuration q with frame placement ``oMf`` and target ``oMt``:
   limit this is Newton's step on the free joints, so the convergence stays quadratic; a
   bounded QP per step (proxsuite, as this module did before) gave the same successes at
   2–3 times the cost of a step;
-- with a ``posture`` q_ref, the step also moves w·N (q_ref ⊖ q) in the task's null space,
+- with a ``posture`` q_ref, a step from a configuration that reaches the target also moves
+  w·N (q_ref ⊖ q) in the task's null space,
   N = I − (J_eᵀJ_e + λI)⁻¹ J_eᵀJ_e (the damped projector: the posture does not move the pose to
   first order; A. Liégeois, IEEE T-SMC 7(12), 1977, gradient projection), scaled down to stay
   within the limits;
@@ -32,10 +33,10 @@ One step, at configuration q with frame placement ``oMf`` and target ``oMt``:
   angle), the bounded coordinates clipped to their limits.
 
 A start is abandoned when its error has not halved in 4 steps or after 30 steps; the next start
-is a random configuration within the limits. With a posture, once the pose is reached the steps
-go on (at most 50 more: a null-space step leaves the pose by its second-order term, which the
-next steps remove) until one moves q by less than 1e-9; the reached configuration nearest q_ref
-is returned.
+is a random configuration within the limits. With a posture, once the pose is reached, each
+step from a configuration that reaches it adds the null-space move, and the steps after it
+(plain ones) remove the move's second-order effect on the pose; this goes on for at most 50
+steps, until a move is below 1e-6 [rad, m]; the reached configuration nearest q_ref is returned.
 """
 
 from __future__ import annotations
@@ -65,10 +66,10 @@ MAX_STEPS = 30
 #: A start is abandoned when its error has not fallen below STALL × its value PATIENCE steps ago.
 PATIENCE = 4
 STALL = 0.5
-#: With a posture: at most this many null-space steps after the pose is reached, ending when a
-#: step moves q by less than POSTURE_STEP [rad, m] (∞-norm).
+#: With a posture: at most this many steps after the pose is reached, ending when a posture
+#: move is below POSTURE_STEP [rad, m] (∞-norm).
 POSTURE_STEPS = 50
-POSTURE_STEP = 1e-9
+POSTURE_STEP = 1e-6
 # Held coordinates are pinned by this diagonal penalty (:func:`_held_step`).
 _PIN = 1e12
 _SQRT2 = math.sqrt(2.0)
@@ -184,7 +185,7 @@ def solve(
     max_restarts: int | None = None,
     rng: np.random.Generator | int | None = None,
     posture: ArrayLike | None = None,
-    posture_weight: float = 1.0,
+    posture_weight: float = 0.5,
     avoid_collisions: bool = False,
     safety_distance: float = SAFETY_DISTANCE,
     influence_distance: float = INFLUENCE_DISTANCE,
@@ -211,8 +212,10 @@ def solve(
         posture: a preferred configuration q_ref, shape (nq,): for a redundant arm, the answer
             is the one near q_ref that null-space steps reach (a local minimum of ‖q ⊖ q_ref‖
             over the configurations that reach the target).
-        posture_weight: w in (0, 1], the fraction of the null-space posture error each step
-            removes (1: all of it, to first order).
+        posture_weight: w in (0, 1], the fraction of the null-space posture error one move
+            removes (1: all of it, to first order; on a curved set of answers that overshoots,
+            and the default 0.5 converged where 1 oscillated). A move that a joint limit would
+            block is scaled down to the limit, which ends the posture moves there.
         avoid_collisions: succeed only with an answer free of self-collision and of contact
             with the robot's obstacles (``robot.in_collision`` false: answers in collision are
             discarded and the search restarts), and keep the link pairs closer than
@@ -395,7 +398,7 @@ def _solve(
         H += (DAMPING * error * error + DAMPING_FLOOR) * eye
         rhs = B.T @ r
         _, step, info = _dposv(H, rhs)
-        if q_ref is not None and info == 0:
+        if reached and q_ref is not None and info == 0:  # a posture step from a reached q
             step, moved = _with_posture(model, q, q_ref, weight, H, B, step, work)
         if info != 0:  # not positive definite to working precision: a gradient step
             step = rhs / float(np.abs(H).max())
