@@ -327,7 +327,9 @@ def run(bench: Benchmark, robots: Sequence[str] = ROBOTS, targets: int | None = 
             f"TRAC-IK runs with eps {TRACIK_EPS:g} and its answers are checked at "
             f"{TRACIK_TOLERANCE:g} (m, rad), pinarm's at {TOLERANCE:g}: with TRAC-IK's default "
             "eps 1e-5 only 28–54 % of its answers pass 1e-6, with eps 1e-9 only about 40 % pass "
-            "1e-9 in 20 ms (measured here); eps 1e-7 is the largest whose answers pass 1e-6."
+            "1e-9 in 20 ms (measured here); eps 1e-7 is the largest whose answers pass 1e-6. "
+            "TRAC-IK runs its two solvers in two threads, pinarm in one: on a loaded machine "
+            "(see the load average below) TRAC-IK's wall time suffers more."
         )
     for name in robots:
         _robot(bench, name, n, rounds, pink, pytracik)
