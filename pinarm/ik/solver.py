@@ -221,8 +221,9 @@ def solve(
             discarded and the search restarts), and keep the link pairs closer than
             ``influence_distance`` apart by velocity-damper rows in each step's QP
             (:mod:`pinarm.ik.avoidance`), so that a start near an obstacle slides along it.
-            Off by default: it needs the robot's collision geometry, and the distances cost
-            about 0.3–0.7 ms a step on the Panda, tens of times a step without them.
+            Off by default: it needs the robot's collision geometry, and a step then costs
+            1–3 ms on the Panda (distances, damper rows and a QP), tens of times a plain step:
+            give it a larger ``time_budget``. The posture moves are not made then.
         safety_distance: d_s, the distance the damper rows keep between the links of a pair
             [m], >= 0 (default 1 cm).
         influence_distance: pairs closer than this get a damper row [m], > safety_distance
