@@ -219,3 +219,15 @@ def test_a_target_far_beyond_reach_gets_a_hint() -> None:
     assert "never gets farther" in metres.message and "millimetres" not in metres.message
     within = ik.solve(r, pin.SE3(np.eye(3), np.array([0.3, 0.2, 0.3])), rng=0, time_budget=0.01)
     assert within.success and within.message == ""
+
+
+def test_a_step_across_a_whole_turn_limit_goes_around() -> None:
+    """The UR5's joints span ±2π: from joint 1 at 2π − 0.1, a target 0.3 rad further on is
+    reached in one start at 0.2 rad (2π + 0.2 less a turn), not stuck on the +2π limit."""
+    r = robot("ur5")
+    start = np.array([2 * math.pi - 0.1, -1.2, 1.5, -0.8, 1.2, 0.4])
+    q_target = start + np.array([0.3, 0.0, 0.0, 0.0, 0.0, 0.0])  # beyond the +2π limit
+    target = raw_placement(r, q_target).copy()
+    result = ik.solve(r, target, q0=start, max_restarts=0)
+    check_reaches(r, result, target)
+    assert result.q[0] == pytest.approx(0.2, abs=1e-9)

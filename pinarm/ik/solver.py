@@ -20,9 +20,12 @@ One step, at configuration q with frame placement ``oMf`` and target ``oMt``:
   q ⊕ δq leaves the limits, the coordinates that sit on a limit and that the step pushes
   beyond it are held still, the others solve their rows of the same system again (one more
   Cholesky solve), and the result is clipped to the limits. Near an answer with a joint on its
-  limit this is Newton's step on the free joints, so the convergence stays quadratic; a
-  bounded QP per step (proxsuite, as this module did before) gave the same successes at
-  2–3 times the cost of a step;
+  limit this is Newton's step on the free joints, so the convergence stays quadratic. (This
+  module solved a proxsuite QP with the bounds at every step before; side by side on the
+  benchmark's targets that cost about 4 times as much per step, for the same successes.) A
+  revolute joint whose range spans a whole turn or more (the UR5's ±2π) is first moved by whole
+  turns back into its range, the same pose: on 300 UR5 targets this took the mean cost from
+  23.7 to 15.3 steps per solve (failed starts ended on a ±2π limit after a long step);
 - with a ``posture`` q_ref, a step from a configuration that reaches the target also moves
   w·N (q_ref ⊖ q) in the task's null space,
   N = I − (J_eᵀJ_e + λI)⁻¹ J_eᵀJ_e (the damped projector: the posture does not move the pose to
@@ -73,6 +76,7 @@ POSTURE_STEP = 1e-6
 # Held coordinates are pinned by this diagonal penalty (:func:`_held_step`).
 _PIN = 1e12
 _SQRT2 = math.sqrt(2.0)
+_TURN = 2.0 * math.pi
 
 
 @dataclass(frozen=True)
@@ -150,6 +154,9 @@ class _Workspace:
     sample_upper: np.ndarray
     neutral: np.ndarray
     eye: np.ndarray
+    #: indices (into the bounded coordinates) of the revolute joints whose range spans at
+    #: least a whole turn: a step beyond a limit can go around instead (euclidean models)
+    turns: tuple[int, ...]
 
 
 # One workspace per robot, built on its first solve (a Robot's model is never changed in place).
@@ -168,7 +175,13 @@ def _workspace(robot: Robot) -> _Workspace:
         euclidean = model.nq == model.nv == k and limits.iq.tolist() == list(range(k))
         neutral = pin.neutral(model)
         work = _WORKSPACES[robot] = _Workspace(
-            limits, euclidean, sample_lower, sample_upper, neutral, np.eye(nv)
+            limits,
+            euclidean,
+            sample_lower,
+            sample_upper,
+            neutral,
+            np.eye(nv),
+            _turns(robot, limits) if euclidean else (),
         )
     return work
 
@@ -409,6 +422,9 @@ def _solve(
             stepped = q + step
             q_next = minimum(maximum(stepped, lower), upper)
             if q_next.tolist() != stepped.tolist():  # the step leaves the limits
+                if work.turns:  # whole turns back into the range where that reaches it
+                    stepped = _turned(stepped, work)
+                    q_next = minimum(maximum(stepped, lower), upper)
                 held = np.flatnonzero(q_next == q)  # at a limit and pushed beyond it
                 if held.size:
                     step = _held_step(H, rhs, held)
@@ -450,6 +466,32 @@ def _solve(
     return IKResult(
         best_q.copy(), success, position_error, orientation_error, steps, restarts, message
     )
+
+
+def _turns(robot: Robot, limits: PositionLimits) -> tuple[int, ...]:
+    """The bounded revolute joints whose range upper − lower is at least 2π (their index in
+    the bounded coordinates)."""
+    model = robot.model
+    out = []
+    for i, iq in enumerate(limits.iq.tolist()):
+        joint = next(j for j in range(1, model.njoints) if model.idx_qs[j] == iq)
+        revolute = model.joints[joint].shortname().startswith("JointModelR")
+        if revolute and limits.upper[i] - limits.lower[i] >= _TURN:
+            out.append(i)
+    return tuple(out)
+
+
+def _turned(q: np.ndarray, work: _Workspace) -> np.ndarray:
+    """q with the angles of ``work.turns`` beyond a limit moved by whole turns towards their
+    range (the same pose: q and q ± 2π put the joint's child at the same place)."""
+    q = q.copy()
+    lower, upper = work.limits.lower, work.limits.upper
+    for i in work.turns:
+        while q[i] > upper[i] and q[i] - _TURN >= lower[i]:
+            q[i] -= _TURN
+        while q[i] < lower[i] and q[i] + _TURN <= upper[i]:
+            q[i] += _TURN
+    return q
 
 
 def _held_step(H: np.ndarray, rhs: np.ndarray, held: np.ndarray) -> np.ndarray:
