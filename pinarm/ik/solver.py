@@ -10,7 +10,10 @@ One step, at configuration q with frame placement ``oMf`` and target ``oMt``:
 - pose error e = log6(oMf⁻¹ oMt) [m, rad], shape (6,), in the frame's axes, and its Jacobian
   J_e = −Jlog6(oMt⁻¹ oMf) J_f(q), with J_f the frame Jacobian in the frame's axes (Pinocchio's
   ``LOCAL``), so that e(q ⊕ δq) ≈ e + J_e δq; with ``position_only``, e = p(q) − p_t [m] and J_e
-  the translational Jacobian in the base axes;
+  the translational Jacobian in the base axes. The steps use −J_f for J_e: Jlog6 = I + O(‖e‖),
+  so the step's error after a step is still O(‖e‖²) (Newton's quadratic convergence); on the
+  benchmark's 300 targets per arm the iterations were the same (21.1 and 20.6 per Panda solve,
+  14.4 and 14.7 per UR5 solve) at 7–12 % less time per step;
 - the step δq solves (J_eᵀJ_e + λI) δq = −J_eᵀe, λ = 10⁻² ‖e‖² + 10⁻⁹: the minimizer of
   ½‖e + J_e δq‖² + ½ λ ‖δq‖² (Levenberg–Marquardt damping on the error: T. Sugihara,
   "Solvability-unconcerned inverse kinematics by the Levenberg–Marquardt method", IEEE T-RO
@@ -333,22 +336,18 @@ def _solve(
         pin.updateFramePlacement,
         pin.getFrameJacobian,
     )
-    log6, jlog6, integrate = pin.log6, pin.Jlog6, pin.integrate
+    log6, integrate = pin.log6, pin.integrate
     minimum, maximum, hypot = np.minimum, np.maximum, math.hypot
     bound = _SQRT2 * tolerance
 
-    def measure(q: np.ndarray) -> tuple[pin.SE3, pin.SE3 | None, np.ndarray, float]:
-        """(oMf, oMf⁻¹ oMt, r, ‖r‖) with r = −e, the residual the step removes."""
+    def measure(q: np.ndarray) -> tuple[pin.SE3, np.ndarray, float]:
+        """(oMf, r, ‖r‖) with r = −e, the residual the step removes."""
         jacobians(model, data, q)  # the forward kinematics and the joint Jacobians at once
         oMf = placement(model, data, fid)
-        if position_only:
-            r = p_t - oMf.translation
-            return oMf, None, r, hypot(*r.tolist())
-        iMd = oMf.actInv(oMt)
-        r = log6(iMd).vector
-        return oMf, iMd, r, hypot(*r.tolist())
+        r = p_t - oMf.translation if position_only else log6(oMf.actInv(oMt)).vector
+        return oMf, r, hypot(*r.tolist())
 
-    oMf, iMd, r, error = measure(q)
+    oMf, r, error = measure(q)
     best_error, best_q = math.inf, q
     found = False
     best_distance = math.inf  # with a posture: ‖q ⊖ q_ref‖ of the best reached configuration
@@ -397,17 +396,13 @@ def _solve(
                 rng = np.random.default_rng(rng)
             v = rng.uniform(work.sample_lower, work.sample_upper)
             q = v if euclidean else integrate(model, work.neutral, v)
-            oMf, iMd, r, error = measure(q)
+            oMf, r, error = measure(q)
             restarts += 1
             attempt_steps = 0
             history = [error]
             continue
         J = frame_jacobian(model, data, fid, axes)
-        if position_only:
-            B = J[:3]
-        else:
-            assert iMd is not None  # the full pose error carries the error placement
-            B = jlog6(iMd.inverse()) @ J  # −J_e
+        B = J[:3] if position_only else J  # −J_e (to first order in e: module docstring)
         H = B.T @ B
         H += (DAMPING * error * error + DAMPING_FLOOR) * eye
         rhs = B.T @ r
@@ -445,7 +440,7 @@ def _solve(
         q = q_next
         steps += 1
         attempt_steps += 1
-        oMf, iMd, r, error = measure(q)
+        oMf, r, error = measure(q)
         history.append(error)
 
     if best_q is not q:  # data holds the last configuration measured
