@@ -405,7 +405,7 @@ def _solve(
         B = J[:3] if position_only else J  # −J_e (to first order in e: module docstring)
         H = B.T @ B
         H += (DAMPING * error * error + DAMPING_FLOOR) * eye
-        rhs = B.T @ r
+        rhs = r @ B  # Bᵀ r
         _, step, info = _dposv(H, rhs)
         if reached and q_ref is not None and info == 0:  # a posture step from a reached q
             step, moved = _with_posture(model, q, q_ref, weight, H, B, step, work)
