@@ -5,82 +5,27 @@ from __future__ import annotations
 
 import pickle
 
+import coal
 import numpy as np
 import pinocchio as pin
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from sphere_arm import URDF, centres, rigid
+from sphere_arm import load as load_arm
 
 import pinarm
 from pinarm.geometry import Box, Cylinder, Mesh, Sphere, distance_constraints
 
-_INERTIAL = """<inertial><mass value="1"/><origin xyz="0 0 0"/>
-  <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>"""
-
-
-def _link(name: str, collision: str) -> str:
-    return f'<link name="{name}">{_INERTIAL}{collision}</link>'
-
-
-def _sphere(x: float, r: float = 0.05) -> str:
-    return (
-        f'<collision><origin xyz="{x} 0 0"/><geometry><sphere radius="{r}"/></geometry></collision>'
-    )
-
-
-def _joint(name: str, parent: str, child: str, x: float) -> str:
-    return (
-        f'<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
-        f'<origin xyz="{x} 0 0"/><axis xyz="0 0 1"/>'
-        '<limit lower="-3" upper="3" effort="10" velocity="1"/></joint>'
-    )
-
-
-# A 3R planar arm whose links are spheres: closed-form distances. Sphere centres: link1 at 0.25 m
-# along link 1's x, link2 at 0.4 m along link 2's (joint 2 at 0.5 m), link3 at 0.3 m along
-# link 3's (joint 3 at 0.4 m from joint 2); the base carries a sphere at the origin.
-SPHERES_URDF = (
-    '<robot name="spheres">'
-    + _link("base", _sphere(0.0))
-    + _link("link1", _sphere(0.25))
-    + _link("link2", _sphere(0.4))
-    + _link("link3", _sphere(0.3))
-    + _joint("j1", "base", "link1", 0.0)
-    + _joint("j2", "link1", "link2", 0.5)
-    + _joint("j3", "link2", "link3", 0.4)
-    + "</robot>"
-)
-
-
-def _centres(q: np.ndarray) -> dict[str, np.ndarray]:
-    a1, a2, a3 = q[0], q[0] + q[1], q[0] + q[1] + q[2]
-    j2 = 0.5 * np.array([np.cos(a1), np.sin(a1), 0.0])
-    j3 = j2 + 0.4 * np.array([np.cos(a2), np.sin(a2), 0.0])
-    return {
-        "base": np.zeros(3),
-        "link1": j2 / 2,
-        "link2": j2 + 0.4 * np.array([np.cos(a2), np.sin(a2), 0.0]),
-        "link3": j3 + 0.3 * np.array([np.cos(a3), np.sin(a3), 0.0]),
-    }
-
 
 @pytest.fixture
 def spheres(tmp_path):
-    path = tmp_path / "spheres.urdf"
-    path.write_text(SPHERES_URDF)
-    return pinarm.load(path)
+    return load_arm(tmp_path)
 
 
 @pytest.fixture(scope="module")
 def panda_arm():
     return pinarm.load("panda_arm")
-
-
-def _rigid(x: float, y: float, z: float, yaw: float = 0.0) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, :3] = pin.utils.rotate("z", yaw)
-    T[:3, 3] = (x, y, z)
-    return T
 
 
 # ---------------------------------------------------------------------------- pairs
@@ -105,12 +50,124 @@ def test_panda_pairs_follow_the_srdf(panda_arm):
     assert model.model.nq == 7
 
 
+# ---------------------------------------------------------------------------- against coal
+@pytest.fixture(scope="module")
+def raw_panda(panda_arm):
+    """Coal on the Panda's URDF meshes as they are (no hulls), the fingers locked as in
+    panda_arm, checking the same geometry pairs: built here without pinarm.geometry."""
+    info = panda_arm.info
+    full = pin.buildModelFromUrdf(str(info.urdf))
+    meshes = pin.buildGeomFromUrdf(
+        full,
+        str(info.urdf),
+        pin.GeometryType.COLLISION,
+        package_dirs=[str(p) for p in info.package_dirs],
+    )
+    q_ref = pin.neutral(full)
+    ids = []
+    for name, values in info.locked_joints:
+        jid = full.getJointId(name)
+        q_ref[full.idx_qs[jid]] = values[0]
+        ids.append(jid)
+    model, (meshes,) = pin.buildReducedModel(full, [meshes], ids, q_ref)
+    ours = panda_arm.collision_model.geometry
+    names = [g.name for g in ours.geometryObjects]
+    for pair in ours.collisionPairs:
+        meshes.addCollisionPair(
+            pin.CollisionPair(
+                meshes.getGeometryId(names[pair.first]), meshes.getGeometryId(names[pair.second])
+            )
+        )
+    return model, model.createData(), meshes, pin.GeometryData(meshes)
+
+
+def _mesh_contact(raw, q):
+    model, data, geometry, geometry_data = raw
+    return pin.computeCollisions(model, data, geometry, geometry_data, q, True)
+
+
+def test_in_collision_never_misses_a_mesh_contact(panda_arm, raw_panda):
+    """Random configurations (few contacts, all far from the boundary) and configurations within
+    1 cm of it (bisection between a free and a colliding one): in_collision says what coal says
+    on the raw meshes, neither missing a contact nor raising a false alarm (the pairs whose hulls
+    come within 5 mm are decided on the meshes). At these seeds: 3000 random configurations,
+    111 in contact; 1221 near the boundary, 555 in contact."""
+    rng = np.random.default_rng(0)
+    random = [panda_arm.random_configuration(rng) for _ in range(3000)]
+    free = [q for q in random if not _mesh_contact(raw_panda, q)]
+    colliding = [q for q in random if _mesh_contact(raw_panda, q)]
+    assert len(colliding) > 40
+    missed = [q for q in colliding if not panda_arm.in_collision(q)]
+    false_random = [q for q in free if panda_arm.in_collision(q)]
+    near = []
+    for lo, hi in zip(free, colliding, strict=False):
+        for _ in range(30):
+            mid = (lo + hi) / 2
+            lo, hi = (lo, mid) if _mesh_contact(raw_panda, mid) else (mid, hi)
+        direction = (hi - lo) / np.linalg.norm(hi - lo)
+        near += [lo + s * direction for s in np.linspace(-1e-2, 1e-2, 11)]
+    truth = [_mesh_contact(raw_panda, q) for q in near]
+    ours = [panda_arm.in_collision(q) for q in near]
+    missed += [q for q, t, o in zip(near, truth, ours, strict=True) if t and not o]
+    false_near = sum(o and not t for t, o in zip(truth, ours, strict=True))
+    assert not missed
+    assert len(false_random) == 0 and false_near == 0
+    assert sum(truth) > 300
+    # collisions() names the same contacts as in_collision.
+    for q in colliding[:10]:
+        assert panda_arm.collisions(q)
+    for q in free[:10]:
+        assert panda_arm.collisions(q) == ()
+
+
+def test_distances_equal_coal_on_the_same_hulls(panda_arm, raw_panda):
+    """Each link pair's distance is coal's computeDistances on hulls built here, minimised over
+    the pair's geometries; every hull distance is at most the mesh distance (a hull contains its
+    mesh)."""
+    model, data, meshes, _ = raw_panda
+    hulls = meshes.copy()
+    for g in hulls.geometryObjects:
+        if isinstance(g.geometry, coal.BVHModelBase):
+            g.geometry.buildConvexRepresentation(False)
+            g.geometry = g.geometry.convex
+    hull_data, mesh_data = pin.GeometryData(hulls), pin.GeometryData(meshes)
+    names = panda_arm.collision_model._links
+    rng = np.random.default_rng(5)
+    for _ in range(8):
+        q = panda_arm.random_configuration(rng)
+        pin.computeDistances(model, data, hulls, hull_data, q)
+        pin.computeDistances(model, data, meshes, mesh_data, q)
+        expected: dict[tuple[str, str], float] = {}
+        for k, pair in enumerate(hulls.collisionPairs):
+            links = (names[pair.first], names[pair.second])
+            d = hull_data.distanceResults[k].min_distance
+            expected[links] = min(expected.get(links, np.inf), d)
+            mesh_d = mesh_data.distanceResults[k].min_distance
+            if mesh_d > 0:
+                assert d <= mesh_d + 1e-9
+        found = {d.links: d.distance for d in panda_arm.distances(q)}
+        assert found.keys() == expected.keys()
+        for links, d in expected.items():
+            assert found[links] == pytest.approx(d, abs=1e-6)
+        assert panda_arm.min_distance(q) == pytest.approx(min(expected.values()), abs=1e-6)
+
+
+@pytest.mark.parametrize(("name", "disabled"), [("ur5", 10), ("xarm7", 18), ("talos", 459)])
+def test_example_robot_data_srdfs_apply(name, disabled):
+    robot = pinarm.load(name)
+    model = robot.collision_model
+    assert model.has_geometry and len(model.disabled) == disabled
+    assert robot.info.srdf is None and pinarm.geometry.default_srdf(robot.info.urdf) is not None
+    checked = {frozenset(pair) for pair in robot.collision_pairs}
+    assert not checked & {frozenset(pair) for pair in model.disabled}
+
+
 # ---------------------------------------------------------------------------- closed forms
 def test_spheres_distances_closed_form(spheres):
     rng = np.random.default_rng(3)
     for _ in range(20):
         q = rng.uniform(-3, 3, 3)
-        c = _centres(q)
+        c = centres(q)
         for d in spheres.distances(q):
             a, b = d.links
             expected = np.linalg.norm(c[b] - c[a]) - 0.1
@@ -124,10 +181,10 @@ def test_spheres_distances_closed_form(spheres):
 
 def test_obstacle_distances_closed_form(spheres):
     q = np.array([0.3, -0.4, 0.2])
-    c = _centres(q)
-    spheres.add_obstacle("ball", Sphere(0.1), _rigid(0.9, 0.5, 0.0))
+    c = centres(q)
+    spheres.add_obstacle("ball", Sphere(0.1), rigid(0.9, 0.5, 0.0))
     spheres.add_obstacle("crate", Box(0.2, 0.4, 0.6), pin.SE3(np.eye(3), np.array([-0.6, 0, 0])))
-    spheres.add_obstacle("post", Cylinder(0.05, 2.0), _rigid(0.0, -0.8, 0.0))
+    spheres.add_obstacle("post", Cylinder(0.05, 2.0), rigid(0.0, -0.8, 0.0))
     ball, crate, post = np.array([0.9, 0.5, 0]), np.array([-0.6, 0, 0]), np.array([0, -0.8, 0])
     half = np.array([0.1, 0.2, 0.3])
     found = {d.links: d.distance for d in spheres.distances(q)}
@@ -144,18 +201,25 @@ def test_obstacle_distances_closed_form(spheres):
     x=st.floats(-1.5, 1.5),
     y=st.floats(-1.5, 1.5),
     r=st.floats(0.01, 0.5),
+    q=st.lists(st.floats(-3.0, 3.0), min_size=3, max_size=3),
 )
-def test_sphere_obstacle_contact_iff_closer_than_radii(tmp_path_factory, x, y, r):
-    path = tmp_path_factory.mktemp("urdf") / "spheres.urdf"
-    path.write_text(SPHERES_URDF)
-    robot = pinarm.load(path)
-    robot.add_obstacle("ball", Sphere(r), _rigid(x, y, 0.0))
-    q = np.array([0.4, 0.5, -0.6])
-    gaps = [np.linalg.norm(c - [x, y, 0]) - r - 0.05 for c in _centres(q).values()]
+def test_sphere_obstacle_contact_iff_closer_than_radii(tmp_path_factory, x, y, r, q):
+    """For any ball and configuration: contact exactly when a closed-form gap is negative, and
+    min_distance the smallest closed-form gap (self pairs and ball pairs)."""
+    robot = load_arm(tmp_path_factory.mktemp("urdf"))
+    robot.add_obstacle("ball", Sphere(r), rigid(x, y, 0.0))
+    q = np.array(q)
+    c = centres(q)
+    gaps = [np.linalg.norm(p - [x, y, 0]) - r - 0.05 for p in c.values()]
+    gaps += [np.linalg.norm(c[a] - c[b]) - 0.1 for a, b in spheres_pairs()]
+    assert robot.min_distance(q) == pytest.approx(min(gaps), abs=1e-9)
     if abs(min(gaps)) > 1e-9:
         assert robot.in_collision(q) == (min(gaps) < 0)
-        assert ("link3", "ball") in robot.collision_pairs
-    assert robot.min_distance(q) == pytest.approx(min(min(gaps), 0.3), abs=1e-9) or min(gaps) > 0.3
+
+
+def spheres_pairs() -> list[tuple[str, str]]:
+    """The sphere arm's checked self pairs (the bodies joined by a joint left out)."""
+    return [("base", "link2"), ("base", "link3"), ("link1", "link3")]
 
 
 # ---------------------------------------------------------------------------- the damper
@@ -177,7 +241,7 @@ def _fd_distance(robot, q, links, eps=1e-6, side=0):
 
 
 def test_damper_rows_are_minus_the_distance_gradient_for_both_bodies(spheres):
-    spheres.add_obstacle("ball", Sphere(0.1), _rigid(0.9, 0.5, 0.0))
+    spheres.add_obstacle("ball", Sphere(0.1), rigid(0.9, 0.5, 0.0))
     q = np.array([0.3, 2.2, 1.9])  # link3 folded back towards link1 and the base
     G, h, pairs = distance_constraints(spheres, q, influence=10.0, safety=0.01, gain=0.5)
     assert G.shape == (len(pairs), 3) and h.shape == (len(pairs),)
@@ -194,7 +258,7 @@ def test_damper_rows_are_minus_the_distance_gradient_for_both_bodies(spheres):
 
 def test_damper_rows_on_the_panda_match_finite_differences(panda_arm):
     robot = pinarm.load("panda_arm")
-    robot.add_obstacle("box", Box(0.3, 0.3, 0.3), _rigid(0.45, 0.1, 0.35, 0.3))
+    robot.add_obstacle("box", Box(0.3, 0.3, 0.3), rigid(0.45, 0.1, 0.35, 0.3))
     rng = np.random.default_rng(7)
     checked = 0
     while checked < 8:
@@ -216,7 +280,7 @@ def test_damper_rows_on_the_panda_match_finite_differences(panda_arm):
 
 
 def test_normal_points_from_a_to_b(spheres):
-    spheres.add_obstacle("ball", Sphere(0.1), _rigid(0.9, 0.5, 0.0))
+    spheres.add_obstacle("ball", Sphere(0.1), rigid(0.9, 0.5, 0.0))
     for q in (np.array([0.3, -0.4, 0.2]), np.array([0.55, 0.0, 0.0])):
         for d in spheres.distances(q):
             assert np.linalg.norm(d.normal) == pytest.approx(1.0)
@@ -229,17 +293,15 @@ def test_normal_points_from_a_to_b(spheres):
     q = np.array([np.arctan2(0.5, 0.9), 0.0, 0.0])
     contact = {d.links: d for d in spheres.distances(q)}[("link2", "ball")]
     assert contact.distance < 0
-    centres = _centres(q)
-    expected = (np.array([0.9, 0.5, 0.0]) - centres["link2"]) / np.linalg.norm(
-        np.array([0.9, 0.5, 0.0]) - centres["link2"]
-    )
+    offset = np.array([0.9, 0.5, 0.0]) - centres(q)["link2"]
+    expected = offset / np.linalg.norm(offset)
     np.testing.assert_allclose(contact.normal, expected, atol=1e-9)
 
 
 def test_damper_keeps_the_safety_distance(spheres):
     """Steps that satisfy G δq ≤ h never bring a pair below the safety distance (to first
     order): walk link 3 towards a ball along the projected descent direction."""
-    spheres.add_obstacle("ball", Sphere(0.1), _rigid(1.25, 0.0, 0.0))
+    spheres.add_obstacle("ball", Sphere(0.1), rigid(1.25, 0.0, 0.0))
     q = np.array([0.6, -0.3, -0.3])
     for _ in range(200):
         G, h, _ = distance_constraints(spheres, q, influence=0.2, safety=0.02, gain=0.5)
@@ -255,13 +317,13 @@ def test_damper_keeps_the_safety_distance(spheres):
 def test_obstacles_add_remove_and_pickle(spheres):
     q = np.array([0.3, -0.4, 0.2])
     before = spheres.collision_pairs
-    spheres.add_obstacle("ball", Sphere(0.1), _rigid(0.9, 0.5, 0.0))
+    spheres.add_obstacle("ball", Sphere(0.1), rigid(0.9, 0.5, 0.0))
     assert set(spheres.collision_pairs) - set(before) == {
         (link, "ball") for link in ("base", "link1", "link2", "link3")
     }
     copy = pickle.loads(pickle.dumps(spheres))
     assert list(copy.obstacles) == ["ball"]
-    np.testing.assert_array_equal(copy.obstacles["ball"].placement, _rigid(0.9, 0.5, 0.0))
+    np.testing.assert_array_equal(copy.obstacles["ball"].placement, rigid(0.9, 0.5, 0.0))
     assert copy.min_distance(q) == spheres.min_distance(q)
     spheres.remove_obstacle("ball")
     assert spheres.collision_pairs == before and not spheres.obstacles
@@ -279,10 +341,10 @@ def test_mesh_obstacle_is_its_hull(spheres, tmp_path):
         lines += ["endloop", "endfacet"]
     (tmp_path / "cube.stl").write_text("\n".join([*lines, "endsolid cube"]) + "\n")
     q = np.array([0.3, -0.4, 0.2])
-    spheres.add_obstacle("cube", Mesh(tmp_path / "cube.stl"), _rigid(-1.2, 0.3, 0.0, 0.4))
+    spheres.add_obstacle("cube", Mesh(tmp_path / "cube.stl"), rigid(-1.2, 0.3, 0.0, 0.4))
     meshed = {d.links: d.distance for d in spheres.distances(q)}
     spheres.remove_obstacle("cube")
-    spheres.add_obstacle("cube", Box(1, 1, 1), _rigid(-1.2, 0.3, 0.0, 0.4))
+    spheres.add_obstacle("cube", Box(1, 1, 1), rigid(-1.2, 0.3, 0.0, 0.4))
     boxed = {d.links: d.distance for d in spheres.distances(q)}
     for key, value in boxed.items():
         assert meshed[key] == pytest.approx(value, abs=1e-6)
@@ -326,7 +388,7 @@ def test_mesh_path_is_checked(tmp_path):
         ("here", "4×4"),
     ],
 )
-def test_placement_must_be_rigid(spheres, placement, match):
+def test_placement_must_berigid(spheres, placement, match):
     with pytest.raises(pinarm.InputError, match=match) as info:
         spheres.add_obstacle("ball", Sphere(0.1), placement)
     assert info.value.argument == "placement"
@@ -355,7 +417,7 @@ def test_robot_without_collision_geometry_says_so():
 
 
 def test_missing_collision_mesh_is_named(tmp_path):
-    text = SPHERES_URDF.replace(
+    text = URDF.replace(
         '<sphere radius="0.05"/></geometry></collision></link><link name="link2">',
         '<mesh filename="gone.stl"/></geometry></collision></link><link name="link2">',
     )
@@ -369,7 +431,7 @@ def test_missing_collision_mesh_is_named(tmp_path):
 
 def test_srdf_pairs_and_unknown_links(tmp_path):
     path = tmp_path / "spheres.urdf"
-    path.write_text(SPHERES_URDF)
+    path.write_text(URDF)
     srdf = tmp_path / "spheres.srdf"
     srdf.write_text('<robot name="s"><disable_collisions link1="link3" link2="link1"/></robot>')
     robot = pinarm.load(path, srdf=srdf)

@@ -5,7 +5,8 @@ The scene layout in the viewer (meshcat paths, under ``/meshcat``):
 - ``pinarm``: the view transform (robot base frame -> viewer: gravity points down, the motion is
   centred on the orbit camera's target, the origin);
 - ``pinarm/robot/visuals/<geometry>``: the robot, loaded by Pinocchio's ``MeshcatVisualizer``;
-- ``pinarm/overlays/{desired,slot,trace/<k>,tip,force,force_head}``: the overlays.
+- ``pinarm/overlays/{desired,slot,trace/<k>,tip,force,force_head,contacts/<k>}``: the overlays;
+- ``pinarm/obstacles/<name>``: the robot's obstacles (:mod:`pinarm.viz.collision`).
 
 :class:`SceneRecorder` is a meshcat window kept in this process: it stores the commands in the
 scene tree meshcat's server keeps (``meshcat.servers.tree``) and writes the same self-contained
@@ -30,6 +31,7 @@ import pinocchio as pin
 
 from pinarm.errors import DependencyError
 from pinarm.robot import Robot
+from pinarm.viz import collision
 from pinarm.viz.overlays import Overlays
 
 ROOT = "pinarm"
@@ -43,12 +45,18 @@ COLORS = {
     "tip": 0xFF7F0E,
     "slot": 0x444444,
     "force": 0xD62728,
+    "obstacles": 0x8C564B,
+    "contacts": 0xD62728,
+    "collision": 0x1F77B4,
 }
 LEGEND = {
     "desired": "desired tip path",
     "trace": "tip trace",
     "slot": "slot",
     "force": "force at the tip",
+    "obstacles": "obstacles",
+    "contacts": "first contacts",
+    "collision": "collision geometry",
 }
 
 
@@ -467,6 +475,8 @@ class Scene:
     force_scale: float
     trace_chunks: list[tuple[int, int]]  # frame ranges [start, end] of the trace pieces
     legend: list[str]
+    contact_frames: list[int]  # the frame from which each contact marker shows
+    shapes: collision.CollisionShapes | None  # the robot's collision shapes, if drawn
 
     def pose(self, k: int) -> None:
         """Pose the robot and the moving overlays at frame k (direct commands)."""
@@ -483,6 +493,12 @@ class Scene:
         for j, (_, end) in enumerate(self.trace_chunks):
             if end == k:
                 self.viewer[f"{OVERLAYS}/trace/{j}"].set_property("visible", True)
+        for j, start in enumerate(self.contact_frames):
+            if start == k:
+                self.viewer[f"{OVERLAYS}/contacts/{j}"].set_property("visible", True)
+        if self.shapes is not None:
+            for name, M in zip(self.shapes.names, self.shapes.placements[k], strict=True):
+                self.viewer[name].set_transform(M)
 
     def hide_trace(self) -> None:
         for j in range(len(self.trace_chunks)):
@@ -516,6 +532,9 @@ class Scene:
             with anim.at_frame(self.viewer, time) as frame:
                 for g, name in enumerate(self.poses.names):
                     frame[f"{ROBOT}/visuals/{name}"].set_transform(self.poses.placements[k, g])
+                if self.shapes is not None:
+                    for name, M in zip(self.shapes.names, self.shapes.placements[k], strict=True):
+                        frame[name].set_transform(M)
                 if tips is not None:
                     frame[f"{OVERLAYS}/tip"].set_transform(_matrix(p=tips[k]))
                 if self.force is not None:
@@ -533,6 +552,11 @@ class Scene:
             if float(self.frames.times[end]) * fps < last:
                 with anim.at_frame(self.viewer, last) as frame:
                     frame[f"{OVERLAYS}/trace/{j}"].set_property("visible", "boolean", True)
+        for j, start in enumerate(self.contact_frames):
+            shown = float(self.frames.times[start]) * fps
+            for time, visible in ((0.0, start == 0), (shown, True), (last, True)):
+                with anim.at_frame(self.viewer, time) as frame:
+                    frame[f"{OVERLAYS}/contacts/{j}"].set_property("visible", "boolean", visible)
         return anim
 
 
@@ -564,8 +588,10 @@ def build_scene(
     frames: Frames,
     overlays: Overlays,
     force: np.ndarray | None,
+    marks: tuple[collision.ContactMark, ...] = (),
 ) -> Scene:
-    """Load the robot and the overlays into ``viewer`` and pose them at the first frame."""
+    """Load the robot, its obstacles and the overlays into ``viewer`` (``marks``: the contacts
+    to highlight) and pose them at the first frame."""
     require_meshcat()
     import meshcat.geometry as mg
     from pinocchio.visualize import MeshcatVisualizer
@@ -576,6 +602,9 @@ def build_scene(
         extra.append(overlays.desired_tip)
     if overlays.slot is not None:
         extra.append(overlays.slot)
+    show_obstacles = overlays.collisions and robot.has_obstacles
+    if show_obstacles:
+        extra.append(np.array([o.placement[:3, 3] for o in robot.obstacles.values()]))
     view = compute_view(robot, np.concatenate(extra))
 
     viewer[ROOT].delete()
@@ -661,8 +690,34 @@ def build_scene(
         legend.append("force")
     else:
         force = None
+    contact_frames: list[int] = []
+    if show_obstacles:
+        collision.draw_obstacles(viewer, robot)
+        legend.append("obstacles")
+        if marks:
+            collision.draw_contacts(viewer, marks, 3 * thickness)
+            last = len(frames.indices) - 1
+            contact_frames = [
+                min(int(np.searchsorted(frames.indices, m.sample)), last) for m in marks
+            ]
+            legend.append("contacts")
+    shapes = None
+    if overlays.collision_geometry:
+        shapes = collision.draw_collision_geometry(viewer, robot, q[frames.indices])
+        legend.append("collision")
     scene = Scene(
-        viewer, visualizer, poses, frames, view, overlays, force, force_scale, chunks, legend
+        viewer,
+        visualizer,
+        poses,
+        frames,
+        view,
+        overlays,
+        force,
+        force_scale,
+        chunks,
+        legend,
+        contact_frames,
+        shapes,
     )
     scene.pose(0)
     return scene
