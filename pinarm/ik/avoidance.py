@@ -81,16 +81,19 @@ class Avoidance:
 
         δq minimizes ½ δqᵀHδq − rhsᵀδq within the joint limits and the rows.
         """
-        before = self.collision.min_distance(q)
         within = self.influence
-        for _ in range(MAX_DOUBLINGS + 1):
-            rows = damper(self.collision, q, within, self.safety, self.gain)
+        rows = damper(self.collision, q, within, self.safety, self.gain)
+        # the distance no pair may end below: d_s, or a pair's distance if already closer
+        floor = min([self.safety] + [pair.distance for pair in rows.pairs])
+        for doubling in range(MAX_DOUBLINGS + 1):
+            if doubling:
+                within *= 2.0
+                rows = damper(self.collision, q, within, self.safety, self.gain)
             step = bounded_step(H, rhs, limits.iv, limits.lower - q[iq], limits.upper - q[iq], rows)
             q_next = pin.integrate(model, q, step)
             q_next[iq] = np.clip(q_next[iq], limits.lower, limits.upper)
-            if self.collision.min_distance(q_next) >= min(self.safety, before):
+            if self.collision.min_distance(q_next) >= floor:
                 break
-            within *= 2.0
         return q_next, bool(rows.pairs)
 
 

@@ -238,7 +238,7 @@ def solve(
             ``influence_distance`` apart by velocity-damper rows in each step's QP
             (:mod:`pinarm.ik.avoidance`), so that a start near an obstacle slides along it.
             Off by default: it needs the robot's collision geometry, and a step then costs
-            1–3 ms on the Panda (distances, damper rows and a QP), tens of times a plain step:
+            0.5–1.5 ms on the Panda (distances, damper rows and a QP), tens of times a plain step:
             give it a larger ``time_budget``. The posture moves are not made then.
         safety_distance: d_s, the distance the damper rows keep between the links of a pair
             [m], >= 0 (default 1 cm).
