@@ -199,6 +199,7 @@ def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
         "solves": len(records),
         "success_percent": 100.0 * len(successes) / len(records),
         "median_ns": float(np.median(times)),
+        "median_cpu_ns": float(np.median([r["cpu_ns"] for r in records])),
         "p95_ns": float(np.percentile(times, 95)),
         "median_success_ns": (
             float(np.median([r["time_ns"] for r in successes])) if successes else None
@@ -235,9 +236,10 @@ def _robot(bench: Benchmark, name: str, n: int, rounds: int, pink: Any, pytracik
         for _ in range(rounds):
             shuffle.shuffle(order)
             for variant in order:
-                t0 = time.perf_counter_ns()
+                t0, c0 = time.perf_counter_ns(), time.process_time_ns()
                 q, iterations, restarts, said = solvers[variant](target, start, k)
                 elapsed = time.perf_counter_ns() - t0
+                cpu = time.process_time_ns() - c0
                 violation = limit_violation(robot, q)
                 tolerance = TRACIK_TOLERANCE if variant == TRACIK else TOLERANCE
                 success = reaches(robot, data, q, target, tolerance)
@@ -249,6 +251,7 @@ def _robot(bench: Benchmark, name: str, n: int, rounds: int, pink: Any, pytracik
                 records[variant].append(
                     {
                         "time_ns": elapsed,
+                        "cpu_ns": cpu,
                         "success": success,
                         "limit_violation": violation,
                         "iterations": iterations,
@@ -352,7 +355,8 @@ def report(data: dict[str, Any]) -> str:
         "variants stop at their first local answer; `TRAC-IK` is pytracik with the same budget. "
         "The issue's figures (pink, Pinocchio's CLIK and scipy's least_squares from single "
         "starts, measured before this solver existed; pinarm and TRAC-IK before this round) are "
-        "beside them.\n"
+        "beside them. `median CPU` is the process's CPU time per solve (all its threads: "
+        "TRAC-IK's two), which the machine's load changes less than the wall time.\n"
     )
     rows = []
     for name in ROBOTS:
@@ -366,6 +370,7 @@ def report(data: dict[str, Any]) -> str:
                     variant,
                     f"{s['success_percent']:.1f} %",
                     fmt(s["median_ns"]),
+                    fmt(s.get("median_cpu_ns")),
                     fmt(s["p95_ns"]),
                     fmt(s["median_success_ns"]),
                     (
@@ -390,6 +395,7 @@ def report(data: dict[str, Any]) -> str:
                 "",
                 "",
                 "",
+                "",
             ]
         )
         rows.append(
@@ -397,6 +403,7 @@ def report(data: dict[str, Any]) -> str:
                 f"`{name}`",
                 "the issue's single starts",
                 ", ".join(f"{k} {v} %" for k, v in issue.items()),
+                "",
                 "",
                 "",
                 f"pink {fmt(ISSUE_PINK_SUCCESS_NS)}",
@@ -415,6 +422,7 @@ def report(data: dict[str, Any]) -> str:
                 "solver",
                 "success",
                 "median",
+                "median CPU",
                 "p95",
                 "median success",
                 "iterations (median / mean)",
@@ -422,7 +430,7 @@ def report(data: dict[str, Any]) -> str:
                 "per iteration",
             ],
             rows,
-            "llrrrrrrr",
+            "llrrrrrrrr",
         )
     )
     for note in data.get("notes", []):
@@ -463,7 +471,9 @@ def _statements(data: dict[str, Any]) -> list[str]:
             text += (
                 f"; TRAC-IK, on the same targets and starts, {tracik['success_percent']:.1f} % "
                 f"(at 1e-6) in a median {fmt(tracik['median_ns'])}: pinarm's median is "
-                f"{main['median_ns'] / tracik['median_ns']:.2f}× TRAC-IK's (the issue measured "
+                f"{main['median_ns'] / tracik['median_ns']:.2f}× TRAC-IK's in wall time and "
+                f"{main['median_cpu_ns'] / tracik['median_cpu_ns']:.2f}× in CPU time (the issue "
+                "measured "
                 f"{fmt(ISSUE_MEDIAN_NS[name]['pinarm'])} against "
                 f"{fmt(ISSUE_MEDIAN_NS[name]['TRAC-IK'])} before this round)"
             )

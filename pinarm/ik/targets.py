@@ -17,7 +17,8 @@ ORTHONORMAL = 1e-9
 
 
 def pose(target: Any, name: str = "target", *, position_only: bool = False) -> pin.SE3:
-    """``target`` as a ``pinocchio.SE3``, checked to be a rigid transform.
+    """``target`` as a ``pinocchio.SE3`` (itself when it is one), checked to be a rigid
+    transform.
 
     Args:
         target: a ``pinocchio.SE3`` or a 4×4 homogeneous matrix [m]; with ``position_only``,
@@ -73,6 +74,8 @@ def pose(target: Any, name: str = "target", *, position_only: bool = False) -> p
             f"|RᵀR − I| = {deviation:.3g}, det R = {det:.6g}",
             "orthonormalize it, e.g. with pinocchio.SE3(pinocchio.Quaternion(R).normalized()...)",
         )
+    if isinstance(target, pin.SE3):
+        return target  # checked; pinarm never modifies it
     return pin.SE3(np.array(R), np.array(p))
 
 

@@ -21,7 +21,7 @@ def test_short_ik_benchmark_and_its_report(tmp_path):
     for name, summary in variants.items():
         assert summary["solves"] == 6 and len(summary["times_us"]) == 6
         assert 0.0 <= summary["success_percent"] <= 100.0
-        assert summary["median_ns"] > 0
+        assert summary["median_ns"] > 0 and summary["median_cpu_ns"] > 0
         if name == ik.TRACIK:  # TRAC-IK reports no iterations
             assert summary["per_iteration_ns"] is None
             assert entry["tolerance"][name] == ik.TRACIK_TOLERANCE
