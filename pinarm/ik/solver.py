@@ -25,7 +25,7 @@ One step, at configuration q with frame placement ``oMf`` and target ``oMt``:
   Cholesky solve), and the result is clipped to the limits. Near an answer with a joint on its
   limit this is Newton's step on the free joints, so the convergence stays quadratic. (This
   module solved a proxsuite QP with the bounds at every step before; side by side on the
-  benchmark's targets that cost about 4 times as much per step, for the same successes.) A
+  benchmark's targets that cost 3 to 4 times as much wall time per step.) A
   revolute joint whose range spans a whole turn or more (the UR5's ±2π) is first moved by whole
   turns back into its range, the same pose: on 300 UR5 targets this took the mean cost from
   23.7 to 15.3 steps per solve (failed starts ended on a ±2π limit after a long step);
