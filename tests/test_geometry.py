@@ -188,7 +188,9 @@ def test_obstacle_distances_closed_form(spheres):
     ball, crate, post = np.array([0.9, 0.5, 0]), np.array([-0.6, 0, 0]), np.array([0, -0.8, 0])
     half = np.array([0.1, 0.2, 0.3])
     found = {d.links: d.distance for d in spheres.distances(q)}
-    for link in ("base", "link1", "link2", "link3"):
+    # the base is welded to the world like the obstacles: no motion changes those pairs
+    assert not {("base", "ball"), ("base", "crate"), ("base", "post")} & set(found)
+    for link in ("link1", "link2", "link3"):
         assert found[(link, "ball")] == pytest.approx(np.linalg.norm(c[link] - ball) - 0.15)
         outside = np.maximum(np.abs(c[link] - crate) - half, 0.0)
         assert found[(link, "crate")] == pytest.approx(np.linalg.norm(outside) - 0.05)
@@ -210,7 +212,7 @@ def test_sphere_obstacle_contact_iff_closer_than_radii(tmp_path_factory, x, y, r
     robot.add_obstacle("ball", Sphere(r), rigid(x, y, 0.0))
     q = np.array(q)
     c = centres(q)
-    gaps = [np.linalg.norm(p - [x, y, 0]) - r - 0.05 for p in c.values()]
+    gaps = [np.linalg.norm(p - [x, y, 0]) - r - 0.05 for link, p in c.items() if link != "base"]
     gaps += [np.linalg.norm(c[a] - c[b]) - 0.1 for a, b in spheres_pairs()]
     assert robot.min_distance(q) == pytest.approx(min(gaps), abs=1e-9)
     if abs(min(gaps)) > 1e-9:
@@ -319,7 +321,7 @@ def test_obstacles_add_remove_and_pickle(spheres):
     before = spheres.collision_pairs
     spheres.add_obstacle("ball", Sphere(0.1), rigid(0.9, 0.5, 0.0))
     assert set(spheres.collision_pairs) - set(before) == {
-        (link, "ball") for link in ("base", "link1", "link2", "link3")
+        (link, "ball") for link in ("link1", "link2", "link3")  # the base cannot move to it
     }
     copy = pickle.loads(pickle.dumps(spheres))
     assert list(copy.obstacles) == ["ball"]

@@ -4,9 +4,10 @@ the same motion without avoidance shown to collide.
 ``panda_arm`` stands on a table (a slab 1 cm below its base) with a 30 cm tall wall-like box in
 front of it; the hand, pointing down, goes from one side of the box to the other.
 
-1. Inverse kinematics (:func:`pinarm.ik.solve`) of the start and goal hand poses, each answer
-   rejected if the arm touches itself, the table or the box (:meth:`pinarm.Robot.in_collision`)
-   and solved again from a random start (seeded).
+1. Inverse kinematics (:func:`pinarm.ik.solve` with ``avoid_collisions=True``: its steps carry
+   the velocity damper and its restarts discard answers in contact) of the start and goal hand
+   poses; each answer is confirmed free of contact with itself, the table and the box
+   (:meth:`pinarm.Robot.in_collision`), and solved again from a seeded random start otherwise.
 2. Without avoidance: a quintic :class:`~pinarm.control.references.Waypoints` reference start →
    goal in joint space. Its samples touch the box; simulated under computed torque with
    ``collisions="stop"``, the run stops at the first contact (a SimulationError of kind
@@ -15,9 +16,6 @@ front of it; the hand, pointing down, goes from one side of the box to the other
    sample of the reference start → via → goal is free; simulated with ``collisions="stop"``: it
    runs to the end, and the smallest distance to the obstacles and to itself over the motion is
    reported.
-
-When ``pinarm.ik.solve`` takes ``avoid_collisions`` (its velocity-damper steps), add
-``"avoid_collisions": True`` to :data:`IK_OPTIONS`: the rejection then only confirms its answers.
 """
 
 from __future__ import annotations
@@ -50,7 +48,12 @@ SETTLE = 0.5  # [s]
 DT = 2e-3  # [s]
 KP, KV = 100.0, 20.0
 CHECKED_SAMPLES = 301  # reference samples checked for contact
-IK_OPTIONS: dict[str, Any] = {"time_budget": 1.0, "max_restarts": 50, "rng": 0}
+IK_OPTIONS: dict[str, Any] = {
+    "time_budget": 1.0,
+    "max_restarts": 50,
+    "rng": 0,
+    "avoid_collisions": True,
+}
 MAX_REJECTIONS = 20
 
 

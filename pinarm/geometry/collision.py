@@ -146,7 +146,7 @@ class CollisionModel:
         return MappingProxyType(self._obstacles)
 
     def add_obstacle(self, name: str, shape: Shape, pose: object) -> Obstacle:
-        """Add an obstacle fixed in the base frame, checked against every link.
+        """Add an obstacle fixed in the base frame, checked against every link that moves.
 
         Args:
             name: a new name (not a link's, nor another obstacle's).
@@ -165,7 +165,10 @@ class CollisionModel:
         for model, geometry in ((self.geometry, shape.geometry()), (self.exact, exact)):
             index = model.addGeometryObject(pin.GeometryObject(name, 0, 0, se3, geometry))
             for i in range(self._robot_geometries):
-                model.addCollisionPair(pin.CollisionPair(i, index))
+                # A link welded to the base (the Panda's link0 on its table) keeps its distance
+                # to an obstacle whatever q is: no motion can change that pair, so none is made.
+                if model.geometryObjects[i].parentJoint != 0:
+                    model.addCollisionPair(pin.CollisionPair(i, index))
         self._links.append(name)
         self._obstacles[name] = obstacle
         self._refresh()
