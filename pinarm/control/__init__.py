@@ -20,6 +20,7 @@ from pinarm.control.base import (
 from pinarm.control.computed_torque import ComputedTorque
 from pinarm.control.hybrid import HybridForcePosition, HybridQP
 from pinarm.control.naive import NaiveStateFeedback
+from pinarm.control.paths import JointPath
 from pinarm.control.pd import PD, PDGravityCompensation
 from pinarm.control.redundancy import (
     RedundancyController,
@@ -38,6 +39,7 @@ from pinarm.control.references import (
     as_reference,
     notes_reference,
 )
+from pinarm.control.timing import LimitRatios, TimeOptimal, time_optimal
 from pinarm.control.workspace import WorkspaceComputedTorque
 
 __all__ = [
@@ -50,6 +52,8 @@ __all__ = [
     "Controller",
     "HybridForcePosition",
     "HybridQP",
+    "JointPath",
+    "LimitRatios",
     "NaiveStateFeedback",
     "PDGravityCompensation",
     "Quintic",
@@ -58,6 +62,7 @@ __all__ = [
     "Sinusoid",
     "Step",
     "TaskAccelerationQP",
+    "TimeOptimal",
     "TipTask",
     "UncheckedController",
     "Waypoints",
@@ -66,5 +71,6 @@ __all__ = [
     "closed_form_acceleration",
     "gain_matrix",
     "notes_reference",
+    "time_optimal",
     "vectorized",
 ]
