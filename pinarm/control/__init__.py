@@ -17,6 +17,7 @@ from pinarm.control.base import (
     gain_matrix,
     vectorized,
 )
+from pinarm.control.cartesian import CartesianLine
 from pinarm.control.computed_torque import ComputedTorque
 from pinarm.control.hybrid import HybridForcePosition, HybridQP
 from pinarm.control.naive import NaiveStateFeedback
@@ -47,6 +48,7 @@ __all__ = [
     "Analytic",
     "AugmentedPD",
     "BatchController",
+    "CartesianLine",
     "ComputedTorque",
     "Constant",
     "Controller",

@@ -399,6 +399,41 @@ class Waypoints(Reference):
         self._after = (self.positions[-1], zero, zero)
         self._t0, self._t1 = float(t[0]), float(t[-1])
 
+    @classmethod
+    def fastest(
+        cls,
+        robot: Any,
+        positions: ArrayLike,
+        *,
+        kind: str = "quintic",
+        velocity_limits: Any = "urdf",
+        acceleration_limits: ArrayLike | None = None,
+        effort_limits: Any = "urdf",
+    ) -> Waypoints:
+        """Waypoints through ``positions`` without choosing times: the fastest times (from the
+        time-optimal timing, stretched uniformly) within the robot's joint velocity,
+        acceleration and effort limits, starting at t = 0
+        (:func:`pinarm.control.timing.fastest_waypoints`, which says how).
+
+        Args:
+            robot: a pinarm Robot with the limits.
+            positions: waypoints [rad, m], shape (m, nq), consecutive ones distinct.
+            kind: ``"quintic"`` or ``"cubic"``.
+            velocity_limits: [rad/s, m/s]: ``"urdf"``, None or shape (nv,), > 0.
+            acceleration_limits: [rad/s², m/s²]: None or shape (nv,), > 0.
+            effort_limits: [N m, N]: ``"urdf"``, None or shape (nv,), > 0.
+        """
+        from pinarm.control.timing import fastest_waypoints  # timing builds on this module
+
+        return fastest_waypoints(
+            robot,
+            positions,
+            kind=kind,
+            velocity_limits=velocity_limits,
+            acceleration_limits=acceleration_limits,
+            effort_limits=effort_limits,
+        )
+
     @property
     def spline(self) -> Any:
         """The scipy ``BSpline`` of q_d on [times[0], times[-1]] (vector-valued, shape (n,))."""

@@ -31,7 +31,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from pinarm.control.paths import JointPath
-from pinarm.control.references import Reference, Triple
+from pinarm.control.references import Reference, Triple, Waypoints
 from pinarm.errors import InputError
 from pinarm.robot import Robot
 from pinarm.validation import describe, floats, frozen
@@ -453,3 +453,81 @@ def time_optimal(
         f"a grid fine enough for the timing to hold the limits within {ROUNDS} re-timings",
         f"{gridpoints} gridpoints (peak ratios {peaks.max(axis=1).tolist()})",
     )
+
+
+STRETCH = 1e3
+"""The largest uniform stretch :func:`fastest_waypoints` tries on the time-optimal times."""
+
+
+def fastest_waypoints(
+    robot: Robot,
+    positions: ArrayLike,
+    *,
+    kind: str = "quintic",
+    velocity_limits: ArrayLike | str | None = "urdf",
+    acceleration_limits: ArrayLike | None = None,
+    effort_limits: ArrayLike | str | None = "urdf",
+    check_dt: float = CHECK_DT,
+) -> Waypoints:
+    """:class:`~pinarm.control.references.Waypoints` through ``positions`` with times chosen
+    within the limits: the times at which the :func:`time_optimal` timing of the
+    :class:`~pinarm.control.paths.JointPath` through them passes them, stretched by the one
+    factor k that makes the Waypoints spline (another curve through the same points, at rest at
+    both ends only) the fastest that holds the limits at every ``check_dt`` (k found to 1e-4 by
+    bisection; the efforts are not monotone in k, and the bisection takes the limits as such).
+
+    Args:
+        robot: as for :func:`time_optimal`.
+        positions: waypoints [rad, m], shape (m, nq), m >= 2, consecutive ones distinct.
+        kind: the Waypoints spline, ``"quintic"`` or ``"cubic"``.
+        velocity_limits, acceleration_limits, effort_limits, check_dt: as for
+            :func:`time_optimal`.
+
+    Raises:
+        InputError: as :func:`time_optimal` and :class:`~pinarm.control.paths.JointPath` do;
+            naming ``effort_limits`` when no stretch up to ``STRETCH`` holds them.
+    """
+    if kind not in Waypoints.KINDS:
+        raise InputError("kind", "'quintic' or 'cubic'", describe(kind))
+    try:
+        path = JointPath(positions)
+    except InputError as error:
+        raise InputError("positions", error.expected, error.received) from None
+    timing = time_optimal(
+        robot,
+        path,
+        velocity_limits=velocity_limits,
+        acceleration_limits=acceleration_limits,
+        effort_limits=effort_limits,
+        check_dt=check_dt,
+    )
+    limits = np.array([timing.velocity_limits, timing.acceleration_limits, timing.effort_limits])[
+        :, None, :
+    ]
+    times = timing.times[np.searchsorted(timing.gridpoints, path.s)]
+
+    def peak(k: float) -> float:
+        reference = Waypoints(k * times, path.waypoints, kind)
+        duration = float(k * times[-1])
+        t = np.minimum(np.arange(math.ceil(duration / check_dt - 1e-9) + 1) * check_dt, duration)
+        spline = reference.spline
+        q, v, a = spline(t), spline(t, 1), spline(t, 2)
+        return float((np.abs(np.array([v, a, robot.rnea(q, v, a)])) / limits).max())
+
+    low, high = 1.0, 1.0
+    if peak(1.0) > 1.0:
+        while peak(high) > 1.0:
+            low, high = high, 2.0 * high
+            if high > STRETCH:
+                raise InputError(
+                    "effort_limits",
+                    "limits that the Waypoints spline can hold when slowed down",
+                    f"limits exceeded with the time-optimal times stretched {STRETCH:g} times",
+                )
+    else:
+        while peak(low) <= 1.0 and low > 1.0 / STRETCH:
+            low, high = low / 2.0, low
+    while high / low > 1.0 + 1e-4:
+        middle = math.sqrt(low * high)
+        low, high = (low, middle) if peak(middle) <= 1.0 else (middle, high)
+    return Waypoints(high * times, path.waypoints, kind)

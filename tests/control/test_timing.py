@@ -11,7 +11,7 @@ import pinocchio as pin
 import pytest
 from helpers import robot
 
-from pinarm.control import ComputedTorque, JointPath, LimitRatios, time_optimal
+from pinarm.control import ComputedTorque, JointPath, LimitRatios, Waypoints, time_optimal
 from pinarm.control.timing import BindingPart
 from pinarm.errors import InputError
 from pinarm.sim import simulate
@@ -38,14 +38,15 @@ def panda_timing(panda_path):
     return time_optimal(robot("panda_arm"), panda_path)
 
 
-def independent_ratios(r, timing, limits):
+def independent_ratios(r, timing, limits, duration=None):
     """|v|, |a|, |τ| over their limits at 1 kHz: the reference called one time at a time, the
     efforts by Pinocchio's RNEA plus the URDF damping D v (not through pinarm's batch)."""
     model, data = r.model, r.model.createData()
     damping = np.diag(r.force_elements.damping)
+    duration = timing.duration if duration is None else duration
     out = []
-    for k in range(int(timing.duration * 1000) + 2):
-        q, v, a = timing(min(k * 1e-3, timing.duration))
+    for k in range(int(duration * 1000) + 2):
+        q, v, a = timing(min(k * 1e-3, duration))
         tau = pin.rnea(model, data, q, v, a) + damping * v
         out.append(np.concatenate([np.abs(v), np.abs(a), np.abs(tau)]) / limits)
     return np.array(out)
@@ -279,3 +280,28 @@ def test_binding_parts_group_the_samples() -> None:
         BindingPart("velocity", "a", 0.0, 0.6, 0.0, 0.3, 1.0),
         BindingPart("effort", "b", 0.8, 1.0, 0.4, 0.5, 1.0),
     )
+
+
+@pytest.mark.parametrize("kind", ["quintic", "cubic"])
+def test_fastest_waypoints_hold_the_limits_and_no_faster_ones_do(kind: str) -> None:
+    r = robot("panda_arm")
+    fastest = Waypoints.fastest(r, PANDA_WAYPOINTS, kind=kind)
+    assert isinstance(fastest, Waypoints) and fastest.kind == kind
+    assert fastest.times[0] == 0.0 and (np.diff(fastest.times) > 0).all()
+    assert np.array_equal(fastest.positions, PANDA_WAYPOINTS)
+    limits = np.concatenate([r.limits.velocity, np.full(7, np.inf), r.limits.effort])
+    ratios = independent_ratios(r, fastest, limits, fastest.times[-1])
+    assert 0.999 <= ratios.max() <= 1.0 + 1e-9
+    quicker = Waypoints(fastest.times * 0.999, PANDA_WAYPOINTS, kind)
+    assert independent_ratios(r, quicker, limits, quicker.times[-1]).max() > 1.0
+
+
+def test_fastest_waypoints_refusals() -> None:
+    with pytest.raises(InputError) as caught:
+        Waypoints.fastest(robot("panda_arm"), PANDA_WAYPOINTS, kind="linear")
+    assert caught.value.argument == "kind"
+    with pytest.raises(InputError, match="declares no limits"):
+        Waypoints.fastest(robot("planar_2r"), [[0.0, 0.0], [1.0, 1.0]])
+    with pytest.raises(InputError) as caught:
+        Waypoints.fastest(robot("panda_arm"), [READY, READY])
+    assert caught.value.argument == "positions"
