@@ -19,6 +19,12 @@ grasp, within its URDF limits.
 4. Step 2 again with gains 100 times higher (K_p = 10⁴, K_v = 200): from the same offset the law
    asks for more than the URDF efforts; they saturate, and the row and the figure show for how
    long, with the limit violations that follow.
+5. Timing without hand-picked times, along the same waypoints ready → via → pre-grasp: the
+   time-optimal timing (:func:`~pinarm.control.timing.time_optimal`, TOPP-RA) of the joint path
+   through them within the URDF velocity and effort limits, the limit that binds on each part of
+   it (the largest of |v_i|/v_max,i and |τ_i|/τ_max,i, sampled at 1 kHz, when it is at least
+   0.99), and :meth:`Waypoints.fastest <pinarm.control.references.Waypoints.fastest>`: the same
+   quintic reference as step 2 with the fastest times that keep it within those limits.
 """
 
 from __future__ import annotations
@@ -32,7 +38,16 @@ import pinocchio as pin
 
 import pinarm
 from pinarm import ik
-from pinarm.control import ComputedTorque, Quintic, RedundancyController, TipTask, Waypoints
+from pinarm.control import (
+    ComputedTorque,
+    JointPath,
+    LimitRatios,
+    Quintic,
+    RedundancyController,
+    TipTask,
+    Waypoints,
+    time_optimal,
+)
 from pinarm.errors import LimitWarning
 from pinarm.examples.report import Motion, Report, computed, tip_positions
 from pinarm.files import writer
@@ -55,6 +70,8 @@ SETTLE = 0.5  # simulated time after each reference ends [s]
 DT = 2e-3  # [s]
 ZOOM = 0.15  # the effort figure's close-up of the high-gain start [s]
 IK_OPTIONS: dict[str, Any] = {"time_budget": 1.0, "max_restarts": 50, "rng": 0}  # reproducible
+BINDS = 0.99  # a limit binds where its ratio is at least this
+RATIO_DT = 1e-3  # the limit ratios' sample period [s]
 
 
 def effort_ratio(trajectory: Trajectory, effort: np.ndarray) -> np.ndarray:
@@ -166,6 +183,60 @@ def _effort_figure(robot: pinarm.Robot, runs: dict[str, Trajectory], path: Path)
     return path
 
 
+def reference_ratios(
+    robot: pinarm.Robot, reference: Waypoints, dt: float = RATIO_DT
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """t [s], |v_d,i|/v_max,i and |τ_d,i|/τ_max,i (τ_d = rnea(q_d, v_d, a_d)) of a Waypoints
+    reference every dt from its first to its last time: shapes (m,), (m, nv), (m, nv)."""
+    t = np.arange(reference.times[0], reference.times[-1] + dt / 2, dt)
+    q, v, a = (np.array(x) for x in zip(*(reference(float(time)) for time in t), strict=True))
+    tau = robot.rnea(q, v, a)
+    return t, np.abs(v) / robot.limits.velocity, np.abs(tau) / robot.limits.effort
+
+
+def binding_text(ratios: LimitRatios) -> str:
+    """The limits that bind along the path, in order: "s 0.00–0.02: effort of joint4; ..."."""
+    return "; ".join(
+        f"s {part.s_start:.2f}–{part.s_end:.2f}: {part.kind} of "
+        f"{part.joint.replace('panda_', '')} ({part.ratio:.4f})"
+        for part in ratios.binding(BINDS)
+    )
+
+
+def _ratio_figure(
+    fastest: LimitRatios, hand: tuple[np.ndarray, np.ndarray, np.ndarray], path: Path
+) -> Path:
+    """|v_i|/v_max,i and |τ_i|/τ_max,i along the time-optimal timing and the hand-picked one."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t_hand, v_hand, tau_hand = hand
+    panels = [
+        ("time-optimal: |v| / v_max", fastest.t, fastest.velocity),
+        ("time-optimal: |τ| / τ_max", fastest.t, fastest.effort),
+        ("hand-picked times: |v| / v_max", t_hand, v_hand),
+        ("hand-picked times: |τ| / τ_max", t_hand, tau_hand),
+    ]
+    fig, axes = plt.subplots(2, 2, figsize=(9.6, 6.4), sharey=True)
+    for ax, (title, t, ratio) in zip(axes.T.ravel(), panels, strict=True):
+        for i, joint in enumerate(fastest.names):
+            ax.plot(t, ratio[:, i], lw=1.0, label=joint.replace("panda_", ""))
+        ax.axhline(1.0, color="tab:red", lw=1.0, ls="--")
+        ax.set_title(title + " (dashed: the URDF limit)", fontsize=10)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("ratio [-]")
+        ax.set_ylim(0.0, 1.1)
+        ax.grid(True, alpha=0.3)
+    axes[0, 0].legend(fontsize=7, ncol=4, loc="lower center")
+    fig.tight_layout()
+    with writer(path) as fh:
+        fig.savefig(fh, format="png", dpi=100)
+    plt.close(fig)
+    return path
+
+
 def poses(robot: pinarm.Robot) -> dict[str, pin.SE3]:
     """The three hand poses, in the order they are solved: via, pre-grasp, grasp."""
     pre = pin.SE3(DOWN, GRASP + ABOVE)
@@ -207,6 +278,12 @@ def run(out: Path | None = None) -> Report:
     }
     desired = {name: np.array([reference(t)[0] for t in tr.t]) for name, tr in runs.items()}
     nominal, high = runs["nominal_gains"], runs["high_gains"]
+
+    timing = time_optimal(robot, JointPath(reference.positions))
+    timing_ratios = timing.ratios(robot, RATIO_DT)
+    fastest = Waypoints.fastest(robot, reference.positions)
+    hand_picked = reference_ratios(robot, reference)
+    fastest_peak = max(x.max() for x in reference_ratios(robot, fastest)[1:])
 
     line_reference = Quintic(pre.translation, grasp.translation, LINE_TIME)
     controller = RedundancyController(
@@ -298,6 +375,38 @@ def run(out: Path | None = None) -> Report:
             "waypoints, gains × 100: final |q_d − q| [rad]", float(joint_error["high_gains"][-1])
         ),
         computed("waypoints, gains × 100: limit violations", violations(high)),
+        computed("timing: hand-picked duration ready → via → pre-grasp [s]", WAYPOINT_TIMES[-1]),
+        computed(
+            "timing: hand-picked, peak |v_d,i| / v_max,i and |τ_d,i| / τ_max,i",
+            [float(hand_picked[1].max()), float(hand_picked[2].max())],
+            "τ_d = rnea(q_d, v_d, a_d), at 1 kHz",
+        ),
+        computed(
+            "timing: time-optimal duration (TOPP-RA, URDF velocity and effort limits) [s]",
+            timing.duration,
+            "the not-a-knot cubic through the same waypoints",
+        ),
+        computed(
+            "timing: time-optimal, duration saved [s, %]",
+            [
+                WAYPOINT_TIMES[-1] - timing.duration,
+                100 * (1 - timing.duration / WAYPOINT_TIMES[-1]),
+            ],
+        ),
+        computed(
+            "timing: time-optimal, peak |v_i| / v_max,i and |τ_i| / τ_max,i at 1 kHz",
+            [timing_ratios.peak()["velocity"], timing_ratios.peak()["effort"]],
+            f"{timing.rounds} TOPP-RA solves",
+        ),
+        computed("timing: time-optimal, the limit that binds along s", binding_text(timing_ratios)),
+        computed(
+            "timing: Waypoints.fastest times [s]",
+            fastest.times,
+            "the quintic of step 2, its times chosen",
+        ),
+        computed(
+            "timing: Waypoints.fastest, peak ratio (velocity or effort) at 1 kHz", fastest_peak
+        ),
     ]
     checks = {
         "IK: three poses reached to 1e-9 within the limits": within
@@ -314,12 +423,31 @@ def run(out: Path | None = None) -> Report:
         "line: the tip reaches the grasp (< 1e-6 m)": arrival < 1e-6,
         "gains × 100: the efforts saturate at the URDF limits": saturated_time["high_gains"] > 0.0
         and float(ratios["high_gains"].max()) <= 1.0 + 1e-12,
+        "time-optimal: within the URDF velocity and effort limits at 1 kHz": max(
+            timing_ratios.peak().values()
+        )
+        <= 1.0,
+        "time-optimal: a limit binds (ratio >= 0.99) on 90 % of the samples": float(
+            np.mean(
+                np.maximum(timing_ratios.velocity.max(axis=1), timing_ratios.effort.max(axis=1))
+                >= BINDS
+            )
+        )
+        >= 0.9,
+        "timing: time-optimal < Waypoints.fastest < hand-picked": bool(
+            timing.duration < fastest.times[-1] < WAYPOINT_TIMES[-1]
+        ),
+        "Waypoints.fastest: within the limits, tight (0.999 <= peak ratio <= 1)": bool(
+            0.999 <= fastest_peak <= 1.0
+        ),
     }
     figures: tuple[str, ...] = ()
     if out is not None:
-        figures = tuple(
-            str(p) for p in _figures(robot, runs, desired, line, line_desired, Path(out))
+        drawn = _figures(robot, runs, desired, line, line_desired, Path(out))
+        drawn.append(
+            _ratio_figure(timing_ratios, hand_picked, Path(out) / "timing_limit_ratios.png")
         )
+        figures = tuple(str(p) for p in drawn)
     motions = (
         Motion(
             "waypoints",

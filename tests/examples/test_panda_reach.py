@@ -8,7 +8,7 @@ import pinocchio as pin
 import pytest
 from helpers import robot, rows
 
-from pinarm.control import ComputedTorque
+from pinarm.control import ComputedTorque, JointPath, Waypoints, time_optimal
 from pinarm.examples import panda_reach as example
 from pinarm.examples.report import Report
 from pinarm.sim import simulate
@@ -19,6 +19,7 @@ FIGURES = {
     "high_gains_joint_error.png",
     "line_tip_path.png",
     "line_tip_error.png",
+    "timing_limit_ratios.png",
 }
 
 
@@ -35,7 +36,11 @@ def report(drawn) -> Report:
 def test_self_checks_figures_and_motions(drawn, figures, report: Report) -> None:
     assert report.key == "panda_reach"
     assert report.ok, report.checks
-    figures.check(drawn, FIGURES, unrecorded={"efforts_against_urdf_limits.png"})
+    figures.check(
+        drawn,
+        FIGURES,
+        unrecorded={"efforts_against_urdf_limits.png", "timing_limit_ratios.png"},
+    )
     figures.motions(report, ["waypoints", "line", "high_gains"])
 
 
@@ -111,3 +116,59 @@ def test_effort_ratio_and_violations_helpers() -> None:
     ratio = example.effort_ratio(still, r.limits.effort)
     assert np.allclose(ratio[0], np.abs(r.g(example.READY)) / r.limits.effort)
     assert example.violations(still) == "none"
+
+
+def test_timing_rows_by_an_independent_check(report: Report) -> None:
+    """The time-optimal and the fastest-waypoint timings of the reach, sampled at 1 kHz here,
+    efforts by Pinocchio's RNEA plus the URDF damping: within the limits, and as the rows say."""
+    import toppra
+
+    r = robot("panda_arm")
+    found = rows(report)
+    reference = example.waypoint_reference(example.solve_poses(r))
+    path = JointPath(reference.positions)
+    timing = time_optimal(r, path)
+    model, data = r.model, r.model.createData()
+    damping = np.diag(r.force_elements.damping)
+    limits = np.concatenate([r.limits.velocity, r.limits.effort])
+
+    def peak(call, duration: float) -> float:
+        out = 0.0
+        for k in range(int(duration * 1000) + 1):
+            q, v, a = call(k * 1e-3)
+            tau = pin.rnea(model, data, q, v, a) + damping * v
+            out = max(out, float((np.concatenate([np.abs(v), np.abs(tau)]) / limits).max()))
+        return out
+
+    duration = found["timing: time-optimal duration (TOPP-RA, URDF velocity and effort limits) [s]"]
+    assert duration.value == timing.duration
+    assert peak(timing, timing.duration) <= 1.0 + 1e-9
+    saved = found["timing: time-optimal, duration saved [s, %]"].value
+    assert saved[0] == pytest.approx(example.WAYPOINT_TIMES[-1] - timing.duration)
+    assert saved[1] == pytest.approx(100 * saved[0] / example.WAYPOINT_TIMES[-1])
+    # toppra alone (velocity and effort constraints, no damping) on the same gridpoints
+    constraints = [
+        toppra.constraint.JointVelocityConstraint(r.limits.velocity),
+        toppra.constraint.JointTorqueConstraint(
+            lambda q, v, a: pin.rnea(model, data, q, v, a),
+            np.column_stack([-r.limits.effort, r.limits.effort]),
+            np.zeros(7),
+            discretization_scheme=toppra.constraint.DiscretizationType.Interpolation,
+        ),
+    ]
+    peer = toppra.algorithm.TOPPRA(
+        constraints, toppra.SplineInterpolator(path.s, path.waypoints), gridpoints=timing.gridpoints
+    ).compute_trajectory(0, 0)
+    assert timing.duration == pytest.approx(peer.duration, rel=0.01)
+    # the binding parts name joints and kinds of the Panda, in path order
+    binding = found["timing: time-optimal, the limit that binds along s"].value
+    assert binding.startswith("s 0.00") and binding.endswith(")")
+    assert {"velocity of joint", "effort of joint"} <= {
+        part.split(": ")[1].rsplit(" ", 1)[0][:-1] for part in binding.split("; ")
+    }
+    fastest = Waypoints(found["timing: Waypoints.fastest times [s]"].value, reference.positions)
+    assert 0.999 <= peak(fastest, fastest.times[-1]) <= 1.0 + 1e-9
+    assert peak(reference, example.WAYPOINT_TIMES[-1]) == pytest.approx(
+        max(found["timing: hand-picked, peak |v_d,i| / v_max,i and |τ_d,i| / τ_max,i"].value),
+        rel=1e-9,
+    )
