@@ -480,8 +480,10 @@ def fastest_waypoints(
         robot: as for :func:`time_optimal`.
         positions: waypoints [rad, m], shape (m, nq), m >= 2, consecutive ones distinct.
         kind: the Waypoints spline, ``"quintic"`` or ``"cubic"``.
-        velocity_limits, acceleration_limits, effort_limits, check_dt: as for
-            :func:`time_optimal`.
+        velocity_limits: as for :func:`time_optimal`.
+        acceleration_limits: as for :func:`time_optimal`.
+        effort_limits: as for :func:`time_optimal`.
+        check_dt: as for :func:`time_optimal`.
 
     Raises:
         InputError: as :func:`time_optimal` and :class:`~pinarm.control.paths.JointPath` do;

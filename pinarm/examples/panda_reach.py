@@ -23,7 +23,7 @@ grasp, within its URDF limits.
    time-optimal timing (:func:`~pinarm.control.timing.time_optimal`, TOPP-RA) of the joint path
    through them within the URDF velocity and effort limits, the limit that binds on each part of
    it (the largest of |v_i|/v_max,i and |τ_i|/τ_max,i, sampled at 1 kHz, when it is at least
-   0.99), and :meth:`Waypoints.fastest <pinarm.control.references.Waypoints.fastest>`: the same
+   0.99), and :meth:`~pinarm.control.references.Waypoints.fastest`: the same
    quintic reference as step 2 with the fastest times that keep it within those limits.
 """
 
