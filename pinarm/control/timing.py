@@ -42,7 +42,9 @@ CHECK_DT = 1e-3
 """Default sample period of the limit check [s] (1 kHz)."""
 ROUNDS = 12
 """How many times the timing is solved again at most while a sample exceeds a limit."""
-_MARGIN = 1e-6  # a tightened limit goes that far below the ratio that exceeded it
+_MARGIN = 1e-4  # a tightened limit goes that far below the ratio that exceeded it
+ROUNDING = 1e-9
+"""A sample holds a limit when |x| <= (1 + ROUNDING) · limit (toppra's LPs solve to rounding)."""
 KINDS = ("velocity", "acceleration", "effort")
 
 
@@ -426,7 +428,7 @@ def time_optimal(
         )
     grid = np.union1d(np.linspace(0.0, 1.0, int(gridpoints)), path.s)
     damping = robot.force_elements.damping
-    has_damping = bool(damping.any())
+    has_damping = bool(damping.any())  # its offset: from the previous solve's ṡ, else zero
     slope = path(grid, 1)
     factors = np.ones((3, robot.nv))
     offset = np.zeros((grid.shape[0], robot.nv))
@@ -435,16 +437,13 @@ def time_optimal(
         if sd is None:
             raise _infeasible(robot, path, grid, limits[2])
         timing = TimeOptimal(path, grid, sd, limits, factors, rounds)
-        if has_damping and rounds == 1:  # the damping offset from this ṡ, then solve again
-            offset = (slope @ damping.T) * sd[:, None]
-            continue
         found = _ratios(robot, timing, check_dt)
         peaks = np.array(
             [x.max(axis=0) for x in (found.velocity, found.acceleration, found.effort)]
         )
-        if (peaks <= 1.0).all():
+        over = peaks > 1.0 + ROUNDING
+        if not over.any():
             return timing
-        over = peaks > 1.0
         factors[over] *= (1.0 - _MARGIN) / peaks[over]
         if has_damping:
             offset = (slope @ damping.T) * sd[:, None]

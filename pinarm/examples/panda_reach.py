@@ -48,6 +48,7 @@ from pinarm.control import (
     Waypoints,
     time_optimal,
 )
+from pinarm.control.timing import ROUNDING
 from pinarm.errors import LimitWarning
 from pinarm.examples.report import Motion, Report, computed, tip_positions
 from pinarm.files import writer
@@ -426,7 +427,7 @@ def run(out: Path | None = None) -> Report:
         "time-optimal: within the URDF velocity and effort limits at 1 kHz": max(
             timing_ratios.peak().values()
         )
-        <= 1.0,
+        <= 1.0 + ROUNDING,
         "time-optimal: a limit binds (ratio >= 0.99) on 90 % of the samples": float(
             np.mean(
                 np.maximum(timing_ratios.velocity.max(axis=1), timing_ratios.effort.max(axis=1))
