@@ -65,6 +65,7 @@ def test_two_waypoints_give_the_straight_segment() -> None:
         ([[0.0, np.nan], [0.5, 1.0]], None, "waypoints", "nan"),
         ([[0.0, np.inf], [0.5, 1.0]], None, "waypoints", "inf"),
         ([0.0, 0.5], None, "waypoints", "2-D"),
+        ([[0.0, 1.0], [0.5, 1.0, 2.0]], None, "waypoints", "2-D array of numbers"),  # ragged
         ([[0.0, 1.0]], None, "waypoints", "n >= 2"),
         (np.zeros((3, 0)), None, "waypoints", "nq >= 1"),
         ([["a", "b"], [0.5, 1.0]], None, "waypoints", "numbers"),
