@@ -14,7 +14,8 @@ the previous solution's ṡ, and the check below closes the loop.
 
 toppra enforces the limits at its gridpoints (collocation for the velocities, its
 first-order interpolation for the accelerations and efforts); the constant-s̈ timing between
-gridpoints lets peaks through (about 1.0003× the velocity limit at 401 gridpoints). Here the
+gridpoints lets peaks through (up to 1.002× the velocity limit measured on Panda paths at
+401 gridpoints). Here the
 result is sampled every ``check_dt`` [s] and each limit that a sample exceeds is tightened by
 the ratio found, for that joint only, and the timing solved again, until every sample is
 within the limits: the result holds them at 1 kHz at the cost of a slightly longer duration.
@@ -131,8 +132,9 @@ class LimitRatios:
 class TimeOptimal(Reference):
     """A joint path timed by :func:`time_optimal`: (q_d, v_d, a_d) at time t.
 
-    Between gridpoints s̈ is constant (toppra's ``ParametrizeConstAccel``); before t = 0 it holds
-    the path's start, after ``duration`` its end, at rest.
+    Between gridpoints s̈ is constant (toppra's ``ParametrizeConstAccel``), on intervals closed on
+    the left: at t = 0 the velocity is zero and the acceleration the first interval's; before
+    t = 0 it holds the path's start, from ``duration`` on its end, at rest.
 
     Attributes:
         path: the :class:`~pinarm.control.paths.JointPath`.
@@ -195,13 +197,14 @@ class TimeOptimal(Reference):
         q = spline(s)
         v = d1 * sd[:, None]
         a = d1 * sdd[:, None] + spline(s, 2) * (sd * sd)[:, None]
-        outside = (times <= 0.0) | (times >= self.duration)
+        q[times >= self.duration] = self.path.waypoints[-1]
+        outside = (times < 0.0) | (times >= self.duration)  # rates right-continuous in t
         v[outside] = 0.0
         a[outside] = 0.0
         return q, v, a
 
     def __call__(self, t: float) -> Triple:
-        if t <= 0.0:
+        if t < 0.0:
             return self._before
         if t >= self.duration:
             return self._after

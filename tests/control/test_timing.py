@@ -108,9 +108,13 @@ def test_straight_path_under_acceleration_limits_closed_form() -> None:
 
 def test_panda_at_rest_at_both_ends_and_through_the_waypoints(panda_timing, panda_path) -> None:
     q, v, a = panda_timing(0.0)
-    assert np.array_equal(q, READY) and not v.any() and not a.any()
+    assert np.array_equal(q, READY) and not v.any()
+    assert np.allclose(a, panda_path(0.0, 1) * panda_timing._u[0], rtol=1e-12)  # starts moving
     q, v, a = panda_timing(panda_timing.duration)
     assert np.array_equal(q, PANDA_WAYPOINTS[-1]) and not v.any() and not a.any()
+    for t in (-1.0, panda_timing.duration + 1):
+        _, v, a = panda_timing(t)
+        assert not v.any() and not a.any()
     assert np.array_equal(panda_timing(-1.0)[0], READY)
     assert np.array_equal(panda_timing(panda_timing.duration + 1)[0], PANDA_WAYPOINTS[-1])
     assert panda_timing.sd[0] == 0.0 and panda_timing.sd[-1] == 0.0
