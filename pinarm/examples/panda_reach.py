@@ -25,6 +25,12 @@ grasp, within its URDF limits.
    it (the largest of |v_i|/v_max,i and |τ_i|/τ_max,i, sampled at 1 kHz, when it is at least
    0.99), and :meth:`~pinarm.control.references.Waypoints.fastest`: the same
    quintic reference as step 2 with the fastest times that keep it within those limits.
+6. The line of step 3 as a tool path: :class:`~pinarm.control.cartesian.CartesianLine`
+   pre-grasp → grasp (the hand pointing down all along), 200 poses by
+   :func:`pinarm.ik.track` from the pre-grasp answer (each warm-started from the previous one,
+   a joint step above its ``max_step`` a failure), and the joint path through the 200 answers
+   timed by :func:`~pinarm.control.timing.time_optimal`; between the samples the tip leaves the
+   line by the distance reported (sampled at 1 kHz), and the motion is played back.
 """
 
 from __future__ import annotations
@@ -39,6 +45,7 @@ import pinocchio as pin
 import pinarm
 from pinarm import ik
 from pinarm.control import (
+    CartesianLine,
     ComputedTorque,
     JointPath,
     LimitRatios,
@@ -52,6 +59,7 @@ from pinarm.control.timing import ROUNDING
 from pinarm.errors import LimitWarning
 from pinarm.examples.report import Motion, Report, computed, tip_positions
 from pinarm.files import writer
+from pinarm.ik import tracking
 from pinarm.sim import Trajectory, simulate
 
 KEY = "panda_reach"
@@ -73,6 +81,7 @@ ZOOM = 0.15  # the effort figure's close-up of the high-gain start [s]
 IK_OPTIONS: dict[str, Any] = {"time_budget": 1.0, "max_restarts": 50, "rng": 0}  # reproducible
 BINDS = 0.99  # a limit binds where its ratio is at least this
 RATIO_DT = 1e-3  # the limit ratios' sample period [s]
+TOOL_SAMPLES = 200  # poses along the tool line
 
 
 def effort_ratio(trajectory: Trajectory, effort: np.ndarray) -> np.ndarray:
@@ -286,6 +295,15 @@ def run(out: Path | None = None) -> Report:
     hand_picked = reference_ratios(robot, reference)
     fastest_peak = max(x.max() for x in reference_ratios(robot, fastest)[1:])
 
+    tool_line = CartesianLine(pre, grasp)
+    tracked = ik.track(robot, tool_line.poses(TOOL_SAMPLES), answers["pre-grasp"].q)
+    tool_timing = time_optimal(robot, JointPath(tracked.q))
+    tool_ratios = tool_timing.ratios(robot, RATIO_DT)
+    tool_q, tool_v, tool_a = tool_timing.sample(tool_ratios.t)
+    tool = Trajectory.from_samples(tool_ratios.t, tool_q, tool_v, tool_a, robot=robot)
+    tool_off_line = line_distance(tool.tip, pre.translation, grasp.translation)
+    tool_desired = tool_line.positions(tool_ratios.s)  # the line at the path's s (= at samples)
+
     line_reference = Quintic(pre.translation, grasp.translation, LINE_TIME)
     controller = RedundancyController(
         robot,
@@ -408,6 +426,36 @@ def run(out: Path | None = None) -> Report:
         computed(
             "timing: Waypoints.fastest, peak ratio (velocity or effort) at 1 kHz", fastest_peak
         ),
+        computed(
+            f"tool line by ik.track: poses reached of {TOOL_SAMPLES}",
+            int(tracked.reached.sum()),
+            tracked.message or "pre-grasp → grasp, the hand pointing down",
+        ),
+        computed(
+            "tool line by ik.track: max position error [m]", float(tracked.position_error.max())
+        ),
+        computed(
+            "tool line by ik.track: max orientation error [rad]",
+            float(tracked.orientation_error.max()),
+        ),
+        computed(
+            "tool line by ik.track: largest joint step between samples [rad]",
+            tracked.max_joint_step,
+            f"a failure above {tracking.MAX_STEP:g} rad (ik.track's max_step)",
+        ),
+        computed(
+            "tool line, time-optimal: duration [s]",
+            tool_timing.duration,
+            f"step 3 takes {LINE_TIME:g} s on the same line",
+        ),
+        computed(
+            "tool line, time-optimal: max tip distance from the line at 1 kHz [m]",
+            tool_off_line,
+            "the joint spline between the IK samples",
+        ),
+        computed(
+            "tool line, time-optimal: the limit that binds along s", binding_text(tool_ratios)
+        ),
     ]
     checks = {
         "IK: three poses reached to 1e-9 within the limits": within
@@ -441,6 +489,11 @@ def run(out: Path | None = None) -> Report:
         "Waypoints.fastest: within the limits, tight (0.999 <= peak ratio <= 1)": bool(
             0.999 <= fastest_peak <= 1.0
         ),
+        "tool line by ik.track: every pose to 1e-9, no jump": tracked.success
+        and float(max(tracked.position_error.max(), tracked.orientation_error.max())) <= 1e-9,
+        "tool line, time-optimal: within the limits, the tip within 1e-6 m of the line": bool(
+            max(tool_ratios.peak().values()) <= 1.0 + ROUNDING and tool_off_line < 1e-6
+        ),
     }
     figures: tuple[str, ...] = ()
     if out is not None:
@@ -470,6 +523,13 @@ def run(out: Path | None = None) -> Report:
             high,
             "gains × 100: efforts saturated at the URDF limits",
             desired_q=desired["high_gains"],
+        ),
+        Motion(
+            "tool_line",
+            ROBOT,
+            tool,
+            "the tool line by ik.track, timed by time_optimal (the reference itself)",
+            desired_tip=tool_desired,
         ),
     )
     return Report(

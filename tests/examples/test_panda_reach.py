@@ -8,7 +8,7 @@ import pinocchio as pin
 import pytest
 from helpers import robot, rows
 
-from pinarm.control import ComputedTorque, JointPath, Waypoints, time_optimal
+from pinarm.control import CartesianLine, ComputedTorque, JointPath, Waypoints, time_optimal
 from pinarm.examples import panda_reach as example
 from pinarm.examples.report import Report
 from pinarm.sim import simulate
@@ -41,7 +41,7 @@ def test_self_checks_figures_and_motions(drawn, figures, report: Report) -> None
         FIGURES,
         unrecorded={"efforts_against_urdf_limits.png", "timing_limit_ratios.png"},
     )
-    figures.motions(report, ["waypoints", "line", "high_gains"])
+    figures.motions(report, ["waypoints", "line", "high_gains", "tool_line"])
 
 
 def test_ik_answers_by_raw_forward_kinematics(report: Report) -> None:
@@ -172,3 +172,41 @@ def test_timing_rows_by_an_independent_check(report: Report) -> None:
         max(found["timing: hand-picked, peak |v_d,i| / v_max,i and |τ_d,i| / τ_max,i"].value),
         rel=1e-9,
     )
+
+
+def test_tool_line_by_track_and_its_timing_by_raw_kinematics(report: Report) -> None:
+    """The 200 IK answers by Pinocchio's forward kinematics against the line's poses, and the
+    timed motion's tip (every 1 ms) on the straight line, within the URDF velocity limits."""
+    from pinarm import ik
+
+    r = robot("panda_arm")
+    found = rows(report)
+    pre, grasp = example.poses(r)["pre-grasp"], example.poses(r)["grasp"]
+    line = CartesianLine(pre, grasp)
+    targets = line.poses(example.TOOL_SAMPLES)
+    tracked = ik.track(r, targets, example.solve_poses(r)["pre-grasp"].q)
+    data = r.model.createData()
+    fid = r.model.getFrameId(r.tip)
+    for q, target in zip(tracked.q, targets, strict=True):
+        pin.framesForwardKinematics(r.model, data, q)
+        assert np.linalg.norm(data.oMf[fid].translation - target.translation) <= 1e-9
+        assert np.linalg.norm(pin.log3(data.oMf[fid].rotation.T @ target.rotation)) <= 1e-9
+    step = float(np.abs(np.diff(tracked.q, axis=0)).max())
+    assert found["tool line by ik.track: largest joint step between samples [rad]"].value == (
+        pytest.approx(step, rel=1e-12)
+    )
+    assert found["tool line by ik.track: poses reached of 200"].value == 200
+    motion = {m.name: m for m in report.motions}["tool_line"].trajectory
+    tips = []
+    for q in motion.q:
+        pin.framesForwardKinematics(r.model, data, q)
+        tips.append(data.oMf[fid].translation.copy())
+    tips = np.array(tips)
+    assert example.line_distance(tips, pre.translation, grasp.translation) < 1e-6
+    assert np.linalg.norm(tips[0] - pre.translation) < 1e-9
+    assert np.linalg.norm(tips[-1] - grasp.translation) < 1e-9
+    assert (np.abs(motion.v) <= r.limits.velocity * (1 + 1e-9)).all()
+    assert np.diff(motion.t).max() == pytest.approx(1e-3)
+    duration = found["tool line, time-optimal: duration [s]"].value
+    assert motion.t[-1] == pytest.approx(duration, abs=1e-12)
+    assert duration < example.LINE_TIME
