@@ -301,7 +301,7 @@ def run(out: Path | None = None) -> Report:
     tool_ratios = tool_timing.ratios(robot, RATIO_DT)
     tool_q, tool_v, tool_a = tool_timing.sample(tool_ratios.t)
     tool = Trajectory.from_samples(tool_ratios.t, tool_q, tool_v, tool_a, robot=robot)
-    tool_off_line = line_distance(tool.tip, pre.translation, grasp.translation)
+    tool_off_line = line_distance(tip_positions(tool), pre.translation, grasp.translation)
     tool_desired = tool_line.positions(tool_ratios.s)  # the line at the path's s (= at samples)
 
     line_reference = Quintic(pre.translation, grasp.translation, LINE_TIME)
