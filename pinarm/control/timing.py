@@ -267,10 +267,12 @@ def _limits(value: Any, name: str, robot: Robot, urdf: np.ndarray | None) -> np.
     return limits
 
 
-def _effort_constraint(robot: Robot, tau_max: np.ndarray, offset: np.ndarray) -> Any:
+def _effort_constraint(robot: Robot) -> Any:
     """toppra's ``JointTorqueConstraint`` on the rigid-body dynamics plus the springs and the
-    Coulomb friction of the force elements (its ``fs_coef``), with ``offset`` (N + 1, nv), the
-    damping term at the gridpoints, added to its c(s)."""
+    Coulomb friction of the force elements (its ``fs_coef``); ``constraint.limit(tau_max,
+    offset)`` sets the limits [N m, N], shape (nv,), and the damping term at the gridpoints,
+    shape (N + 1, nv), added to its c(s). Its coefficients a, b, c are computed once (the first
+    solve) and kept: one constraint serves one path and one grid."""
     from toppra.constraint import (
         DiscretizationType,
         JointTorqueConstraint,
@@ -288,38 +290,57 @@ def _effort_constraint(robot: Robot, tau_max: np.ndarray, offset: np.ndarray) ->
         return tau
 
     class Effort(JointTorqueConstraint):
+        offset: np.ndarray
+        _rigid: Any = None
+
+        def limit(self, tau_max: np.ndarray, offset: np.ndarray) -> None:
+            self.tau_lim = np.column_stack([-tau_max, tau_max])
+            self.offset = offset
+
         def compute_constraint_params(self, path: Any, gridpoints: np.ndarray) -> Any:
-            a, b, c, F, g, _, _ = super().compute_constraint_params(path, gridpoints)
+            if self._rigid is None:
+                self._rigid = super().compute_constraint_params(path, gridpoints)
+            a, b, c, F, _, _, _ = self._rigid
+            g = np.concatenate([self.tau_lim[:, 1], -self.tau_lim[:, 0]])
             return canlinear_colloc_to_interpolate(
-                a, b, c + offset, F, g, None, None, gridpoints, identical=True
+                a, b, c + self.offset, F, g, None, None, gridpoints, identical=True
             )
 
-    limits = np.column_stack([-tau_max, tau_max])
+    nv = robot.nv
+    limits = np.column_stack([-np.ones(nv), np.ones(nv)])
     return Effort(inverse_dynamics, limits, elements.coulomb, DiscretizationType.Collocation)
 
 
-def _solve(
-    robot: Robot, path: JointPath, gridpoints: np.ndarray, limits: np.ndarray, offset: np.ndarray
-) -> np.ndarray | None:
-    """ṡ at the gridpoints from TOPP-RA with the given limits (rows velocity, acceleration,
-    effort; inf where none), or None when toppra finds no timing."""
-    import toppra
-    from toppra.constraint import JointAccelerationConstraint, JointVelocityConstraint
+class _Solver:
+    """TOPP-RA on one path and grid: ``solver(limits, offset)`` gives ṡ at the gridpoints with
+    the limits (rows velocity, acceleration, effort; inf where none) and the damping offset, or
+    None when toppra finds no timing. toppra's path and effort coefficients are built once."""
 
-    tpath = toppra.SplineInterpolator(path.s, path.waypoints)
-    velocity, acceleration, effort = (np.where(np.isfinite(x), x, _UNBOUNDED) for x in limits)
-    constraints: list[Any] = [JointVelocityConstraint(np.column_stack([-velocity, velocity]))]
-    if np.isfinite(limits[1]).any():
-        constraints.append(
-            JointAccelerationConstraint(np.column_stack([-acceleration, acceleration]))
-        )
-    if np.isfinite(limits[2]).any():
-        constraints.append(_effort_constraint(robot, effort, offset))
-    algorithm = toppra.algorithm.TOPPRA(constraints, tpath, gridpoints=gridpoints)
-    _, sd, _, _ = algorithm.compute_parameterization(0.0, 0.0, return_data=True)
-    if sd is None or not np.isfinite(sd).all():
-        return None
-    return np.maximum(np.asarray(sd, dtype=np.float64), 0.0)
+    def __init__(self, robot: Robot, path: JointPath, gridpoints: np.ndarray) -> None:
+        import toppra
+
+        self._algorithm = toppra.algorithm.TOPPRA
+        self._path = toppra.SplineInterpolator(path.s, path.waypoints)
+        self._grid = gridpoints
+        self._effort = _effort_constraint(robot)
+
+    def __call__(self, limits: np.ndarray, offset: np.ndarray) -> np.ndarray | None:
+        from toppra.constraint import JointAccelerationConstraint, JointVelocityConstraint
+
+        velocity, acceleration, effort = (np.where(np.isfinite(x), x, _UNBOUNDED) for x in limits)
+        constraints: list[Any] = [JointVelocityConstraint(np.column_stack([-velocity, velocity]))]
+        if np.isfinite(limits[1]).any():
+            constraints.append(
+                JointAccelerationConstraint(np.column_stack([-acceleration, acceleration]))
+            )
+        if np.isfinite(limits[2]).any():
+            self._effort.limit(effort, offset)
+            constraints.append(self._effort)
+        algorithm = self._algorithm(constraints, self._path, gridpoints=self._grid)
+        _, sd, _, _ = algorithm.compute_parameterization(0.0, 0.0, return_data=True)
+        if sd is None or not np.isfinite(sd).all():
+            return None
+        return np.maximum(np.asarray(sd, dtype=np.float64), 0.0)
 
 
 _UNBOUNDED = 1e12  # what an absent limit becomes in toppra's linear programs
@@ -435,8 +456,9 @@ def time_optimal(
     slope = path(grid, 1)
     factors = np.ones((3, robot.nv))
     offset = np.zeros((grid.shape[0], robot.nv))
+    solve = _Solver(robot, path, grid)
     for rounds in range(1, ROUNDS + 1):
-        sd = _solve(robot, path, grid, factors * limits, offset)
+        sd = solve(factors * limits, offset)
         if sd is None:
             raise _infeasible(robot, path, grid, limits[2])
         timing = TimeOptimal(path, grid, sd, limits, factors, rounds)
