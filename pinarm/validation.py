@@ -212,34 +212,3 @@ def scalar(x: ArrayLike, name: str, *, positive: bool = False, nonnegative: bool
     if nonnegative and value < 0:
         raise InputError(name, "a number >= 0", value)
     return value
-
-
-ORTHONORMAL = 1e-9
-"""A rotation block R counts as one when |RᵀR − I| <= ORTHONORMAL (entrywise) and det R > 0."""
-
-
-def rigid_transform(x: Any, name: str) -> Any:
-    """``x`` (a ``pinocchio.SE3`` or a 4×4 homogeneous matrix) as a new ``pinocchio.SE3``.
-
-    Raises InputError naming ``name`` for another shape, NaN or inf, a last row other than
-    (0, 0, 0, 1), or a rotation block that is not orthonormal with det +1 (to ``ORTHONORMAL``).
-    """
-    import pinocchio as pin
-
-    expected = "a pinocchio.SE3 or a 4×4 homogeneous matrix"
-    T = np.array(x.homogeneous) if isinstance(x, pin.SE3) else floats(x, name, expected)
-    if T.shape != (4, 4):
-        raise InputError(name, expected, describe(x))
-    if not np.isfinite(T).all():
-        raise InputError(name, "finite values", "NaN or inf entries")
-    if T[3].tolist() != [0.0, 0.0, 0.0, 1.0]:
-        raise InputError(name, "a homogeneous matrix with last row (0, 0, 0, 1)", T[3].tolist())
-    R = T[:3, :3]
-    deviation = float(np.abs(R.T @ R - np.eye(3)).max())
-    if deviation > ORTHONORMAL or np.linalg.det(R) <= 0:
-        raise InputError(
-            name,
-            f"a rotation block R with |RᵀR − I| <= {ORTHONORMAL:g} and det R = +1",
-            f"|RᵀR − I| = {deviation:.3g}, det R = {np.linalg.det(R):.6g}",
-        )
-    return pin.SE3(R.copy(), T[:3, 3].copy())

@@ -21,7 +21,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from pinarm.control.references import Quintic, Reference, Triple
 from pinarm.errors import InputError
-from pinarm.validation import describe, floats, rigid_transform, scalar
+from pinarm.ik import pose as rigid_transform
+from pinarm.validation import describe, floats, scalar
 
 
 class CartesianLine(Reference):
