@@ -220,7 +220,8 @@ def _ratios(robot: Robot, timing: TimeOptimal, dt: float) -> LimitRatios:
     steps = math.ceil(timing.duration / dt - 1e-9)
     t = np.minimum(np.arange(steps + 1) * dt, timing.duration)
     q, v, a = timing.sample(t)
-    tau = robot.rnea(q, v, a)
+    limited = bool(np.isfinite(timing.effort_limits).any())
+    tau = robot.rnea(q, v, a) if limited else np.zeros_like(v)  # no limit: ratios 0 anyway
     s = timing._parameter(t)[0]
     return LimitRatios(
         t,

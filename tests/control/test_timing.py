@@ -10,6 +10,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from helpers import robot
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from pinarm.control import ComputedTorque, JointPath, LimitRatios, Waypoints, time_optimal
 from pinarm.control.timing import BindingPart
@@ -309,3 +311,28 @@ def test_fastest_waypoints_refusals() -> None:
     with pytest.raises(InputError) as caught:
         Waypoints.fastest(robot("panda_arm"), [READY, READY])
     assert caught.value.argument == "positions"
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    middle=st.tuples(st.floats(-1.0, 0.5), st.floats(-1.0, 1.0)),
+    limits=st.tuples(st.floats(0.5, 5.0), st.floats(0.5, 5.0)),
+    k=st.floats(0.5, 2.0),
+)
+def test_durations_scale_with_the_limits(middle, limits, k) -> None:
+    """Time scaling: k times the velocity limits give 1/k of the duration, k times the
+    acceleration limits 1/√k (ṡ → k ṡ, resp. √k ṡ, keeps every constraint as it was); to the
+    re-timing's 1 kHz check, whose samples fall elsewhere on the path when the duration changes."""
+    r = robot("planar_2r")
+    path = JointPath([[0.0, 0.0], [middle[0], middle[1] + 1.5], [1.0, 2.0]])
+    v = np.array(limits)
+    base = time_optimal(r, path, velocity_limits=v, effort_limits=None, gridpoints=51)
+    quick = time_optimal(r, path, velocity_limits=k * v, effort_limits=None, gridpoints=51)
+    assert quick.duration == pytest.approx(base.duration / k, rel=1e-3)
+    base = time_optimal(
+        r, path, velocity_limits=None, acceleration_limits=v, effort_limits=None, gridpoints=51
+    )
+    quick = time_optimal(
+        r, path, velocity_limits=None, acceleration_limits=k * v, effort_limits=None, gridpoints=51
+    )
+    assert quick.duration == pytest.approx(base.duration / math.sqrt(k), rel=1e-3)
