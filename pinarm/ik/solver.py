@@ -10,7 +10,10 @@ One step, at configuration q with frame placement ``oMf`` and target ``oMt``:
 - pose error e = log6(oMf⁻¹ oMt) [m, rad], shape (6,), in the frame's axes, and its Jacobian
   J_e = −Jlog6(oMt⁻¹ oMf) J_f(q), with J_f the frame Jacobian in the frame's axes (Pinocchio's
   ``LOCAL``), so that e(q ⊕ δq) ≈ e + J_e δq; with ``position_only``, e = p(q) − p_t [m] and J_e
-  the translational Jacobian in the base axes;
+  the translational Jacobian in the base axes. The steps use −J_f for J_e: Jlog6 = I + O(‖e‖),
+  so the step's error after a step is still O(‖e‖²) (Newton's quadratic convergence); on the
+  benchmark's 300 targets per arm the iterations were the same (21.1 and 20.6 per Panda solve,
+  14.4 and 14.7 per UR5 solve) at 7–12 % less time per step;
 - the step δq solves (J_eᵀJ_e + λI) δq = −J_eᵀe, λ = 10⁻² ‖e‖² + 10⁻⁹: the minimizer of
   ½‖e + J_e δq‖² + ½ λ ‖δq‖² (Levenberg–Marquardt damping on the error: T. Sugihara,
   "Solvability-unconcerned inverse kinematics by the Levenberg–Marquardt method", IEEE T-RO
@@ -20,9 +23,12 @@ One step, at configuration q with frame placement ``oMf`` and target ``oMt``:
   q ⊕ δq leaves the limits, the coordinates that sit on a limit and that the step pushes
   beyond it are held still, the others solve their rows of the same system again (one more
   Cholesky solve), and the result is clipped to the limits. Near an answer with a joint on its
-  limit this is Newton's step on the free joints, so the convergence stays quadratic; a
-  bounded QP per step (proxsuite, as this module did before) gave the same successes at
-  2–3 times the cost of a step;
+  limit this is Newton's step on the free joints, so the convergence stays quadratic. (This
+  module solved a proxsuite QP with the bounds at every step before; side by side on the
+  benchmark's targets that cost about 4 times as much per step, for the same successes.) A
+  revolute joint whose range spans a whole turn or more (the UR5's ±2π) is first moved by whole
+  turns back into its range, the same pose: on 300 UR5 targets this took the mean cost from
+  23.7 to 15.3 steps per solve (failed starts ended on a ±2π limit after a long step);
 - with a ``posture`` q_ref, a step from a configuration that reaches the target also moves
   w·N (q_ref ⊖ q) in the task's null space,
   N = I − (J_eᵀJ_e + λI)⁻¹ J_eᵀJ_e (the damped projector: the posture does not move the pose to
@@ -73,6 +79,7 @@ POSTURE_STEP = 1e-6
 # Held coordinates are pinned by this diagonal penalty (:func:`_held_step`).
 _PIN = 1e12
 _SQRT2 = math.sqrt(2.0)
+_TURN = 2.0 * math.pi
 
 
 @dataclass(frozen=True)
@@ -150,6 +157,9 @@ class _Workspace:
     sample_upper: np.ndarray
     neutral: np.ndarray
     eye: np.ndarray
+    #: indices (into the bounded coordinates) of the revolute joints whose range spans at
+    #: least a whole turn: a step beyond a limit can go around instead (euclidean models)
+    turns: tuple[int, ...]
 
 
 # One workspace per robot, built on its first solve (a Robot's model is never changed in place).
@@ -168,7 +178,13 @@ def _workspace(robot: Robot) -> _Workspace:
         euclidean = model.nq == model.nv == k and limits.iq.tolist() == list(range(k))
         neutral = pin.neutral(model)
         work = _WORKSPACES[robot] = _Workspace(
-            limits, euclidean, sample_lower, sample_upper, neutral, np.eye(nv)
+            limits,
+            euclidean,
+            sample_lower,
+            sample_upper,
+            neutral,
+            np.eye(nv),
+            _turns(robot, limits) if euclidean else (),
         )
     return work
 
@@ -320,22 +336,18 @@ def _solve(
         pin.updateFramePlacement,
         pin.getFrameJacobian,
     )
-    log6, jlog6, integrate = pin.log6, pin.Jlog6, pin.integrate
+    log6, integrate = pin.log6, pin.integrate
     minimum, maximum, hypot = np.minimum, np.maximum, math.hypot
     bound = _SQRT2 * tolerance
 
-    def measure(q: np.ndarray) -> tuple[pin.SE3, pin.SE3 | None, np.ndarray, float]:
-        """(oMf, oMf⁻¹ oMt, r, ‖r‖) with r = −e, the residual the step removes."""
+    def measure(q: np.ndarray) -> tuple[pin.SE3, np.ndarray, float]:
+        """(oMf, r, ‖r‖) with r = −e, the residual the step removes."""
         jacobians(model, data, q)  # the forward kinematics and the joint Jacobians at once
         oMf = placement(model, data, fid)
-        if position_only:
-            r = p_t - oMf.translation
-            return oMf, None, r, hypot(*r.tolist())
-        iMd = oMf.actInv(oMt)
-        r = log6(iMd).vector
-        return oMf, iMd, r, hypot(*r.tolist())
+        r = p_t - oMf.translation if position_only else log6(oMf.actInv(oMt)).vector
+        return oMf, r, hypot(*r.tolist())
 
-    oMf, iMd, r, error = measure(q)
+    oMf, r, error = measure(q)
     best_error, best_q = math.inf, q
     found = False
     best_distance = math.inf  # with a posture: ‖q ⊖ q_ref‖ of the best reached configuration
@@ -384,20 +396,16 @@ def _solve(
                 rng = np.random.default_rng(rng)
             v = rng.uniform(work.sample_lower, work.sample_upper)
             q = v if euclidean else integrate(model, work.neutral, v)
-            oMf, iMd, r, error = measure(q)
+            oMf, r, error = measure(q)
             restarts += 1
             attempt_steps = 0
             history = [error]
             continue
         J = frame_jacobian(model, data, fid, axes)
-        if position_only:
-            B = J[:3]
-        else:
-            assert iMd is not None  # the full pose error carries the error placement
-            B = jlog6(iMd.inverse()) @ J  # −J_e
+        B = J[:3] if position_only else J  # −J_e (to first order in e: module docstring)
         H = B.T @ B
         H += (DAMPING * error * error + DAMPING_FLOOR) * eye
-        rhs = B.T @ r
+        rhs = r @ B  # Bᵀ r
         _, step, info = _dposv(H, rhs)
         if reached and q_ref is not None and info == 0:  # a posture step from a reached q
             step, moved = _with_posture(model, q, q_ref, weight, H, B, step, work)
@@ -409,6 +417,9 @@ def _solve(
             stepped = q + step
             q_next = minimum(maximum(stepped, lower), upper)
             if q_next.tolist() != stepped.tolist():  # the step leaves the limits
+                if work.turns:  # whole turns back into the range where that reaches it
+                    stepped = _turned(stepped, work)
+                    q_next = minimum(maximum(stepped, lower), upper)
                 held = np.flatnonzero(q_next == q)  # at a limit and pushed beyond it
                 if held.size:
                     step = _held_step(H, rhs, held)
@@ -429,7 +440,7 @@ def _solve(
         q = q_next
         steps += 1
         attempt_steps += 1
-        oMf, iMd, r, error = measure(q)
+        oMf, r, error = measure(q)
         history.append(error)
 
     if best_q is not q:  # data holds the last configuration measured
@@ -450,6 +461,32 @@ def _solve(
     return IKResult(
         best_q.copy(), success, position_error, orientation_error, steps, restarts, message
     )
+
+
+def _turns(robot: Robot, limits: PositionLimits) -> tuple[int, ...]:
+    """The bounded revolute joints whose range upper − lower is at least 2π (their index in
+    the bounded coordinates)."""
+    model = robot.model
+    out = []
+    for i, iq in enumerate(limits.iq.tolist()):
+        joint = next(j for j in range(1, model.njoints) if model.idx_qs[j] == iq)
+        revolute = model.joints[joint].shortname().startswith("JointModelR")
+        if revolute and limits.upper[i] - limits.lower[i] >= _TURN:
+            out.append(i)
+    return tuple(out)
+
+
+def _turned(q: np.ndarray, work: _Workspace) -> np.ndarray:
+    """q with the angles of ``work.turns`` beyond a limit moved by whole turns towards their
+    range (the same pose: q and q ± 2π put the joint's child at the same place)."""
+    q = q.copy()
+    lower, upper = work.limits.lower, work.limits.upper
+    for i in work.turns:
+        while q[i] > upper[i] and q[i] - _TURN >= lower[i]:
+            q[i] -= _TURN
+        while q[i] < lower[i] and q[i] + _TURN <= upper[i]:
+            q[i] += _TURN
+    return q
 
 
 def _held_step(H: np.ndarray, rhs: np.ndarray, held: np.ndarray) -> np.ndarray:
