@@ -214,7 +214,7 @@ def binding_text(ratios: LimitRatios) -> str:
 
 
 def _ratio_figure(
-    fastest: LimitRatios, hand: tuple[np.ndarray, np.ndarray, np.ndarray], path: Path
+    optimal: LimitRatios, hand: tuple[np.ndarray, np.ndarray, np.ndarray], path: Path
 ) -> Path:
     """|v_i|/v_max,i and |τ_i|/τ_max,i along the time-optimal timing and the hand-picked one."""
     import matplotlib
@@ -224,14 +224,14 @@ def _ratio_figure(
 
     t_hand, v_hand, tau_hand = hand
     panels = [
-        ("time-optimal: |v| / v_max", fastest.t, fastest.velocity),
-        ("time-optimal: |τ| / τ_max", fastest.t, fastest.effort),
+        ("time-optimal: |v| / v_max", optimal.t, optimal.velocity),
+        ("time-optimal: |τ| / τ_max", optimal.t, optimal.effort),
         ("hand-picked times: |v| / v_max", t_hand, v_hand),
         ("hand-picked times: |τ| / τ_max", t_hand, tau_hand),
     ]
     fig, axes = plt.subplots(2, 2, figsize=(9.6, 6.4), sharey=True)
     for ax, (title, t, ratio) in zip(axes.T.ravel(), panels, strict=True):
-        for i, joint in enumerate(fastest.names):
+        for i, joint in enumerate(optimal.names):
             ax.plot(t, ratio[:, i], lw=1.0, label=joint.replace("panda_", ""))
         ax.axhline(1.0, color="tab:red", lw=1.0, ls="--")
         ax.set_title(title + " (dashed: the URDF limit)", fontsize=10)
@@ -302,7 +302,7 @@ def run(out: Path | None = None) -> Report:
     tool_q, tool_v, tool_a = tool_timing.sample(tool_ratios.t)
     tool = Trajectory.from_samples(tool_ratios.t, tool_q, tool_v, tool_a, robot=robot)
     tool_off_line = line_distance(tip_positions(tool), pre.translation, grasp.translation)
-    tool_desired = tool_line.positions(tool_ratios.s)  # the line at the path's s (= at samples)
+    tool_desired = tool_line.positions(tool_ratios.s)  # exact at the IK samples' s
 
     line_reference = Quintic(pre.translation, grasp.translation, LINE_TIME)
     controller = RedundancyController(
