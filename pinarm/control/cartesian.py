@@ -63,8 +63,8 @@ class CartesianLine(Reference):
         t0: float = 0.0,
         axes: Sequence[int] = (0, 1, 2),
     ) -> None:
-        self.start = rigid_transform(start, "start")
-        self.goal = rigid_transform(goal, "goal")
+        self.start = rigid_transform(start, "start").copy()  # the caller's object may change
+        self.goal = rigid_transform(goal, "goal").copy()
         self._p0 = self.start.translation.copy()
         self._delta = self.goal.translation - self._p0
         self._R0 = self.start.rotation.copy()

@@ -62,6 +62,13 @@ def test_rotations_of_the_screw_interpolation_but_a_straight_position() -> None:
     assert distance_from_line(helix, START.translation, GOAL.translation) > 1e-2
 
 
+def test_the_line_keeps_its_own_copy_of_the_poses() -> None:
+    start = START.copy()
+    line = CartesianLine(start, GOAL)
+    start.translation = np.zeros(3)
+    assert line.start == START and line.pose(0.0).isApprox(START, 1e-15)
+
+
 def test_poses_samples() -> None:
     line = CartesianLine(START.homogeneous, GOAL.homogeneous)  # 4×4 accepted
     poses = line.poses(200)
