@@ -19,6 +19,18 @@ grasp, within its URDF limits.
 4. Step 2 again with gains 100 times higher (K_p = 10⁴, K_v = 200): from the same offset the law
    asks for more than the URDF efforts; they saturate, and the row and the figure show for how
    long, with the limit violations that follow.
+5. Timing without hand-picked times, along the same waypoints ready → via → pre-grasp: the
+   time-optimal timing (:func:`~pinarm.control.timing.time_optimal`, TOPP-RA) of the joint path
+   through them within the URDF velocity and effort limits, the limit that binds on each part of
+   it (the largest of |v_i|/v_max,i and |τ_i|/τ_max,i, sampled at 1 kHz, when it is at least
+   0.99), and :meth:`~pinarm.control.references.Waypoints.fastest`: the same
+   quintic reference as step 2 with the fastest times that keep it within those limits.
+6. The line of step 3 as a tool path: :class:`~pinarm.control.cartesian.CartesianLine`
+   pre-grasp → grasp (the hand pointing down all along), 200 poses by
+   :func:`pinarm.ik.track` from the pre-grasp answer (each warm-started from the previous one,
+   a joint step above its ``max_step`` a failure), and the joint path through the 200 answers
+   timed by :func:`~pinarm.control.timing.time_optimal`; between the samples the tip leaves the
+   line by the distance reported (sampled at 1 kHz), and the motion is played back.
 """
 
 from __future__ import annotations
@@ -32,10 +44,22 @@ import pinocchio as pin
 
 import pinarm
 from pinarm import ik
-from pinarm.control import ComputedTorque, Quintic, RedundancyController, TipTask, Waypoints
+from pinarm.control import (
+    CartesianLine,
+    ComputedTorque,
+    JointPath,
+    LimitRatios,
+    Quintic,
+    RedundancyController,
+    TipTask,
+    Waypoints,
+    time_optimal,
+)
+from pinarm.control.timing import ROUNDING
 from pinarm.errors import LimitWarning
 from pinarm.examples.report import Motion, Report, computed, tip_positions
 from pinarm.files import writer
+from pinarm.ik import tracking
 from pinarm.sim import Trajectory, simulate
 
 KEY = "panda_reach"
@@ -55,6 +79,9 @@ SETTLE = 0.5  # simulated time after each reference ends [s]
 DT = 2e-3  # [s]
 ZOOM = 0.15  # the effort figure's close-up of the high-gain start [s]
 IK_OPTIONS: dict[str, Any] = {"time_budget": 1.0, "max_restarts": 50, "rng": 0}  # reproducible
+BINDS = 0.99  # a limit binds where its ratio is at least this
+RATIO_DT = 1e-3  # the limit ratios' sample period [s]
+TOOL_SAMPLES = 200  # poses along the tool line
 
 
 def effort_ratio(trajectory: Trajectory, effort: np.ndarray) -> np.ndarray:
@@ -166,6 +193,60 @@ def _effort_figure(robot: pinarm.Robot, runs: dict[str, Trajectory], path: Path)
     return path
 
 
+def reference_ratios(
+    robot: pinarm.Robot, reference: Waypoints, dt: float = RATIO_DT
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """t [s], |v_d,i|/v_max,i and |τ_d,i|/τ_max,i (τ_d = rnea(q_d, v_d, a_d)) of a Waypoints
+    reference every dt from its first to its last time: shapes (m,), (m, nv), (m, nv)."""
+    t = np.arange(reference.times[0], reference.times[-1] + dt / 2, dt)
+    q, v, a = (np.array(x) for x in zip(*(reference(float(time)) for time in t), strict=True))
+    tau = robot.rnea(q, v, a)
+    return t, np.abs(v) / robot.limits.velocity, np.abs(tau) / robot.limits.effort
+
+
+def binding_text(ratios: LimitRatios) -> str:
+    """The limits that bind along the path, in order: "s 0.00–0.02: effort of joint4; ..."."""
+    return "; ".join(
+        f"s {part.s_start:.2f}–{part.s_end:.2f}: {part.kind} of "
+        f"{part.joint.replace('panda_', '')} ({part.ratio:.4f})"
+        for part in ratios.binding(BINDS)
+    )
+
+
+def _ratio_figure(
+    optimal: LimitRatios, hand: tuple[np.ndarray, np.ndarray, np.ndarray], path: Path
+) -> Path:
+    """|v_i|/v_max,i and |τ_i|/τ_max,i along the time-optimal timing and the hand-picked one."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t_hand, v_hand, tau_hand = hand
+    panels = [
+        ("time-optimal: |v| / v_max", optimal.t, optimal.velocity),
+        ("time-optimal: |τ| / τ_max", optimal.t, optimal.effort),
+        ("hand-picked times: |v| / v_max", t_hand, v_hand),
+        ("hand-picked times: |τ| / τ_max", t_hand, tau_hand),
+    ]
+    fig, axes = plt.subplots(2, 2, figsize=(9.6, 6.4), sharey=True)
+    for ax, (title, t, ratio) in zip(axes.T.ravel(), panels, strict=True):
+        for i, joint in enumerate(optimal.names):
+            ax.plot(t, ratio[:, i], lw=1.0, label=joint.replace("panda_", ""))
+        ax.axhline(1.0, color="tab:red", lw=1.0, ls="--")
+        ax.set_title(title + " (dashed: the URDF limit)", fontsize=10)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("ratio [-]")
+        ax.set_ylim(0.0, 1.1)
+        ax.grid(True, alpha=0.3)
+    axes[0, 0].legend(fontsize=7, ncol=4, loc="lower center")
+    fig.tight_layout()
+    with writer(path) as fh:
+        fig.savefig(fh, format="png", dpi=100)
+    plt.close(fig)
+    return path
+
+
 def poses(robot: pinarm.Robot) -> dict[str, pin.SE3]:
     """The three hand poses, in the order they are solved: via, pre-grasp, grasp."""
     pre = pin.SE3(DOWN, GRASP + ABOVE)
@@ -207,6 +288,21 @@ def run(out: Path | None = None) -> Report:
     }
     desired = {name: np.array([reference(t)[0] for t in tr.t]) for name, tr in runs.items()}
     nominal, high = runs["nominal_gains"], runs["high_gains"]
+
+    timing = time_optimal(robot, JointPath(reference.positions))
+    timing_ratios = timing.ratios(robot, RATIO_DT)
+    fastest = Waypoints.fastest(robot, reference.positions)
+    hand_picked = reference_ratios(robot, reference)
+    fastest_peak = max(x.max() for x in reference_ratios(robot, fastest)[1:])
+
+    tool_line = CartesianLine(pre, grasp)
+    tracked = ik.track(robot, tool_line.poses(TOOL_SAMPLES), answers["pre-grasp"].q)
+    tool_timing = time_optimal(robot, JointPath(tracked.q))
+    tool_ratios = tool_timing.ratios(robot, RATIO_DT)
+    tool_q, tool_v, tool_a = tool_timing.sample(tool_ratios.t)
+    tool = Trajectory.from_samples(tool_ratios.t, tool_q, tool_v, tool_a, robot=robot)
+    tool_off_line = line_distance(tip_positions(tool), pre.translation, grasp.translation)
+    tool_desired = tool_line.positions(tool_ratios.s)  # exact at the IK samples' s
 
     line_reference = Quintic(pre.translation, grasp.translation, LINE_TIME)
     controller = RedundancyController(
@@ -298,6 +394,68 @@ def run(out: Path | None = None) -> Report:
             "waypoints, gains × 100: final |q_d − q| [rad]", float(joint_error["high_gains"][-1])
         ),
         computed("waypoints, gains × 100: limit violations", violations(high)),
+        computed("timing: hand-picked duration ready → via → pre-grasp [s]", WAYPOINT_TIMES[-1]),
+        computed(
+            "timing: hand-picked, peak |v_d,i| / v_max,i and |τ_d,i| / τ_max,i",
+            [float(hand_picked[1].max()), float(hand_picked[2].max())],
+            "τ_d = rnea(q_d, v_d, a_d), at 1 kHz",
+        ),
+        computed(
+            "timing: time-optimal duration (TOPP-RA, URDF velocity and effort limits) [s]",
+            timing.duration,
+            "the not-a-knot cubic through the same waypoints",
+        ),
+        computed(
+            "timing: time-optimal, duration saved [s, %]",
+            [
+                WAYPOINT_TIMES[-1] - timing.duration,
+                100 * (1 - timing.duration / WAYPOINT_TIMES[-1]),
+            ],
+        ),
+        computed(
+            "timing: time-optimal, peak |v_i| / v_max,i and |τ_i| / τ_max,i at 1 kHz",
+            [timing_ratios.peak()["velocity"], timing_ratios.peak()["effort"]],
+            f"{timing.rounds} TOPP-RA solves",
+        ),
+        computed("timing: time-optimal, the limit that binds along s", binding_text(timing_ratios)),
+        computed(
+            "timing: Waypoints.fastest times [s]",
+            fastest.times,
+            "the quintic of step 2, its times chosen",
+        ),
+        computed(
+            "timing: Waypoints.fastest, peak ratio (velocity or effort) at 1 kHz", fastest_peak
+        ),
+        computed(
+            f"tool line by ik.track: poses reached of {TOOL_SAMPLES}",
+            int(tracked.reached.sum()),
+            tracked.message or "pre-grasp → grasp, the hand pointing down",
+        ),
+        computed(
+            "tool line by ik.track: max position error [m]", float(tracked.position_error.max())
+        ),
+        computed(
+            "tool line by ik.track: max orientation error [rad]",
+            float(tracked.orientation_error.max()),
+        ),
+        computed(
+            "tool line by ik.track: largest joint step between samples [rad]",
+            tracked.max_joint_step,
+            f"a failure above {tracking.MAX_STEP:g} rad (ik.track's max_step)",
+        ),
+        computed(
+            "tool line, time-optimal: duration [s]",
+            tool_timing.duration,
+            f"step 3 takes {LINE_TIME:g} s on the same line",
+        ),
+        computed(
+            "tool line, time-optimal: max tip distance from the line at 1 kHz [m]",
+            tool_off_line,
+            "the joint spline between the IK samples",
+        ),
+        computed(
+            "tool line, time-optimal: the limit that binds along s", binding_text(tool_ratios)
+        ),
     ]
     checks = {
         "IK: three poses reached to 1e-9 within the limits": within
@@ -314,12 +472,36 @@ def run(out: Path | None = None) -> Report:
         "line: the tip reaches the grasp (< 1e-6 m)": arrival < 1e-6,
         "gains × 100: the efforts saturate at the URDF limits": saturated_time["high_gains"] > 0.0
         and float(ratios["high_gains"].max()) <= 1.0 + 1e-12,
+        "time-optimal: within the URDF velocity and effort limits at 1 kHz": max(
+            timing_ratios.peak().values()
+        )
+        <= 1.0 + ROUNDING,
+        "time-optimal: a limit binds (ratio >= 0.99) on 90 % of the samples": float(
+            np.mean(
+                np.maximum(timing_ratios.velocity.max(axis=1), timing_ratios.effort.max(axis=1))
+                >= BINDS
+            )
+        )
+        >= 0.9,
+        "timing: time-optimal < Waypoints.fastest < hand-picked": bool(
+            timing.duration < fastest.times[-1] < WAYPOINT_TIMES[-1]
+        ),
+        "Waypoints.fastest: within the limits, tight (0.999 <= peak ratio <= 1)": bool(
+            0.999 <= fastest_peak <= 1.0
+        ),
+        "tool line by ik.track: every pose to 1e-9, no jump": tracked.success
+        and float(max(tracked.position_error.max(), tracked.orientation_error.max())) <= 1e-9,
+        "tool line, time-optimal: within the limits, the tip within 1e-6 m of the line": bool(
+            max(tool_ratios.peak().values()) <= 1.0 + ROUNDING and tool_off_line < 1e-6
+        ),
     }
     figures: tuple[str, ...] = ()
     if out is not None:
-        figures = tuple(
-            str(p) for p in _figures(robot, runs, desired, line, line_desired, Path(out))
+        drawn = _figures(robot, runs, desired, line, line_desired, Path(out))
+        drawn.append(
+            _ratio_figure(timing_ratios, hand_picked, Path(out) / "timing_limit_ratios.png")
         )
+        figures = tuple(str(p) for p in drawn)
     motions = (
         Motion(
             "waypoints",
@@ -341,6 +523,13 @@ def run(out: Path | None = None) -> Report:
             high,
             "gains × 100: efforts saturated at the URDF limits",
             desired_q=desired["high_gains"],
+        ),
+        Motion(
+            "tool_line",
+            ROBOT,
+            tool,
+            "the tool line by ik.track, timed by time_optimal (the reference itself)",
+            desired_tip=tool_desired,
         ),
     )
     return Report(
