@@ -6,7 +6,17 @@ from typing import Any
 
 
 class PinarmError(Exception):
-    """Root of every error pinarm raises."""
+    """Root of every error pinarm raises.
+
+    Every subclass pickles with its message, its fields and a PinarmError it is chained to
+    (a process pool, such as the default executor of the sweeps, sends a worker's error back
+    pickled): the error is rebuilt from its ``args`` and attributes, not by calling its
+    constructor again. Other causes are left out (they may not pickle).
+    """
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        cause = self.__cause__ if isinstance(self.__cause__, PinarmError) else None
+        return _rebuild, (type(self), self.args, self.__dict__, cause)
 
 
 class InputError(PinarmError, ValueError):
@@ -272,6 +282,18 @@ class SimulationError(PinarmError):
 
 SIMULATION_STOPS = ("diverged", "raised", "limit")
 """The values of :attr:`SimulationError.kind`."""
+
+
+def _rebuild(
+    cls: type[PinarmError], args: tuple[Any, ...], state: dict[str, Any], cause: Any
+) -> PinarmError:
+    """The unpickled error: an instance of ``cls`` with ``args``, the attributes ``state`` and
+    the cause (the constructors take other arguments than the message ``args`` holds)."""
+    error = cls.__new__(cls)
+    error.args = args
+    error.__dict__.update(state)
+    error.__cause__ = cause
+    return error
 
 
 def _floats(values: Any) -> str:

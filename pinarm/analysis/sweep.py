@@ -150,23 +150,55 @@ def run_chunks(
             check_travelling(name, value, pool)
         size = chunk_size(batch_size, samples.shape[0])
         chunks = [samples[i : i + size] for i in range(0, samples.shape[0], size)]
-        futures = [pool.submit(task, job, chunk) for chunk in chunks]
+        starts = range(0, samples.shape[0], size)
+        futures = [
+            pool.submit(_tagged, task, job, start, chunk)
+            for start, chunk in zip(starts, chunks, strict=True)
+        ]
         results: list[Any] = []
         if not progress:
-            for future in futures:
-                results.extend(future.result())
+            for future, start, chunk in zip(futures, starts, chunks, strict=True):
+                results.extend(_verified(future.result(), start, chunk.shape[0]))
             return results
         from rich.progress import Progress
 
         with Progress(transient=True) as bar:
             line = bar.add_task(label, total=samples.shape[0])
-            for future, chunk in zip(futures, chunks, strict=True):
-                results.extend(future.result())
+            for future, start, chunk in zip(futures, starts, chunks, strict=True):
+                results.extend(_verified(future.result(), start, chunk.shape[0]))
                 bar.advance(line, chunk.shape[0])
         return results
     finally:
         if owned:
             pool.shutdown(cancel_futures=True)
+
+
+def _tagged(
+    task: Callable[[Any, np.ndarray], list[Any]], job: Any, start: int, chunk: np.ndarray
+) -> tuple[int, int, list[Any]]:
+    """``task(job, chunk)`` with the chunk's first row and row count, so that the caller can
+    tell which chunk a result belongs to."""
+    return start, chunk.shape[0], list(task(job, chunk))
+
+
+def _verified(result: Any, start: int, count: int) -> list[Any]:
+    """The rows of a :func:`_tagged` result for the chunk of ``count`` rows from ``start``;
+    InputError naming ``executor`` for a result that is another chunk's, or that has more or
+    fewer rows (an executor that drops, repeats or mixes up results)."""
+    expected = f"the {count} results of rows {start}..{start + count - 1}"
+    if not (isinstance(result, tuple) and len(result) == 3):
+        raise InputError("executor", expected, f"a task result {describe(result)}")
+    got_start, got_count, rows = result
+    if (got_start, got_count) != (start, count):
+        raise InputError(
+            "executor",
+            expected,
+            f"the result of rows {got_start}..{got_start + got_count - 1} in their place",
+        )
+    if not isinstance(rows, list) or len(rows) != count:
+        got = len(rows) if isinstance(rows, list) else describe(rows)
+        raise InputError("executor", expected, f"{got} results")
+    return rows
 
 
 def resolve_executor(executor: Any) -> tuple[Any, bool]:
