@@ -120,9 +120,11 @@ def _study(executor: object, controller: object, samples: int = 8) -> object:
 def test_a_controller_error_crosses_a_process_pool_as_that_error() -> None:
     with pytest.raises(SimulationError) as serial:
         _study("serial", _Refuses(), samples=2)
-    with concurrent.futures.ProcessPoolExecutor(1) as pool:
-        with pytest.raises(SimulationError) as pooled:
-            _study(pool, _Refuses(), samples=2)
+    with (
+        concurrent.futures.ProcessPoolExecutor(1) as pool,
+        pytest.raises(SimulationError) as pooled,
+    ):
+        _study(pool, _Refuses(), samples=2)
     assert str(pooled.value) == str(serial.value) and pooled.value.kind == "raised"
     assert "the controller raised InputError: tau: expected a real effort" in str(pooled.value)
     assert pooled.value.trajectory.t[-1] == serial.value.trajectory.t[-1]
