@@ -10,6 +10,11 @@ trajectories, the symbolic code cache) goes through this module:
   target. So no existing file is opened for writing, let alone truncated (a hard link to the old
   file keeps the old content), and a reader sees the old file or the whole new one. On an error
   the temporary file is removed and the destination is left as it was.
+* the destination must be absent, a regular file or a symbolic link (``lstat``, checked before
+  the temporary file is made and again just before the rename): a device (``/dev/full``,
+  ``/dev/null``), a named pipe, a socket or a folder in its place is refused (``EEXIST``;
+  ``EISDIR`` for a folder), so that writing as root never replaces one of them by a file. A
+  symbolic link is replaced by the file (the link itself, never its target, as above).
 * :func:`make_folder` creates a folder pinarm writes into and refuses a symbolic link (or a
   file) in its place: what pinarm writes lands where its name says.
 
@@ -65,11 +70,13 @@ def writer(
         dir_fd: an open descriptor of the destination's folder (default: its parent folder).
 
     Raises:
-        OSError: the folder cannot be opened or written, or the destination is a folder.
+        OSError: the folder cannot be opened or written, or the destination is something other
+            than a regular file or a symbolic link (a device, a named pipe, a folder...).
     """
     path = Path(path)
     folder = os.open(path.parent, _FOLDER) if dir_fd is None else os.dup(dir_fd)
     try:
+        _replaceable(path, folder)
         for _ in range(100):
             temporary = f".{path.name[:64]}.{secrets.token_hex(6)}.tmp"
             try:
@@ -82,6 +89,7 @@ def writer(
         try:
             with os.fdopen(fd, "wb") as fh:
                 yield fh
+            _replaceable(path, folder)
             os.replace(temporary, path.name, src_dir_fd=folder, dst_dir_fd=folder)
         except BaseException:
             with suppress(FileNotFoundError):
@@ -89,6 +97,28 @@ def writer(
             raise
     finally:
         os.close(folder)
+
+
+def _replaceable(path: Path, folder: int) -> None:
+    """Refuse (OSError EEXIST) a destination that exists and is neither a regular file nor a
+    symbolic link (``lstat``, relative to the open ``folder``)."""
+    try:
+        mode = os.lstat(path.name, dir_fd=folder).st_mode
+    except FileNotFoundError:
+        return
+    if not (stat.S_ISREG(mode) or stat.S_ISLNK(mode)):
+        kind = _KINDS.get(stat.S_IFMT(mode), "not a regular file")
+        code = errno.EISDIR if stat.S_ISDIR(mode) else errno.EEXIST
+        raise OSError(code, f"{kind} is in place of the file to write: refused", str(path))
+
+
+_KINDS = {
+    stat.S_IFCHR: "a character device",
+    stat.S_IFBLK: "a block device",
+    stat.S_IFIFO: "a named pipe",
+    stat.S_IFSOCK: "a socket",
+    stat.S_IFDIR: "a folder",
+}
 
 
 def write_bytes(
