@@ -17,8 +17,9 @@ the websocket and the scene tree) with these changes:
   installed when those signals have their default action, which they then get back and
   are re-raised with).
 
-``python -m pinarm.viz.server --host HOST --owner PID`` is the server process itself; it prints
-``zmq_url=...`` and ``web_url=...`` and then nothing else.
+The server process runs :func:`main` (``--host HOST --owner PID``), started by :func:`command`
+in Python's isolated mode so that nothing is imported from the folder it is started in; it
+prints ``zmq_url=...`` and ``web_url=...`` and then nothing else.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from __future__ import annotations
 import argparse
 import atexit
 import functools
+import json
 import os
 import selectors
 import signal
@@ -117,16 +119,11 @@ def start(host: str = LOOPBACK, timeout: float = START_TIMEOUT) -> ViewerServer:
     if not isinstance(host, str) or not host.strip() or any(c.isspace() for c in host):
         raise InputError("host", "an address such as '127.0.0.1' or '0.0.0.0'", describe(host))
     _hook()
-    command = [sys.executable, "-u", "-m", "pinarm.viz.server", "--host", host]
-    env = dict(os.environ)  # the pinarm this process runs, also when it was put on sys.path
-    root = str(Path(__file__).resolve().parents[2])
-    env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH")) if p)
     process = subprocess.Popen(
-        [*command, "--owner", str(os.getpid())],
+        [*command(), "--host", host, "--owner", str(os.getpid())],
         stdin=subprocess.PIPE,  # its end of file tells the server that this process ended
         stdout=subprocess.PIPE,
         stderr=subprocess.DEVNULL,
-        env=env,
         bufsize=0,
     )
     _running.append(process)
@@ -136,6 +133,24 @@ def start(host: str = LOOPBACK, timeout: float = START_TIMEOUT) -> ViewerServer:
         stop(process)
         raise
     return ViewerServer(process, found["zmq_url"], found["web_url"])
+
+
+_BOOT = (
+    "import json, sys; sys.path[:0] = json.loads(sys.argv.pop(1)); "
+    "from pinarm.viz.server import main; sys.exit(main())"
+)
+
+
+def command() -> list[str]:
+    """The server's command line (without ``--host`` and ``--owner``): this Python in isolated
+    mode (``-I``: neither the current folder nor ``PYTHON*`` variables reach ``sys.path``, so a
+    module planted in the folder the user runs from is never imported), with the pinarm this
+    process runs first on the path and then the absolute folders of ``PYTHONPATH`` (relative
+    ones would name the current folder)."""
+    root = str(Path(__file__).resolve().parents[2])
+    extra = [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if os.path.isabs(p)]
+    paths = json.dumps(list(dict.fromkeys([root, *extra])))
+    return [sys.executable, "-I", "-u", "-c", _BOOT, paths]
 
 
 def _addresses(process: subprocess.Popen, timeout: float) -> dict[str, str]:
