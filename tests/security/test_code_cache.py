@@ -103,7 +103,9 @@ def test_file_raising_when_run_is_regenerated(cached, arm, tmp_path) -> None:
         first.source.replace("import math", "import math\nimport no_such_module_here"),
     ):
         first.path.write_bytes(_entry(first.key, source))
-        dyn = compile_dynamics(arm, cache_dir=folder)
+        with warnings.catch_warnings(record=True):  # a file that raises is reported (issue 23)
+            warnings.simplefilter("always")
+            dyn = compile_dynamics(arm, cache_dir=folder)
         assert not dyn.from_cache
         _right(dyn, arm)
 
