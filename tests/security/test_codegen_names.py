@@ -8,6 +8,7 @@ from __future__ import annotations
 import dataclasses
 import warnings
 from pathlib import Path
+from xml.sax.saxutils import quoteattr
 
 import numpy as np
 import pinocchio as pin
@@ -75,14 +76,16 @@ def test_the_issues_urdf_does_not_run_its_name(tmp_path) -> None:
     marker = tmp_path / "marker"
     run = _payload(marker)
     text = (ROBOTS / "planar_2r.urdf").read_text()
-    text = text.replace('<robot name="planar_2r">', f'<robot name=\'arm""" if {run} else """\'>')
-    text = text.replace('joint name="joint1"', f'joint name=\'j1""" if {run} else """\'')
+    name = quoteattr(f'arm""" if {run} else """')
+    text = text.replace('<robot name="planar_2r">', f"<robot name={name}>")
+    text = text.replace('joint name="joint1"', f"joint name={quoteattr('j1' + chr(10) + run)}")
     (tmp_path / "evil.urdf").write_text(text)
     try:
         robot = pinarm.load(tmp_path / "evil.urdf")
     except URDFError:  # a loader that refuses such names keeps them from codegen too
         assert not marker.exists()
         return
+    assert robot.name.startswith('arm"""')
     dyn = compile_dynamics(robot, cache_dir=tmp_path / "cache")
     again = compile_dynamics(robot, cache_dir=tmp_path / "cache")
     assert not marker.exists(), "the URDF's name ran as code"
