@@ -338,6 +338,20 @@ def _positive_int(text: str) -> int:
     return value
 
 
+MAX_STATES = 100_000
+"""Most random states of ``pinarm check --states`` (about 1 ms each for a 7-joint arm: 100 s)."""
+
+
+def _state_count(text: str) -> int:
+    value = _positive_int(text)
+    if value > MAX_STATES:
+        raise argparse.ArgumentTypeError(
+            f"expected at most {MAX_STATES} states (about {value * 1e-3:.3g} s at 1 ms a state), "
+            f"got {value}"
+        )
+    return value
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="pinarm",
@@ -367,7 +381,10 @@ def _parser() -> argparse.ArgumentParser:
     )
     check.add_argument("target", metavar="FILE.urdf|NAME")
     check.add_argument(
-        "--states", type=_positive_int, default=100, help="random states for the certificate"
+        "--states",
+        type=_state_count,
+        default=100,
+        help=f"random states for the certificate (at most {MAX_STATES})",
     )
     check.add_argument("--seed", type=int, default=0, help="seed of the random states")
     check.add_argument("--json", action="store_true", help="print JSON instead of tables")

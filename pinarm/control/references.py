@@ -21,8 +21,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import make_interp_spline
 
-from pinarm.errors import InputError
+from pinarm.errors import InputError, ResourceLimitError
 from pinarm.validation import array, describe, frozen, matrix, scalar, vector
+
+WAYPOINT_MEMORY = 2**30
+"""Memory budget of a :class:`Waypoints` spline [bytes] (1 GiB; ``Waypoints(max_memory=)``)."""
+_BYTES_PER_VALUE = 256
+"""Peak memory of the spline per waypoint coordinate [bytes] (measured: 250–255 B for 10⁵ and
+4·10⁵ waypoints of 7 joints)."""
 
 Triple = tuple[np.ndarray, np.ndarray, np.ndarray]
 
@@ -346,10 +352,13 @@ class Waypoints(Reference):
         times: waypoint times [s], shape (m,), m >= 2, strictly increasing.
         positions: waypoints [rad, m], shape (m, n).
         kind: ``"quintic"`` or ``"cubic"``.
+        max_memory: memory budget of the spline [bytes] (about 256 bytes per waypoint
+            coordinate): more waypoints are refused before the spline is built.
 
     Raises:
         InputError: times not strictly increasing, fewer than two waypoints, shapes that do not
-            match, NaN or inf, an unknown kind.
+            match, NaN or inf, an unknown kind, times so close that the spline is not finite.
+        ResourceLimitError: more waypoints than fit in ``max_memory``.
     """
 
     KINDS = ("quintic", "cubic")
@@ -359,9 +368,11 @@ class Waypoints(Reference):
         times: ArrayLike,
         positions: ArrayLike,
         kind: str = "quintic",
+        max_memory: float = WAYPOINT_MEMORY,
     ) -> None:
         if kind not in self.KINDS:
             raise InputError("kind", "'quintic' or 'cubic'", describe(kind))
+        _fits_in_memory(positions, max_memory)
         t = array(times, 1, "times")
         if t.shape[0] < 2:
             raise InputError("times", "at least two waypoint times", describe(times))
@@ -386,13 +397,26 @@ class Waypoints(Reference):
         self.times = frozen(t)
         self.positions = frozen(p)
         self.nq = self.nv = p.shape[1]
-        spline = _end_at_rest_spline(t, p, 5 if kind == "quintic" else 3)
+        try:
+            spline = _end_at_rest_spline(t, p, 5 if kind == "quintic" else 3)
+            knots = np.unique(spline.t)
+            middles = (knots[:-1] + knots[1:]) / 2
+            with np.errstate(all="ignore"):
+                coefficients = _power_basis(spline, middles)
+            finite = bool(np.isfinite(coefficients).all())
+        except (ValueError, np.linalg.LinAlgError):
+            finite = False
+        if not finite:
+            i = int(np.argmin(steps))
+            raise InputError(
+                "times",
+                "waypoint times far enough apart for a finite spline",
+                f"times[{i + 1}] − times[{i}] = {steps[i]:.3g} s",
+            )
         self._spline = spline
-        knots = np.unique(spline.t)
         self._breaks = knots[1:-1].tolist()  # interval i: knots[i] <= t < knots[i + 1]
-        middles = (knots[:-1] + knots[1:]) / 2
         self._middles = middles.tolist()
-        self._coefficients = _power_basis(spline, middles)
+        self._coefficients = coefficients
         self._degree = spline.k
         zero = frozen(np.zeros(self.nv))
         self._before = (self.positions[0], zero, zero)
@@ -417,6 +441,24 @@ class Waypoints(Reference):
         out = np.dot(powers, self._coefficients[i])
         n = self.nq
         return out[:n], out[n : 2 * n], out[2 * n :]
+
+
+def _fits_in_memory(positions: ArrayLike, max_memory: float) -> None:
+    """ResourceLimitError when the spline through ``positions`` (m, n) would need more than
+    ``max_memory`` bytes (about :data:`_BYTES_PER_VALUE` per coordinate), before any check
+    or copy of the m × n values."""
+    max_memory = scalar(max_memory, "max_memory", positive=True)
+    shape = np.shape(positions)
+    estimate = float(np.prod(shape)) * _BYTES_PER_VALUE
+    if estimate > max_memory:
+        m, n = (*shape, 1)[:2] if len(shape) < 2 else shape[:2]
+        raise ResourceLimitError(
+            "waypoints",
+            f"{m} waypoints of {n} coordinates need about {estimate / 2**20:.4g} MiB for "
+            "their spline",
+            estimate,
+            f"max_memory = {max_memory / 2**20:.4g} MiB (Waypoints(max_memory=...))",
+        )
 
 
 def _end_at_rest_spline(t: np.ndarray, p: np.ndarray, k: int) -> Any:

@@ -16,18 +16,21 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from pinarm.errors import InputError
+from pinarm.errors import InputError, ResourceLimitError
 from pinarm.files import writer
 from pinarm.robot import Robot
 from pinarm.sim.integrators import MAX_MEMORY
 from pinarm.sim.limits import LimitViolation, plant_limits
-from pinarm.validation import array, describe, frozen
+from pinarm.validation import array, describe, frozen, scalar
 
 FORMAT_VERSION = 1
 MAX_CSV_BYTES = 2**28
 """Largest CSV file :meth:`Trajectory.read_csv` reads by default [bytes] (256 MiB)."""
 MAX_ROWS = 10_000_000
 """Most samples :meth:`Trajectory.read_csv` reads by default."""
+CSV_COPIES = 6
+"""Bytes per CSV value in memory over 8: the parsed rows, their array and the trajectory's
+samples, differences and efforts (the factor of :meth:`Trajectory.read_csv`'s estimate)."""
 _ARRAYS = ("t", "q", "v", "a", "tau", "tip", "energy")
 _LAZY: Any = object()  # tip or energy not given: computed from the robot when first read
 
@@ -319,11 +322,19 @@ class Trajectory:
                     )
         if (v is None or a is None) and n < 2:
             raise InputError("t", "at least 2 samples to difference", describe(t))
+        v_names = _names(robot, nq, nv, None)[1]
         if v is None:
-            v = _derivative(t, q, robot.model if robot is not None and nq != nv else None)
+            with np.errstate(over="ignore", invalid="ignore"):  # refused just below
+                v = _derivative(t, q, robot.model if robot is not None and nq != nv else None)
+            _derived(v, "v", "q", t, v_names)
         else:
             v = _finite(v, 2, "v", n, nv)
-        a = _derivative(t, v, None) if a is None else _finite(a, 2, "a", n, nv)
+        if a is None:
+            with np.errstate(over="ignore", invalid="ignore"):
+                a = _derivative(t, v, None)
+            _derived(a, "a", "v", t, v_names)
+        else:
+            a = _finite(a, 2, "a", n, nv)
         if tau is not None:
             tau = _finite(tau, 2, "tau", n, robot.nu if robot is not None else None)
         elif robot is not None:
@@ -443,6 +454,7 @@ class Trajectory:
         robot: Robot | None = None,
         max_bytes: int = MAX_CSV_BYTES,
         max_rows: int = MAX_ROWS,
+        max_memory: float = MAX_MEMORY,
     ) -> Trajectory:
         """Read samples from a CSV file with a header row naming every column.
 
@@ -457,11 +469,17 @@ class Trajectory:
             robot: the robot the samples belong to.
             max_bytes: largest file read [bytes]; larger ones are refused before reading.
             max_rows: most samples read.
+            max_memory: budget of the samples in memory [bytes] (default 1 GiB): the file's
+                size and its header and first row give an estimate (rows × columns × 8 bytes
+                × :data:`CSV_COPIES`) refused before the rows are read, and the rows read so far
+                are held to it too.
 
         Raises:
             InputError: naming ``path``: a missing, too large or malformed file (unknown or
-                repeated columns, a row of the wrong length, a value that is not a number),
-                or naming the column at fault.
+                repeated columns, a row of the wrong length, a value that is not a number, a
+                field longer than the csv module reads), or naming the column at fault
+                (``q`` for samples whose finite differences overflow).
+            ResourceLimitError: the samples would not fit in ``max_memory``.
         """
         path = Path(path)
         try:
@@ -474,12 +492,18 @@ class Trajectory:
                 f"a CSV file of at most max_bytes = {max_bytes} bytes",
                 f"{path} of {size} bytes",
             )
+        max_memory = scalar(max_memory, "max_memory", positive=True)
         try:
             with path.open(encoding="utf-8", newline="") as stream:
-                header = next(csv.reader(stream), None)
+                reader = csv.reader(stream)
+                header = next(reader, None)
                 if not header:
                     raise InputError("path", "a CSV file with a header row", f"{path}: empty")
-                rows = _rows(stream, len(header), max_rows, path)
+                rows = _rows(reader, size, len(header), max_rows, max_memory, path)
+        except csv.Error as exc:
+            raise InputError(
+                "path", "a well-formed CSV file", f"{path}, line {reader.line_num}: {exc}"
+            ) from None
         except (OSError, UnicodeDecodeError) as exc:
             raise InputError("path", "a readable UTF-8 CSV file", str(path), str(exc)) from None
         header = [name.strip() for name in header]
@@ -564,10 +588,21 @@ def _column_index(header: list[str], path: Path) -> dict[str, int]:
     return index
 
 
-def _rows(stream: Any, width: int, max_rows: int, path: Path) -> NDArray[np.float64]:
-    """The numeric rows after the header, shape (N, width); InputError for a malformed row."""
-    values: list[list[float]] = []
-    for line_number, row in enumerate(csv.reader(stream), start=2):
+def _rows(
+    reader: Any,
+    size: int,
+    width: int,
+    max_rows: int,
+    max_memory: float,
+    path: Path,
+) -> NDArray[np.float64]:
+    """The numeric rows after the header, shape (N, width); InputError for a malformed row,
+    ResourceLimitError when the rows would not fit in ``max_memory`` (estimated from the file's
+    size and the first row's length before the others are read, then counted as they are)."""
+    values: list[NDArray[np.float64]] = []
+    per_row = 8.0 * width * CSV_COPIES
+    for row in reader:
+        line_number = reader.line_num
         if not row:
             continue
         if len(values) >= max_rows:
@@ -578,8 +613,13 @@ def _rows(stream: Any, width: int, max_rows: int, path: Path) -> NDArray[np.floa
                 f"rows of {width} values (as many as the header names)",
                 f"{path}, line {line_number}: {len(row)} values",
             )
+        if not values:  # the file's size over the first row's length: the number of rows
+            rows = size / (sum(map(len, row)) + len(row))
+            _fits(rows * per_row, max_memory, f"{path}: about {rows:.3g} rows of {width} columns")
+        elif len(values) * per_row > max_memory:
+            _fits(len(values) * per_row, max_memory, f"{path}: {len(values)}+ rows")
         try:
-            values.append([float(x) for x in row])
+            values.append(np.array([float(x) for x in row]))
         except ValueError:
             raise InputError(
                 "path", "numbers", f"{path}, line {line_number}: {','.join(row)[:80]!r}"
@@ -587,6 +627,16 @@ def _rows(stream: Any, width: int, max_rows: int, path: Path) -> NDArray[np.floa
     if not values:
         raise InputError("path", "at least one sample row", f"{path}: none")
     return np.array(values)
+
+
+def _fits(estimate: float, max_memory: float, detail: str) -> None:
+    if estimate > max_memory:
+        raise ResourceLimitError(
+            "CSV samples",
+            f"{detail} need about {estimate / 2**20:.4g} MiB",
+            estimate,
+            f"max_memory = {max_memory / 2**20:.4g} MiB (read_csv(max_memory=...))",
+        )
 
 
 def _finite(
@@ -606,6 +656,20 @@ def _finite(
             name, "finite values", f"{arr.ravel()[bad[0]]} at index {tuple(map(int, where))}"
         )
     return arr
+
+
+def _derived(x: np.ndarray, name: str, source: str, t: np.ndarray, names: tuple[str, ...]) -> None:
+    """InputError naming ``source`` when ``x``, its finite differences, has a value that is not
+    finite (samples such as ±1e308 overflow), naming the column ``{name}_<coordinate>`` and
+    the sample."""
+    bad = np.flatnonzero(~np.isfinite(x.ravel()))
+    if bad.size:
+        k, j = (int(i) for i in np.unravel_index(bad[0], x.shape))
+        raise InputError(
+            source,
+            f"samples whose finite differences {name} = d{source}/dt are finite",
+            f"{name}_{names[j]} = {x[k, j]} at sample {k} (t = {t[k]:g} s)",
+        )
 
 
 def _excerpt(x: np.ndarray) -> str:
