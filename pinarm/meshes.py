@@ -7,8 +7,16 @@ Every one of them is read only from below the URDF's folder or the package folde
 :func:`pinarm.load` (``package_dirs``; example-robot-data's share folder for its robots), after
 symbolic links are resolved. Anything else is refused (an error finding, a URDFError at load):
 absolute paths elsewhere, ``../`` escapes, and every URI scheme (``file://``, ``http(s)://``,
-``data:``...). A mesh file that does not exist, or a ``package://`` URI that resolves in none of
-the folders, is a warning: the dynamics do not need it, only playback does.
+``data:``...), and anything but a regular file (a named pipe, a device, a folder). A mesh file
+that does not exist, a ``package://`` URI that resolves in none of the folders, or a file larger
+than :data:`MAX_FILE_BYTES` is a warning: the dynamics do not need it, only playback does.
+
+Check what is used: playback never hands a path to a loader. It reads every mesh and texture
+itself with :func:`read` (the same checks again at the time of reading, on the file actually
+opened, size-capped) and gives meshcat only those bytes; a Collada file's images are the
+``<init_from>`` elements of its ``<library_images>`` (:func:`collada_images`), their text taken
+as written (the name the browser's loader looks up), the same names that ``pinarm check`` and
+:func:`pinarm.load` judged. Other tags (``<init_from_x>``) are never read.
 """
 
 from __future__ import annotations
@@ -16,6 +24,7 @@ from __future__ import annotations
 import functools
 import os
 import re
+import stat
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -23,11 +32,26 @@ from pathlib import Path
 
 import yourdfpy
 
-from pinarm.errors import InputError
+from pinarm.errors import InputError, ResourceLimitError, URDFError
 from pinarm.urdf import Finding
 from pinarm.validation import describe
 
+MAX_FILE_BYTES = 64 * 2**20
+"""Largest mesh, material or texture file pinarm reads [bytes] (64 MiB; example-robot-data's
+largest mesh has 29 MB)."""
+MAX_TOTAL_BYTES = 256 * 2**20
+"""Most bytes of mesh and texture files one playback scene reads and embeds [bytes] (256 MiB;
+the Panda's visual meshes have 11 MB)."""
+
 _PACKAGE = "package://"
+_READ = os.O_RDONLY | os.O_CLOEXEC | os.O_NONBLOCK | getattr(os, "O_NOFOLLOW", 0)
+_KINDS = {
+    stat.S_IFCHR: "a character device",
+    stat.S_IFBLK: "a block device",
+    stat.S_IFIFO: "a named pipe",
+    stat.S_IFSOCK: "a socket",
+    stat.S_IFDIR: "a folder",
+}
 _SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]+:")
 _MTL_MAPS = ("map_", "bump", "disp", "decal", "refl", "norm")
 
@@ -112,8 +136,16 @@ def _resolve(
                 f"{name!r} resolves to {resolved}, outside the robot's folders "
                 f"{_folders(allowed)}: refused",
             )
-        if resolved.is_file():
-            return resolved, "", ""
+        try:
+            info = resolved.stat()
+        except OSError:
+            continue
+        if not stat.S_ISREG(info.st_mode):
+            kind = _KINDS.get(stat.S_IFMT(info.st_mode), "not a regular file")
+            return None, "error", f"{name!r} resolves to {resolved}, {kind}: refused"
+        if info.st_size > MAX_FILE_BYTES:
+            return None, "warning", f"{name!r}: {_too_large(resolved, info.st_size)}"
+        return resolved, "", ""
     where = ", ".join(str(c) for c in candidates)
     if name.startswith(_PACKAGE):
         return None, "warning", f"{name!r} resolves in no package folder (looked for {where})"
@@ -124,35 +156,144 @@ def _folders(allowed: Sequence[Path]) -> str:
     return ", ".join(str(p) for p in allowed)
 
 
+def _too_large(path: Path, size: int) -> str:
+    return (
+        f"{path} has {size} bytes ({size / 2**20:.4g} MiB), more than the limit of "
+        f"{MAX_FILE_BYTES / 2**20:.4g} MiB per mesh or texture file (pinarm.meshes.MAX_FILE_BYTES)"
+    )
+
+
+def read(path: str | Path, allowed: Sequence[Path]) -> bytes:
+    """The content of the mesh, material or texture file ``path``, checked on the file opened.
+
+    The path is resolved (symbolic links followed) and must lie below one of the ``allowed``
+    folders; the file opened (without following a link planted since) must be a regular file
+    (not a named pipe, a device or a folder), still below those folders (the kernel's name of
+    the open file, where it gives one) and of at most :data:`MAX_FILE_BYTES`.
+
+    Raises:
+        URDFError: naming the file: outside the folders, not a regular file, unreadable.
+        ResourceLimitError: larger than :data:`MAX_FILE_BYTES` (the size and the limit in the
+            message).
+    """
+    resolved = Path(path).resolve()
+    if not _inside(resolved, allowed):
+        raise URDFError(str(path), f"resolves to {resolved}, outside {_folders(allowed)}: refused")
+    try:
+        fd = os.open(resolved, _READ)
+    except OSError as exc:
+        raise URDFError(str(path), f"cannot be read ({exc})") from None
+    with os.fdopen(fd, "rb") as fh:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            kind = _KINDS.get(stat.S_IFMT(info.st_mode), "not a regular file")
+            raise URDFError(str(path), f"{resolved} is {kind}: refused")
+        opened = _opened(fd)
+        if opened is not None and not _inside(opened, allowed):
+            raise URDFError(str(path), f"the file opened is {opened}, outside: refused")
+        if info.st_size > MAX_FILE_BYTES:
+            raise ResourceLimitError(
+                "bytes",
+                _too_large(resolved, info.st_size),
+                info.st_size,
+                f"{MAX_FILE_BYTES} bytes per file",
+            )
+        data = fh.read(MAX_FILE_BYTES + 1)
+    if len(data) > MAX_FILE_BYTES:  # it grew since fstat
+        raise ResourceLimitError(
+            "bytes", _too_large(resolved, len(data)), len(data), f"{MAX_FILE_BYTES} bytes per file"
+        )
+    return data
+
+
+def _opened(fd: int) -> Path | None:
+    """The path of the open file ``fd`` as the kernel names it (Linux), or None."""
+    try:
+        return Path(os.readlink(f"/proc/self/fd/{fd}"))
+    except OSError:
+        return None
+
+
+def collada_images(data: bytes) -> tuple[str, ...]:
+    """The image files a Collada document names: the text of every ``<init_from>`` inside
+    ``<library_images>`` (any namespace), as written (``textContent``, what three.js's loader
+    requests); elsewhere ``<init_from>`` names an image id. () for a document that does not
+    parse."""
+    try:
+        root = ET.fromstring(data)
+    except ET.ParseError:
+        return ()
+    return tuple(
+        "".join(element.itertext())
+        for library in root.iter()
+        if _local_tag(library) == "library_images"
+        for element in library.iter()
+        if _local_tag(element) == "init_from"
+    )
+
+
+@dataclass
+class Budget:
+    """The bytes of mesh and texture files one scene has read, held to ``limit``.
+
+    Attributes:
+        limit: the most bytes [bytes] (default :data:`MAX_TOTAL_BYTES`).
+        spent: the bytes read so far [bytes].
+    """
+
+    limit: int = MAX_TOTAL_BYTES
+    spent: int = 0
+
+    def read(self, path: str | Path, allowed: Sequence[Path]) -> bytes:
+        """:func:`read` of ``path``, counted; ResourceLimitError past the limit."""
+        data = read(path, allowed)
+        self.spent += len(data)
+        if self.spent > self.limit:
+            raise ResourceLimitError(
+                "bytes of mesh and texture files",
+                f"the scene's files reach {self.spent} bytes ({self.spent / 2**20:.4g} MiB) "
+                f"with {path}",
+                self.spent,
+                f"{self.limit} bytes ({self.limit / 2**20:.4g} MiB) per scene "
+                "(pinarm.meshes.MAX_TOTAL_BYTES)",
+            )
+        return data
+
+
+def images(
+    mesh: Path, data: bytes, allowed: Sequence[Path], budget: Budget
+) -> dict[str, tuple[Path, bytes]]:
+    """The images the Collada file ``mesh`` (its resolved path; ``data``, its content) names,
+    by name as written: each resolved against the mesh's folder, judged as :func:`references`
+    judges it and read with :func:`read` (URDFError naming the mesh for one that is refused or
+    missing)."""
+    out: dict[str, tuple[Path, bytes]] = {}
+    for name in collada_images(data):
+        if not name or name in out:
+            continue
+        found, _, problem = _resolve(name, mesh.parent, (), allowed)
+        if found is None:
+            raise URDFError(str(mesh), f"texture {problem}")
+        out[name] = found, budget.read(found, allowed)
+    return out
+
+
 @functools.lru_cache(maxsize=512)
 def _named(path: Path, stamp: tuple[int, int]) -> tuple[str, ...]:
     """The file names a mesh file references (``stamp``: its mtime and size, for the cache)."""
     suffix = path.suffix.lower()
     if suffix == ".dae":
-        try:
-            # The same parser as Pinocchio's meshcat loader, so that entities expand alike; the
-            # image files are the <init_from> of <library_images> (elsewhere it names an id).
-            tree = ET.parse(path)
-        except ET.ParseError:
-            return ()
-        return tuple(
-            (element.text or "").strip()
-            for library in tree.iter()
-            if _local_tag(library) == "library_images"
-            for element in library.iter()
-            if _local_tag(element) == "init_from"
-        )
+        return collada_images(read(path, [path.parent]))
     if suffix in (".obj", ".mtl"):
         names = []
-        with open(path, encoding="utf-8", errors="replace") as fh:
-            for line in fh:
-                words = line.split()
-                if not words:
-                    continue
-                if words[0] == "mtllib" and suffix == ".obj":
-                    names += words[1:]
-                elif suffix == ".mtl" and words[0].lower().startswith(_MTL_MAPS):
-                    names.append(words[-1])
+        for line in read(path, [path.parent]).decode("utf-8", errors="replace").splitlines():
+            words = line.split()
+            if not words:
+                continue
+            if words[0] == "mtllib" and suffix == ".obj":
+                names += words[1:]
+            elif suffix == ".mtl" and words[0].lower().startswith(_MTL_MAPS):
+                names.append(words[-1])
         return tuple(names)
     return ()
 

@@ -568,7 +568,8 @@ def build_scene(
     """Load the robot and the overlays into ``viewer`` and pose them at the first frame."""
     require_meshcat()
     import meshcat.geometry as mg
-    from pinocchio.visualize import MeshcatVisualizer
+
+    from pinarm.viz._meshfiles import visualizer as checked_visualizer
 
     poses = compute_poses(robot, q[frames.indices], None if tip is None else tip[frames.indices])
     extra = [poses.points]
@@ -599,7 +600,7 @@ def build_scene(
     viewer["/Cameras/default"].set_transform(np.eye(4))
     viewer["/Cameras/default/rotated/<object>"].set_property("position", [x, z, -y])
 
-    visualizer = MeshcatVisualizer(robot.model, None, robot.visual_model)
+    visualizer = checked_visualizer(robot, robot.visual_model)  # meshes read by pinarm
     visualizer.initViewer(viewer=viewer)
     visualizer.loadViewerModel(rootNodeName=ROBOT)
 
