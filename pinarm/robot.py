@@ -41,6 +41,7 @@ import difflib
 import functools
 import math
 import os
+import threading
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -118,6 +119,9 @@ class Robot:
     ) -> None:
         self.model = model
         self.data = model.createData()
+        # Held by the calls that leave state in self.data for a later step to read (forward
+        # kinematics, then a frame update): threads sharing this robot get their own answers.
+        self._kinematics = threading.Lock()
         self.info = info
         self.force_elements = force_elements
         self._fe = None if force_elements.empty else force_elements
@@ -590,15 +594,17 @@ class Robot:
         """Homogeneous transform of a frame (default: the tip) in the base, shape (4, 4) [m]."""
         q = self._q(q)
         fid = self._frame(frame)
-        pin.forwardKinematics(self.model, self.data, q)
-        return pin.updateFramePlacement(self.model, self.data, fid).homogeneous
+        with self._kinematics:
+            pin.forwardKinematics(self.model, self.data, q)
+            return pin.updateFramePlacement(self.model, self.data, fid).homogeneous
 
     def frame_position(self, q: ArrayLike, frame: str | None = None) -> NDArray[np.float64]:
         """Position of a frame's origin in the base [m], shape (3,)."""
         q = self._q(q)
         fid = self._frame(frame)
-        pin.forwardKinematics(self.model, self.data, q)
-        return np.array(pin.updateFramePlacement(self.model, self.data, fid).translation)
+        with self._kinematics:
+            pin.forwardKinematics(self.model, self.data, q)
+            return np.array(pin.updateFramePlacement(self.model, self.data, fid).translation)
 
     def _reference(self, reference: str) -> pin.ReferenceFrame:
         if reference not in _REFERENCES:
@@ -634,12 +640,13 @@ class Robot:
         v = vector(v, self._nv, "v")
         fid = self._frame(frame)
         rf = self._reference(reference)
-        pin.forwardKinematics(self.model, self.data, q, v, np.zeros(self._nv))
-        if rf == pin.ReferenceFrame.LOCAL_WORLD_ALIGNED:
-            motion = pin.getFrameClassicalAcceleration(self.model, self.data, fid, rf)
-        else:
-            motion = pin.getFrameAcceleration(self.model, self.data, fid, rf)
-        return np.array(motion.vector)
+        with self._kinematics:
+            pin.forwardKinematics(self.model, self.data, q, v, np.zeros(self._nv))
+            if rf == pin.ReferenceFrame.LOCAL_WORLD_ALIGNED:
+                motion = pin.getFrameClassicalAcceleration(self.model, self.data, fid, rf)
+            else:
+                motion = pin.getFrameAcceleration(self.model, self.data, fid, rf)
+            return np.array(motion.vector)
 
     def tip_position(self, q: ArrayLike) -> NDArray[np.float64]:
         """Position of the tip frame's origin in the base [m], shape (3,)."""
