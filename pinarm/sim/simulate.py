@@ -7,23 +7,24 @@ any callable ``controller(t, q, v) -> tau`` (:class:`pinarm.control.base.Control
 simulator knows nothing else about it.
 
 The inner loop calls Pinocchio directly on the plant's model and data (``pin.aba`` in its WORLD
-convention, as ``Robot.aba`` and ``abaInParallel``: simulate and simulate_batch agree bit for
-bit): inputs are checked once before it. A controller with an ``unchecked`` entry
+convention, as ``Robot.aba`` and ``abaInParallel``: simulate and simulate_batch agree bit for bit):
+inputs are checked once before it. A controller with an ``unchecked`` entry
 (:class:`pinarm.control.UncheckedController`, every joint-space controller of pinarm) is called
-through it, since the loop's states are float64, finite and of the right shapes by construction;
-any other callable gets read-only q and v and its output is tested for type and shape. Divergence
-is one range test of each acceleration (``math.hypot(*a.tolist()) <= MAGNITUDE``); under
-semi-implicit Euler with pinarm's own code only, it is deferred to one product per block of
-recorded samples, and a block that fails is run again with the per-evaluation test, so that the
-error is the same. Any exception the controller raises stops the run with a SimulationError
-chained to it. The URDF limits are checked after the run in one vectorised pass (or per step
-with ``limits="stop"``, :mod:`pinarm.sim.limits`), and the Trajectory computes its tip positions
-and energies only when they are first read.
+through it, since the loop's states are float64, finite and of the right shapes by construction; any
+other callable gets read-only copies of q and v (it cannot change the simulated state) and its
+output is tested for type, real dtype and shape. Divergence is one range test of each acceleration
+(``math.hypot(*a.tolist()) <= MAGNITUDE``); under semi-implicit Euler with pinarm's own code only,
+it is deferred to one product per block of recorded samples, and a block that fails is run again
+with the per-evaluation test, so that the error is the same. Any exception the controller raises
+stops the run with a SimulationError chained to it. The URDF limits are checked after the run in one
+vectorised pass (or per step with ``limits="stop"``, :mod:`pinarm.sim.limits`), and the Trajectory
+computes its tip positions and energies only when they are first read.
 """
 
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, NamedTuple
 
@@ -113,8 +114,20 @@ def _effort(tau: ArrayLike, nu: int, t: float, joints: tuple[str, ...]) -> NDArr
     if tau is None or isinstance(tau, str | bytes):
         raise InputError("controller", expected, f"{describe(tau)} at t = {t:g} s")
     try:
-        arr = np.asarray(tau, dtype=np.float64)
-    except (TypeError, ValueError):
+        given = np.asarray(tau)
+        real = given.dtype.kind in "iuf" or (
+            given.dtype.kind == "O"
+            and all(isinstance(x, numbers.Real) and not isinstance(x, bool) for x in given.flat)
+        )
+        if not real:  # complex, text, booleans: never coerced
+            received = describe(tau)  # an array's dtype is in it
+            if not isinstance(tau, np.ndarray):
+                received += f" of dtype {given.dtype}"
+            raise InputError("controller", f"real {expected}", f"{received} at t = {t:g} s")
+        arr = np.asarray(given, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        if isinstance(exc, InputError):
+            raise
         raise InputError("controller", expected, f"{describe(tau)} at t = {t:g} s") from None
     if arr.shape != (nu,):
         raise InputError("controller", expected, f"{describe(tau)} at t = {t:g} s")
@@ -143,7 +156,8 @@ def simulate(
         controller: ``controller(t, q, v) -> tau`` [N m, N], shape (nu,); None for zero torque.
             Called through its ``unchecked`` entry when it has one
             (:class:`pinarm.control.UncheckedController`); any other callable receives
-            read-only q and v.
+            read-only copies of q and v, and efforts that are not real numbers (complex, text)
+            are refused.
         q0: initial configuration [rad, m], shape (nq,).
         v0: initial velocity [rad/s, m/s], shape (nv,).
         t_final: duration [s], >= 0 (t_final = 0 gives the initial sample only).
@@ -332,7 +346,8 @@ def closed_loop(
     A controller with an ``unchecked`` entry (:class:`pinarm.control.UncheckedController`) is
     called through it: the states are float64, finite and of the right shapes by construction,
     and such a controller neither writes them nor returns anything but float64 efforts of shape
-    (nu,). Any other callable receives q and v made read-only and its output is checked. Any
+    (nu,). Any other callable (and the disturbance) receives read-only copies of q and v and its
+    output is checked. Any
     exception the controller (or the disturbance) raises, and a non-finite acceleration, stop
     the loop with a ``_DivergedError`` that :func:`simulate` turns into a SimulationError. The
     acceleration is Pinocchio's articulated-body algorithm in its WORLD convention (as
@@ -361,6 +376,7 @@ def closed_loop(
     zero.flags.writeable = False
     rest = np.zeros(nv)
     rest.flags.writeable = False
+    frombuffer = np.frombuffer  # read-only float64 arrays over immutable bytes
     law = getattr(control, "unchecked", None)
     guarded = not callable(law)
     if guarded:
@@ -397,9 +413,8 @@ def closed_loop(
         return zero, a
 
     def efforts(t: float, q: np.ndarray, v: np.ndarray) -> NDArray[np.float64]:
-        if guarded:
-            q.setflags(write=False)
-            v.setflags(write=False)
+        if guarded:  # copies over immutable bytes: setflags(write=True) is refused on them
+            q, v = frombuffer(q.tobytes()), frombuffer(v.tobytes())
         try:
             tau = law(t, q, v)  # type: ignore[misc]
         except Exception as exc:
@@ -419,10 +434,8 @@ def closed_loop(
         if fe is not None:
             force = force - fe(q, v)
         if disturbance is not None:
-            q.setflags(write=False)
-            v.setflags(write=False)
             try:
-                d = disturbance(t, q, v)
+                d = disturbance(t, frombuffer(q.tobytes()), frombuffer(v.tobytes()))
             except Exception as exc:
                 raise _DivergedError(t, q, v, tau, raised("disturbance", exc), "raised") from exc
             if type(d) is not np.ndarray or d.dtype is not FLOAT64 or d.shape != shape_v:
@@ -436,11 +449,11 @@ def closed_loop(
     def lean(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``general`` without saturation and disturbance, fully actuated (the common case),
         ``efforts`` inlined."""
-        if guarded:
-            q.setflags(write=False)
-            v.setflags(write=False)
         try:
-            tau = law(t, q, v)  # type: ignore[misc]
+            if guarded:
+                tau = law(t, frombuffer(q.tobytes()), frombuffer(v.tobytes()))  # type: ignore[misc]
+            else:
+                tau = law(t, q, v)  # type: ignore[misc]
         except Exception as exc:
             raise _DivergedError(t, q, v, None, raised("controller", exc), "raised") from exc
         if guarded and (
