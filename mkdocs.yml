@@ -47,6 +47,7 @@ nav:
       - QPs and constraints: guide/qp.md
       - Analysis: guide/analysis.md
       - Visualisation: guide/visualisation.md
+      - Security: guide/security.md
       - Benchmarks: guide/benchmarks.md
       - Benchmark results: benchmarks/RESULTS.md
   - Changelog: changelog.md
