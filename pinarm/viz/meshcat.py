@@ -3,7 +3,7 @@ self-contained HTML file (:func:`export_html`).
 
 The robot is drawn by Pinocchio's ``pinocchio.visualize.MeshcatVisualizer`` from
 ``robot.model`` and ``robot.visual_model`` (URDF visuals, example-robot-data meshes included),
-its mesh and texture files read and checked by pinarm itself (:mod:`pinarm.viz._meshfiles`),
+its mesh and texture files read and checked by pinarm itself (:func:`pinarm.meshes.read`),
 with :class:`~pinarm.viz.overlays.Overlays` that explain the motion: the desired tip path, a
 slot, a force arrow, the tip's trace. The view puts gravity downwards and faces a planar motion.
 
