@@ -404,9 +404,9 @@ def simulate_batch(
 
     def dynamics(t: float, Q: np.ndarray, V: np.ndarray, TAU: np.ndarray, A: np.ndarray) -> None:
         """The closed loop of every row at time t, written into TAU (N, nu) and A (N, nv)."""
-        Q, V = Q.view(), V.view()
-        Q.flags.writeable = False
-        V.flags.writeable = False
+        # copies over immutable bytes: a controller's setflags(write=True) cannot reach the state
+        Q = np.frombuffer(Q.tobytes()).reshape(Q.shape)
+        V = np.frombuffer(V.tobytes()).reshape(V.shape)
         out = law(t, Q, V, fail)
         if bounds is None:
             np.copyto(TAU, out)
@@ -660,8 +660,13 @@ def _batched(controller: Any, nu: int, N: int, joints: tuple[str, ...]) -> Law:
             if type(TAU) is not np.ndarray or TAU.dtype is not FLOAT64 or TAU.shape != shape:
                 received = f"{describe(TAU)} at t = {t:g} s"
                 try:
-                    TAU = np.asarray(TAU, dtype=np.float64)
-                except (TypeError, ValueError):
+                    given = np.asarray(TAU)
+                    if given.dtype.kind not in "iuf":  # complex, text: never coerced
+                        raise InputError("controller", f"real {expected}", received)
+                    TAU = np.asarray(given, dtype=np.float64)
+                except (TypeError, ValueError) as exc:
+                    if isinstance(exc, InputError):
+                        raise
                     raise InputError("controller", expected, received) from None
                 if TAU.shape != shape:
                     raise InputError("controller", expected, received)

@@ -9,7 +9,7 @@ import pytest
 from helpers import robot
 
 from pinarm.errors import InputError
-from pinarm.sim import simulate
+from pinarm.sim import simulate, simulate_batch
 
 
 def _writer(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -86,3 +86,39 @@ def test_real_efforts_of_other_types_are_accepted(effort) -> None:
 
     trajectory = simulate(robot("planar_2r"), controller, np.zeros(2), np.zeros(2), 0.02, 0.01)
     np.testing.assert_array_equal(trajectory.tau[0], [1.0, 0.0])
+
+
+class _BatchWriter:
+    """A batched controller that makes its arguments writable and moves every copy."""
+
+    def batch(self, t: float, Q: np.ndarray, V: np.ndarray) -> np.ndarray:
+        for x in (Q, V, Q.base, V.base):
+            try:
+                x.setflags(write=True)
+                x[...] = 100.0
+            except (ValueError, TypeError, AttributeError):
+                continue
+        return np.zeros((Q.shape[0], 2))
+
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return np.zeros(2)
+
+
+@pytest.mark.parametrize("controller", [_BatchWriter(), _writer], ids=["batched", "looped"])
+def test_simulate_batch_controllers_cannot_write_the_state(controller) -> None:
+    arm = robot("planar_2r")
+    Q0, V0 = np.zeros((3, 2)), np.zeros((3, 2))
+    passive = simulate_batch(arm, None, Q0, V0, 0.05, 0.01)
+    written = simulate_batch(arm, controller, Q0, V0, 0.05, 0.01)
+    np.testing.assert_array_equal(written.q, passive.q)
+
+
+def test_simulate_batch_refuses_complex_efforts() -> None:
+    class Complex:
+        def batch(self, t: float, Q: np.ndarray, V: np.ndarray) -> np.ndarray:
+            return np.zeros((Q.shape[0], 2), dtype=complex)
+
+    with pytest.raises(InputError, match="real efforts of shape"):
+        simulate_batch(
+            robot("planar_2r"), Complex(), np.zeros((3, 2)), np.zeros((3, 2)), 0.02, 0.01
+        )
