@@ -249,10 +249,8 @@ def simulate_constrained(
     first: list[np.ndarray] = []
 
     def dynamics(t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        q.setflags(write=False)
-        v.setflags(write=False)
-        try:
-            tau = control(t, q, v)
+        try:  # copies over immutable bytes: setflags(write=True) cannot reach the state
+            tau = control(t, np.frombuffer(q.tobytes()), np.frombuffer(v.tobytes()))
         except Exception as exc:
             raise _StopError(t, q, v, raised("controller", exc)) from exc
         if type(tau) is not np.ndarray or tau.dtype is not FLOAT64 or tau.shape != (nu,):

@@ -122,3 +122,14 @@ def test_simulate_batch_refuses_complex_efforts() -> None:
         simulate_batch(
             robot("planar_2r"), Complex(), np.zeros((3, 2)), np.zeros((3, 2)), 0.02, 0.01
         )
+
+
+def test_a_constrained_simulation_controller_cannot_write_the_state() -> None:
+    from helpers import slot, slot_arm
+
+    from pinarm.sim.constrained import simulate_constrained
+
+    q0, v0 = slot().state(0.1, 0.8)
+    passive = simulate_constrained(slot_arm(), None, slot(), q0, v0, 0.05, 1e-2)
+    written = simulate_constrained(slot_arm(), _writer, slot(), q0, v0, 0.05, 1e-2)
+    np.testing.assert_array_equal(written.trajectory.q, passive.trajectory.q)
