@@ -77,7 +77,9 @@ def test_export_html_refuses_a_special_file(special: Path) -> None:
     assert "refused" in str(caught.value)
 
 
+@pytest.mark.slow  # the pendubot example runs first (about 10-20 s here)
 def test_play_html_refuses_a_named_pipe(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """The issue's reproduction, with a named pipe in place of /dev/full."""
     pipe = _fifo(tmp_path / "page.html")
     assert cli.main(["play", "pendubot", "--html", str(pipe)]) == 2
     assert "a named pipe is in place of the file to write" in capsys.readouterr().err
