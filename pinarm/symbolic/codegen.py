@@ -86,8 +86,9 @@ from pinarm.robot import Robot
 from pinarm.symbolic.derivation import Derivation
 from pinarm.symbolic.derive import DEFAULT_MAX_JOINTS, derive, model_digest
 
-FORMAT = 1
-"""Version of the generated code; part of the cache key."""
+FORMAT = 2
+"""Version of the generated code; part of the cache key (2: names only as data, so that no entry
+written by an earlier pinarm from a hostile name is served)."""
 
 _FUNCTIONS = ("M", "C", "g", "tau", "M_batch", "C_batch", "g_batch", "tau_batch")
 _READ = os.O_RDONLY | os.O_CLOEXEC | os.O_NONBLOCK | getattr(os, "O_NOFOLLOW", 0)
