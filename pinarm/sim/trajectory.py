@@ -28,9 +28,10 @@ MAX_CSV_BYTES = 2**28
 """Largest CSV file :meth:`Trajectory.read_csv` reads by default [bytes] (256 MiB)."""
 MAX_ROWS = 10_000_000
 """Most samples :meth:`Trajectory.read_csv` reads by default."""
-CSV_COPIES = 6
-"""Bytes per CSV value in memory over 8: the parsed rows, their array and the trajectory's
-samples, differences and efforts (the factor of :meth:`Trajectory.read_csv`'s estimate)."""
+CSV_COPIES = 9
+"""Peak bytes per CSV value over 8 (the factor of :meth:`Trajectory.read_csv`'s estimate): the
+parsed rows, their array and the trajectory's samples, differences and efforts (measured 8.1 for
+a file of 50 000 rows of t and 32 positions)."""
 _ARRAYS = ("t", "q", "v", "a", "tau", "tip", "energy")
 _LAZY: Any = object()  # tip or energy not given: computed from the robot when first read
 

@@ -12,7 +12,7 @@ from pinarm import cli
 from pinarm.control.references import Waypoints
 from pinarm.errors import InputError, ResourceLimitError
 from pinarm.sim import Trajectory
-from pinarm.sim.trajectory import MAX_CSV_BYTES
+from pinarm.sim.trajectory import CSV_COPIES, MAX_CSV_BYTES
 
 MiB = 2**20
 
@@ -43,7 +43,7 @@ def test_rows_read_are_held_to_the_budget(tmp_path: Path) -> None:
     short_rows = "".join(f"{k},1,2,3,4,5,6,7,8,9\n" for k in range(1, 5001))
     path.write_text(_header(10) + long_row + "\n" + short_rows)
     with pytest.raises(ResourceLimitError, match=r"101\+ rows need about"):
-        Trajectory.read_csv(path, max_memory=100 * 10 * 8 * 6)
+        Trajectory.read_csv(path, max_memory=100 * 10 * 8 * CSV_COPIES)
     assert len(Trajectory.read_csv(path)) == 5001  # within the default budget
 
 
