@@ -49,8 +49,8 @@ nav:
       - Analysis: guide/analysis.md
       - Identification: guide/identification.md
       - Visualisation: guide/visualisation.md
-      - Benchmarks: guide/benchmarks.md
       - Security: guide/security.md
+      - Benchmarks: guide/benchmarks.md
       - Benchmark results: benchmarks/RESULTS.md
   - Changelog: changelog.md
   # "Worked examples" and "API reference" are appended by the hook.
