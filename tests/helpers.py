@@ -1,6 +1,6 @@
 """Helpers shared by the tests (tests/ is on sys.path): robot names, cached robots, seeded random
 states, a relative-error check, report rows, MLS §6.3's slot with its hybrid law, and the `pinarm`
-command in a subprocess."""
+command in a subprocess, the images a page shows."""
 
 from __future__ import annotations
 
@@ -11,9 +11,11 @@ import subprocess
 import sys
 import time
 from collections.abc import Callable
+from html.parser import HTMLParser
 from pathlib import Path
 from types import ModuleType
 from typing import TYPE_CHECKING
+from urllib.parse import unquote
 
 import numpy as np
 import pytest
@@ -183,3 +185,44 @@ def read_until(process: subprocess.Popen, pattern: str, timeout: float = 90.0) -
         if match:
             return match
     raise AssertionError("".join(lines))
+
+
+class _Images(HTMLParser):
+    def __init__(self) -> None:
+        super().__init__()
+        self.sources: list[str] = []
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        if tag == "img":
+            self.sources += [value for name, value in attrs if name == "src" and value]
+
+
+def shown_images(pages: list[Path]) -> set[Path]:
+    """The files the ``<img>`` elements of ``pages`` show, each ``src`` resolved against its
+    page's folder (AssertionError on a ``src`` that leaves the machine)."""
+    shown = set()
+    for page in pages:
+        parser = _Images()
+        parser.feed(page.read_text(encoding="utf-8"))
+        for source in parser.sources:
+            assert "://" not in source and not source.startswith("data:"), (page, source)
+            shown.add((page.parent / unquote(source.split("#")[0])).resolve())
+    return shown
+
+
+def assert_every_figure_shown(written: Path, pages: list[Path], shown: Path | None = None) -> None:
+    """Every PNG under ``written`` is an ``<img>`` of ``pages`` and every ``<img>`` of theirs is
+    one of those PNGs (compared by their paths relative to ``written``, and for the images to
+    ``shown``, default ``written``: where a site copied them), and no page says "not found"."""
+    shown = written if shown is None else shown
+    wrote = {path.relative_to(written).as_posix() for path in written.rglob("*.png")}
+    images = {
+        path.relative_to(shown.resolve()).as_posix()
+        for path in shown_images(pages)
+        if shown.resolve() in path.parents
+    }
+    assert wrote, f"no figure under {written}"
+    assert sorted(wrote - images) == [], "written but not shown"
+    assert sorted(images - wrote) == [], "shown but not written"
+    for page in pages:
+        assert "not found" not in page.read_text(encoding="utf-8"), page

@@ -93,7 +93,8 @@ class Report:
         source: document and section.
         rows: the quantities.
         checks: named boolean checks the example asserts about itself (two routes agree...).
-        figures: paths of figures written, if any.
+        figures: paths of figures written, if any (absolute, or relative to the example's
+            folder).
         motions: simulated motions to play and plot (:class:`Motion`), if any.
     """
 

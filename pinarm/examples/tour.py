@@ -87,7 +87,11 @@ def examples() -> dict[str, ModuleType]:
 
 
 def run_example(key: str, out: Path | None = None) -> Report:
-    """Run one example by key; figures (if any) go to ``out / key``."""
+    """Run one example by key; figures (if any) go to ``out / key``.
+
+    ``out`` is made absolute first: an example returns the paths of the figures it wrote, and a
+    relative path would later be read against another folder than the one it was written in.
+    """
     available = examples()
     if key not in available:
         raise UnknownNameError(
@@ -95,7 +99,7 @@ def run_example(key: str, out: Path | None = None) -> Report:
         )
     module = available[key]
     if out is not None and "out" in inspect.signature(module.run).parameters:
-        return module.run(out=_folder(out / key))
+        return module.run(out=_folder(Path(out).absolute() / key))
     return module.run()
 
 
@@ -307,6 +311,7 @@ def write_media(report: Report, out_dir: Path, playbacks: bool = True) -> Media:
     """Playbacks and figures of one example in ``out_dir / report.key`` (see the module doc)."""
     from pinarm.viz import export_html
 
+    out_dir = Path(out_dir).absolute()
     folder = _folder(out_dir / report.key)
     media = Media()
     for figure in report.figures:
@@ -409,7 +414,8 @@ def tour(
     console = console or Console()
     out_dir = None
     if out is not None:
-        out_dir = _folder(Path(out), probe=True)
+        # Absolute from here on, so that every path an example returns means one file.
+        out_dir = _folder(Path(out).absolute(), probe=True)
     keys = list(names) if names else list(examples())
     available = examples()
     for key in keys:

@@ -1,12 +1,15 @@
 """Fixtures of the site's tests: a small tour and the site built from it in strict mode.
 
 The site is built once per session by ``mkdocs build --strict`` in a subprocess, as `make docs`
-does, from a two-example tour (the notes' computed torque: a results table with errata; the
-tracking run: figures and a playback), so that it takes seconds, not the full tour's minute.
+does, from a three-example tour (the notes' computed torque: a results table with errata; the
+tracking run: standard figures and a playback; the PRR regressor: a figure of its own), so that
+it takes seconds, not the full tour's minute. The tour runs as `make tour` runs it: with a
+relative ``--out`` from the folder that holds it.
 """
 
 from __future__ import annotations
 
+import contextlib
 import io
 import os
 import subprocess
@@ -19,15 +22,16 @@ from rich.console import Console
 from pinarm.examples import tour
 
 ROOT = Path(__file__).resolve().parents[2]
-EXAMPLES = ("planar_2r_computed_torque", "planar_2r_tracking")
+EXAMPLES = ("planar_2r_computed_torque", "planar_2r_tracking", "prr_regressor")
 
 
 @pytest.fixture(scope="session")
 def tour_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("docs") / "tour"
+    base = tmp_path_factory.mktemp("docs")
     quiet = Console(file=io.StringIO())
-    assert tour.tour(list(EXAMPLES), out=out, console=quiet, progress=False) == 0
-    return out
+    with contextlib.chdir(base):
+        assert tour.tour(list(EXAMPLES), out="tour", console=quiet, progress=False) == 0
+    return base / "tour"
 
 
 def build(

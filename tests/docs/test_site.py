@@ -259,3 +259,11 @@ def test_docstring_roles_become_links(caplog: pytest.LogCaptureFixture) -> None:
     unresolved = [r.getMessage() for r in caplog.records if "refers to no" in r.getMessage()]
     assert len(unresolved) == 1
     assert unresolved[0].endswith("demo/a.py:4: :func:`nowhere` refers to no object")
+
+
+def test_example_pages_show_every_figure_of_the_tour(site: Path, tour_dir: Path) -> None:
+    from helpers import assert_every_figure_shown
+
+    pages = sorted((site / "examples").rglob("index.html"))
+    assert len(pages) == 1 + len(json.loads((tour_dir / "results.json").read_text()))
+    assert_every_figure_shown(tour_dir, pages, shown=site / "examples")

@@ -45,3 +45,21 @@ def test_unknown_example_and_unwritable_folder(tmp_path: Path) -> None:
     blocker.write_text("")
     with pytest.raises(InputError, match="out"):
         tour.tour([KEY], out=blocker / "sub")
+
+
+def test_relative_out_shows_every_figure_it_wrote(tmp_path: Path, monkeypatch) -> None:
+    # `make tour` runs `pinarm tour --out tour`: the examples' own figures (prr_regressor) and
+    # the standard ones of a motion (planar_2r_tracking) must all reach the page.
+    from helpers import assert_every_figure_shown
+
+    from pinarm.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["tour", "--out", "tourrel", "prr_regressor", "planar_2r_tracking"]) == 0
+    out = tmp_path / "tourrel"
+    assert_every_figure_shown(out, [out / "index.html"])
+    results = json.loads((out / "results.json").read_text())
+    assert results["prr_regressor"]["shown_figures"] == [
+        "prr_regressor/regressor_singular_values.png"
+    ]
+    assert all(not entry["notes"] for entry in results.values())
