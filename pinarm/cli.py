@@ -263,7 +263,7 @@ def _play(args: argparse.Namespace, console: Console) -> int:
     if args.file is not None:
         if args.motion is not None:
             raise InputError("--motion", "no --motion with --file", repr(args.motion))
-        robot = pinarm.load(args.example)
+        robot = pinarm.load(args.example, package_dirs=args.package_dir)
         trajectory = _motion_file(Path(args.file), robot)
         return show_motion(
             robot,
@@ -274,7 +274,10 @@ def _play(args: argparse.Namespace, console: Console) -> int:
             html=args.html,
             host=args.host,
             console=console,
+            meshes=not args.no_meshes,
         )
+    if args.package_dir is not None:
+        raise InputError("--package-dir", "--package-dir with --file ROBOT", repr(args.package_dir))
     return play_command(
         args.example,
         motion=args.motion,
@@ -283,6 +286,7 @@ def _play(args: argparse.Namespace, console: Console) -> int:
         html=args.html,
         host=args.host,
         console=console,
+        meshes=not args.no_meshes,
     )
 
 
@@ -400,6 +404,17 @@ def _parser() -> argparse.ArgumentParser:
         "--host",
         default="127.0.0.1",
         help="address the viewer listens on (default 127.0.0.1: this machine only)",
+    )
+    play.add_argument(
+        "--package-dir",
+        action="append",
+        metavar="DIR",
+        help=_PACKAGE_HELP + "; with --file",
+    )
+    play.add_argument(
+        "--no-meshes",
+        action="store_true",
+        help="draw the robot without its meshes (joints and links as lines)",
     )
     play.set_defaults(run=_play)
 

@@ -177,6 +177,21 @@ class CacheWarning(UserWarning):
     or cannot write: the work goes on without it."""
 
 
+class MeshWarning(UserWarning):
+    """A robot loaded whose visual meshes (or the files they reference) do not all resolve: the
+    dynamics do not need them, playback does (or draws the robot without meshes when asked).
+
+    Attributes:
+        uri: the first unresolved mesh URI or path, as the URDF writes it.
+        count: how many references do not resolve.
+    """
+
+    def __init__(self, message: str, uri: str = "", count: int = 0) -> None:
+        super().__init__(message)
+        self.uri = uri
+        self.count = count
+
+
 class LimitWarning(UserWarning):
     """A simulated motion exceeded a joint limit its URDF declares (position, velocity or
     effort); emitted once per kind of limit, naming each joint, when it first happened and the

@@ -16,6 +16,7 @@ from __future__ import annotations
 import functools
 import os
 import re
+import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -23,7 +24,7 @@ from pathlib import Path
 
 import yourdfpy
 
-from pinarm.errors import InputError
+from pinarm.errors import InputError, MeshWarning
 from pinarm.urdf import Finding
 from pinarm.validation import describe
 
@@ -224,3 +225,35 @@ def findings(
 ) -> list[Finding]:
     """The problems of :func:`references` as findings (errors and warnings)."""
     return [r.finding() for r in references(parsed, urdf, package_dirs) if r.severity]
+
+
+def unresolved(references: Iterable[Reference]) -> list[Reference]:
+    """The references that resolve to no file (the warnings of :func:`references`)."""
+    return [r for r in references if r.severity == "warning"]
+
+
+def advice(missing: Sequence[Reference]) -> str:
+    """One short message about unresolved references: the first, how many, and the fix."""
+    first = missing[0]
+    more = f" ({len(missing)} files in all)" if len(missing) > 1 else ""
+    text = f"link {first.link!r}: {first.problem}{more}. "
+    if first.name.startswith(_PACKAGE):
+        package, _, rest = first.name[len(_PACKAGE) :].partition("/")
+        text += (
+            f"Pass package_dirs=DIR (the command line: --package-dir DIR) where DIR holds the "
+            f"package folder, DIR/{package}/{rest}"
+        )
+    else:
+        text += "Put the file there, or correct the URDF's <mesh filename>"
+    return text + (
+        "; or draw the robot without meshes: export_html(..., meshes=False), "
+        "`pinarm play --no-meshes`."
+    )
+
+
+def warn_unresolved(references: Sequence[Reference], stacklevel: int = 3) -> None:
+    """Warn (:class:`~pinarm.errors.MeshWarning`) when some references resolve to no file."""
+    missing = unresolved(references)
+    if missing:
+        message = "the robot loads, but its playback needs the meshes: " + advice(missing)
+        warnings.warn(MeshWarning(message, missing[0].name, len(missing)), stacklevel=stacklevel)

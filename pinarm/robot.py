@@ -680,8 +680,13 @@ def _visual_geometry(info: RobotInfo) -> tuple[pin.GeometryModel, tuple[Path, ..
     parsed = urdf.read(info.urdf)
     references = meshes.references(parsed, info.urdf, info.package_dirs)
     # Missing meshes are warnings of `pinarm check`, but playback cannot do without them.
-    problems = [r.finding() for r in references if r.severity]
-    urdf.refuse(info.urdf, problems, "cannot load the visual geometry: ")
+    errors = [r.finding() for r in references if r.severity == "error"]
+    urdf.refuse(info.urdf, errors, "cannot load the visual geometry: ")
+    missing = meshes.unresolved(references)
+    if missing:
+        raise URDFError(
+            str(info.urdf), "cannot load the visual geometry: " + meshes.advice(missing)
+        )
     full = urdf.build_model(info.urdf)
     try:
         with urdf.quiet():
@@ -837,6 +842,10 @@ def load(
             values, an ``<inertial>`` that urdfdom would drop, a mesh outside the package).
         ResourceLimitError: more joint degrees of freedom than ``max_joints``.
         InputError: bad gravity, package folders, locked values or max_joints.
+
+    Warns:
+        MeshWarning: a visual mesh (or a file it references) resolves to no file; the warning
+            names the first and the folder layout ``package_dirs`` must have.
     """
     if isinstance(max_joints, bool) or not isinstance(max_joints, int | np.integer):
         raise InputError("max_joints", "an integer >= 1", describe(max_joints))
@@ -854,8 +863,10 @@ def load(
     extra_dirs = meshes.package_folders(package_dirs)
     dirs = extra_dirs + tuple(p for p in info.package_dirs if p not in extra_dirs)
     urdf.joint_count_guard(parsed, info.urdf, int(max_joints))
-    found = urdf.findings(parsed, info.urdf) + meshes.findings(parsed, info.urdf, dirs)
+    references = meshes.references(parsed, info.urdf, dirs)
+    found = urdf.findings(parsed, info.urdf) + [r.finding() for r in references if r.severity]
     urdf.refuse(info.urdf, [f for f in found if f.severity == "error"])
+    meshes.warn_unresolved(references)
     full = urdf.build_model(info.urdf)
     locked = dict(info.locked_joints)
     locked.update(_locked(full, locked_joints))

@@ -484,6 +484,7 @@ def play_command(
     wait: bool = True,
     host: str = "127.0.0.1",
     console: Console | None = None,
+    meshes: bool = True,
 ) -> int:
     """``pinarm play EXAMPLE``: run the example and play its motion in a live meshcat viewer.
 
@@ -495,6 +496,7 @@ def play_command(
         html: write a self-contained HTML playback there instead of starting a viewer.
         wait: keep the viewer running until Ctrl-C (the server stops with the process).
         host: the address the viewer listens on (``127.0.0.1``: this machine only).
+        meshes: False draws the robot without its meshes (joints and links as lines).
 
     Returns:
         0 (errors raise a PinarmError).
@@ -531,6 +533,7 @@ def play_command(
         host=host,
         console=console,
         note=others,
+        meshes=meshes,
     )
 
 
@@ -547,18 +550,22 @@ def show_motion(
     host: str = "127.0.0.1",
     console: Console | None = None,
     note: str | None = None,
+    meshes: bool = True,
 ) -> int:
     """Play ``trajectory`` in a live meshcat viewer (printing its URL, then waiting for
-    Ctrl-C when ``wait``), or with ``html`` write a self-contained HTML playback there; the
-    shared end of ``pinarm play EXAMPLE`` and ``pinarm play --file FILE ROBOT``. Returns 0."""
+    Ctrl-C when ``wait``), or with ``html`` write a self-contained HTML playback there (the
+    robot without its meshes when not ``meshes``); the shared end of ``pinarm play EXAMPLE``
+    and ``pinarm play --file FILE ROBOT``. Returns 0."""
     from pinarm.viz import export_html, play
 
     console = console or Console()
     if html is not None:
-        playback = export_html(robot, trajectory, html, overlays=overlays, title=title, speed=speed)
+        playback = export_html(
+            robot, trajectory, html, overlays=overlays, title=title, speed=speed, meshes=meshes
+        )
         console.print(escape(f"wrote {playback.path} ({playback.message})"))
         return 0
-    playback = play(robot, trajectory, speed=speed, overlays=overlays, host=host)
+    playback = play(robot, trajectory, speed=speed, overlays=overlays, host=host, meshes=meshes)
     console.print(escape(f"{title}: {playback.message}"))
     console.print(escape(f"meshcat viewer: {playback.url}"))
     if note:

@@ -241,11 +241,58 @@ def _local_corners(geometry_object: Any) -> np.ndarray:
     return corners * scale
 
 
-def compute_poses(robot: Robot, q: np.ndarray, tip: np.ndarray | None) -> Poses:
-    """Placements of the visual geometries at the configurations ``q`` (shape (K, nq))."""
+SKELETON_COLOR = np.array([0.25, 0.35, 0.55, 1.0])
+
+
+def skeleton(robot: Robot) -> pin.GeometryModel:
+    """The robot drawn without meshes: a sphere at each joint and at the tip frame, a thin
+    cylinder from each joint to its children's joints and to the tip (sizes from the arm's
+    extent at the neutral configuration)."""
+    import coal
+
     model = robot.model
     data = model.createData()
-    visual = robot.visual_model
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    origins = np.array([oMi.translation for oMi in data.oMi])
+    extent = float(np.linalg.norm(origins - origins[0], axis=1).max())
+    radius = max(0.004, 0.012 * extent)
+    # (name, parent joint, segment end in the parent joint's frame)
+    ends = [
+        (f"link_{model.names[c]}", int(model.parents[c]), model.jointPlacements[c].translation)
+        for c in range(1, model.njoints)
+        if model.parents[c] > 0
+    ]
+    if robot.tip is not None:
+        frame = model.frames[model.getFrameId(robot.tip)]
+        if frame.parentJoint > 0:
+            ends.append(("link_tip", int(frame.parentJoint), frame.placement.translation))
+    geometry = pin.GeometryModel()
+
+    def add(name: str, joint: int, placement: pin.SE3, shape: Any) -> None:
+        obj = pin.GeometryObject(name, joint, placement, shape)
+        obj.meshColor = SKELETON_COLOR
+        geometry.addGeometryObject(obj)
+
+    for j in range(1, model.njoints):
+        add(f"joint_{model.names[j]}", j, pin.SE3.Identity(), coal.Sphere(2.0 * radius))
+    for name, joint, end in ends:
+        length = float(np.linalg.norm(end))
+        if length < 1e-9:
+            continue
+        R = pin.Quaternion.FromTwoVectors(np.array([0.0, 0.0, 1.0]), end / length)
+        placement = pin.SE3(R.toRotationMatrix(), 0.5 * np.asarray(end))
+        add(name, joint, placement, coal.Cylinder(radius, length))
+    return geometry
+
+
+def compute_poses(
+    robot: Robot, q: np.ndarray, tip: np.ndarray | None, visual: pin.GeometryModel | None = None
+) -> Poses:
+    """Placements of the visual geometries (default ``robot.visual_model``) at the
+    configurations ``q`` (shape (K, nq))."""
+    model = robot.model
+    data = model.createData()
+    visual = robot.visual_model if visual is None else visual
     geometry_data = visual.createData()
     objects = list(visual.geometryObjects)
     corners = [_local_corners(g) for g in objects]
@@ -564,13 +611,18 @@ def build_scene(
     frames: Frames,
     overlays: Overlays,
     force: np.ndarray | None,
+    meshes: bool = True,
 ) -> Scene:
-    """Load the robot and the overlays into ``viewer`` and pose them at the first frame."""
+    """Load the robot and the overlays into ``viewer`` and pose them at the first frame; the
+    robot as its visual meshes, or with ``meshes=False`` as its :func:`skeleton`."""
     require_meshcat()
     import meshcat.geometry as mg
     from pinocchio.visualize import MeshcatVisualizer
 
-    poses = compute_poses(robot, q[frames.indices], None if tip is None else tip[frames.indices])
+    visual = robot.visual_model if meshes else skeleton(robot)
+    poses = compute_poses(
+        robot, q[frames.indices], None if tip is None else tip[frames.indices], visual
+    )
     extra = [poses.points]
     if overlays.desired_tip is not None:
         extra.append(overlays.desired_tip)
@@ -599,7 +651,7 @@ def build_scene(
     viewer["/Cameras/default"].set_transform(np.eye(4))
     viewer["/Cameras/default/rotated/<object>"].set_property("position", [x, z, -y])
 
-    visualizer = MeshcatVisualizer(robot.model, None, robot.visual_model)
+    visualizer = MeshcatVisualizer(robot.model, None, visual)
     visualizer.initViewer(viewer=viewer)
     visualizer.loadViewerModel(rootNodeName=ROBOT)
 

@@ -130,6 +130,12 @@ def _checked(
     return speed, fps, int(max_frames), checked, hold
 
 
+def _flag(value: Any, name: str) -> bool:
+    if not isinstance(value, bool | np.bool_):
+        raise InputError(name, "True or False", describe(value))
+    return bool(value)
+
+
 def _message(
     robot: Robot,
     trajectory: Trajectory,
@@ -177,6 +183,7 @@ def _playback(
     url: str | None = None,
     size: int = 0,
     viewer: Any = None,
+    meshes: bool = True,
 ) -> Playback:
     """The :class:`Playback` of a shown scene, logged as ``where: message`` (a warning when the
     frames were subsampled); ``size``: the HTML file's size [bytes]."""
@@ -195,7 +202,7 @@ def _playback(
         path=path,
         url=url,
         viewer=viewer,
-        embedded=robot.visual_files,
+        embedded=robot.visual_files if meshes else (),
     )
 
 
@@ -207,11 +214,12 @@ def _scene_for(
     fps: float,
     max_frames: int,
     overlays: Overlays,
+    meshes: bool = True,
 ) -> _scene.Scene:
     frames = _scene.select_frames(trajectory.t, speed, fps, max_frames)
     try:
         return _scene.build_scene(
-            viewer, robot, trajectory.q, trajectory.tip, frames, overlays, overlays.force
+            viewer, robot, trajectory.q, trajectory.tip, frames, overlays, overlays.force, meshes
         )
     except PinarmError:
         raise
@@ -231,6 +239,7 @@ def export_html(
     max_frames: int = FRAME_BUDGET,
     loop: bool = True,
     hold: float = 1.0,
+    meshes: bool = True,
 ) -> Playback:
     """Write one self-contained HTML file that plays the trajectory offline in a browser.
 
@@ -246,6 +255,9 @@ def export_html(
             trajectory is shown at a lower frame rate (the result says so).
         loop: repeat the animation forever (else play it once).
         hold: seconds of playback the final pose is held before the animation restarts [s].
+        meshes: False draws the robot without its meshes (spheres at the joints, thin
+            cylinders between them; nothing embedded): for a robot whose meshes do not
+            resolve.
 
     Returns:
         A :class:`Playback` with the path, the frames, the fps used and the file size.
@@ -259,11 +271,12 @@ def export_html(
     speed, fps, max_frames, checked, hold = _checked(
         robot, trajectory, speed, fps, max_frames, overlays, hold
     )
+    meshes = _flag(meshes, "meshes")
     path = Path(path)
     meshcat = _scene.require_meshcat()
     recorder = _scene.SceneRecorder()
     viewer = meshcat.Visualizer(window=recorder)
-    scene = _scene_for(viewer, robot, trajectory, speed, fps, max_frames, checked)
+    scene = _scene_for(viewer, robot, trajectory, speed, fps, max_frames, checked, meshes)
     _animate(viewer, scene, hold, loop)
     summary, budget = _message(robot, trajectory, scene.frames, speed, fps, max_frames)
     message = _joined(summary, budget)
@@ -277,7 +290,8 @@ def export_html(
         "fps": scene.frames.fps,
         "duration": float(scene.frames.times[-1]),
         "over_budget": scene.frames.over_budget,
-        "embedded": [str(p) for p in robot.visual_files],
+        "embedded": [str(p) for p in robot.visual_files] if meshes else [],
+        "meshes": meshes,
     }
     page = _scene.static_html(
         recorder.commands(),
@@ -294,7 +308,9 @@ def export_html(
     except OSError as exc:
         raise InputError("path", "a writable file path", str(path), str(exc)) from None
     size = path.stat().st_size
-    return _playback(robot, trajectory, scene, speed, message, path.name, path=path, size=size)
+    return _playback(
+        robot, trajectory, scene, speed, message, path.name, path=path, size=size, meshes=meshes
+    )
 
 
 def start_viewer(host: str = server.LOOPBACK) -> Any:
@@ -332,6 +348,7 @@ def play(
     loop: bool = True,
     hold: float = 1.0,
     host: str = server.LOOPBACK,
+    meshes: bool = True,
 ) -> Playback:
     """Play a trajectory in a live meshcat viewer.
 
@@ -351,6 +368,7 @@ def play(
         loop: repeat the animation (``"animation"`` mode).
         hold: seconds the final pose is held before the animation restarts [s].
         host: where the server started for ``viewer=None`` listens (:func:`start_viewer`).
+        meshes: False draws the robot without its meshes, as for :func:`export_html`.
 
     Returns:
         A :class:`Playback` whose ``url`` is the viewer's address and ``viewer`` the
@@ -361,11 +379,12 @@ def play(
     )
     if mode not in ("animation", "stream"):
         raise InputError("mode", "'animation' or 'stream'", describe(mode))
+    meshes = _flag(meshes, "meshes")
     if viewer is None:
         viewer = start_viewer(host)
     elif not hasattr(viewer, "window") or not callable(getattr(viewer, "set_object", None)):
         raise InputError("viewer", "a meshcat.Visualizer or None", describe(viewer))
-    scene = _scene_for(viewer, robot, trajectory, speed, fps, max_frames, checked)
+    scene = _scene_for(viewer, robot, trajectory, speed, fps, max_frames, checked, meshes)
     if mode == "animation":
         _animate(viewer, scene, hold, loop)
     else:
@@ -378,7 +397,9 @@ def play(
             scene.pose(k)
     message = _joined(*_message(robot, trajectory, scene.frames, speed, fps, max_frames))
     url = getattr(viewer.window, "web_url", None)
-    return _playback(robot, trajectory, scene, speed, message, "meshcat", url=url, viewer=viewer)
+    return _playback(
+        robot, trajectory, scene, speed, message, "meshcat", url=url, viewer=viewer, meshes=meshes
+    )
 
 
 # ------------------------------------------------------------------------------- checks
