@@ -41,7 +41,7 @@ from pinarm.analysis import (
     random_samples,
     region_of_attraction,
 )
-from pinarm.analysis.region_of_attraction import _Job, _run_batch
+from pinarm.analysis.region_of_attraction import AttractionJob, final_errors
 from pinarm.analysis.sweep import chunk_size
 
 NAME = "sweeps"
@@ -61,8 +61,8 @@ def _problem(states: int) -> dict[str, Any]:
     return {"robot": robot, "controller": controller, "x_eq": lin.x0, "samples": samples}
 
 
-def _empty_tasks(executor: Any, job: _Job, tasks: int) -> None:
-    futures = [executor.submit(_run_batch, job, np.empty((0, 4))) for _ in range(tasks)]
+def _empty_tasks(executor: Any, job: AttractionJob, tasks: int) -> None:
+    futures = [executor.submit(final_errors, job, np.empty((0, 4))) for _ in range(tasks)]
     for future in futures:
         future.result()
 
@@ -79,7 +79,7 @@ def run(bench: harness.Benchmark) -> None:
     p = _problem(states)
     settings = {"t_final": t_final, "dt": 5e-3, "wrap": [True, True]}
     tasks = -(-states // chunk_size(None, states))
-    job = _Job(
+    job = AttractionJob(
         p["robot"], p["controller"], p["x_eq"], np.ones(2, dtype=bool), t_final, 5e-3, "rk4"
     )
     started = time.perf_counter()

@@ -10,6 +10,8 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
+import subprocess
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -303,16 +305,22 @@ def _motion_file(path: Path, robot: pinarm.Robot) -> Trajectory:
 
 
 # ------------------------------------------------------------------------------ bench
-def _bench(args: argparse.Namespace, console: Console) -> int:
+def _benchmarks_folder() -> Path:
+    """The ``benchmarks/`` folder of the source checkout pinarm runs from; PinarmError when
+    pinarm is installed from a wheel (which carries no benchmarks)."""
     root = Path(pinarm.__file__).resolve().parent.parent
-    if not (root / "benchmarks" / "run.py").is_file():
+    folder = root / "benchmarks"
+    if not (folder / "run.py").is_file():
         raise PinarmError(
-            f"pinarm bench needs a source checkout: no benchmarks/run.py beside {root / 'pinarm'}"
+            "pinarm bench needs a source checkout of pinarm (an installed wheel carries no "
+            f"benchmarks): there is no benchmarks/run.py beside {root / 'pinarm'}; clone the "
+            "repository, `pip install -e .` there and run `pinarm bench` (or `make bench`)"
         )
-    if str(root) not in sys.path:
-        sys.path.insert(0, str(root))
-    from benchmarks.run import main as bench_main
+    return folder
 
+
+def _bench(args: argparse.Namespace, console: Console) -> int:
+    folder = _benchmarks_folder()
     argv = ["--quick"] if args.quick else []
     for name in args.only or []:
         argv += ["--only", name]
@@ -320,7 +328,11 @@ def _bench(args: argparse.Namespace, console: Console) -> int:
         argv += ["--out", str(args.out)]
     if args.update_results:
         argv.append("--update-results")
-    return bench_main(argv)
+    # The checkout's benchmarks package in a process of its own (-P: not a `benchmarks` folder
+    # of the current directory), so that this process's import path stays as it is.
+    path = os.pathsep.join(filter(None, [str(folder.parent), os.environ.get("PYTHONPATH")]))
+    command = [sys.executable, "-P", "-m", "benchmarks.run", *argv]
+    return subprocess.run(command, env={**os.environ, "PYTHONPATH": path}, check=False).returncode
 
 
 # ------------------------------------------------------------------------------ derive
@@ -421,7 +433,10 @@ def _parser() -> argparse.ArgumentParser:
     bench = sub.add_parser(
         "bench",
         help="time Pinocchio, pinarm, the closed forms and the peers; write the results and "
-        "RESULTS.md into --out DIR (default: a new folder here)",
+        "RESULTS.md into --out DIR (default: a new folder here); needs a source checkout "
+        "(not in an installed wheel)",
+        description="Run the benchmarks of a source checkout of pinarm (its benchmarks/ "
+        "folder; an installed wheel carries none).",
     )
     bench.add_argument("--quick", action="store_true", help="a short run (under a minute)")
     bench.add_argument("--only", action="append", metavar="NAME", help="run only this benchmark")

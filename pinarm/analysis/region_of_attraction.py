@@ -38,7 +38,20 @@ from pinarm.validation import describe, floats, scalar, vector
 
 
 @dataclass(frozen=True)
-class _Job:
+class AttractionJob:
+    """What every task of :func:`region_of_attraction` simulates (it pickles, for executors
+    that leave the process).
+
+    Attributes:
+        robot: the robot.
+        controller: the closed loop's law ``controller(t, q, v) -> tau``.
+        x_eq: the equilibrium state (q, v), shape (nq + nv,).
+        wrap: which of the first entries of the error are angles wrapped to [−π, π), shape (n,).
+        t_final: simulated time of each state [s].
+        dt: time step [s].
+        integrator: the integrator's name (``"rk4"``...).
+    """
+
     robot: Robot
     controller: Callable[[float, np.ndarray, np.ndarray], np.ndarray]
     x_eq: np.ndarray
@@ -48,7 +61,7 @@ class _Job:
     integrator: str
 
 
-def _error(job: _Job, x: np.ndarray) -> float:
+def _error(job: AttractionJob, x: np.ndarray) -> float:
     d = x - job.x_eq
     n = job.wrap.size
     if n:
@@ -56,7 +69,7 @@ def _error(job: _Job, x: np.ndarray) -> float:
     return float(np.max(np.abs(d)))
 
 
-def _run_one(job: _Job, robot: Robot, controller: Any, x0: np.ndarray) -> float:
+def _run_one(job: AttractionJob, robot: Robot, controller: Any, x0: np.ndarray) -> float:
     """One state with :func:`pinarm.sim.simulate`: its final error, inf if its motion diverged;
     a failure of the controller is raised (chained to the controller's exception)."""
     from pinarm.sim import simulate
@@ -74,11 +87,12 @@ def _run_one(job: _Job, robot: Robot, controller: Any, x0: np.ndarray) -> float:
     return _error(job, np.concatenate([traj.q[-1], traj.v[-1]]))
 
 
-def _run_batch(job: _Job, states: np.ndarray) -> list[float]:
-    """Final errors ‖x(t_final) − x̄‖∞ of a chunk (inf where the motion diverged), its states
-    stepped together by :func:`pinarm.sim.simulate_batch` on one thread (the executor gives the
-    parallelism), only the final state kept. A copy that the batch took out because its
-    controller raised is simulated alone, which raises that error with its cause."""
+def final_errors(job: AttractionJob, states: np.ndarray) -> list[float]:
+    """One task of :func:`region_of_attraction`: the final errors ‖x(t_final) − x̄‖∞ of the
+    states of a chunk, shape (n, nq + nv) (inf where the motion diverged), stepped together by
+    :func:`pinarm.sim.simulate_batch` on one thread (the executor gives the parallelism), only
+    the final state kept. A copy that the batch took out because its controller raised is
+    simulated alone, which raises that error with its cause."""
     from pinarm.sim import simulate_batch
 
     if states.shape[0] == 0:
@@ -250,9 +264,9 @@ def region_of_attraction(
     if w.size not in (0, robot.nq):
         raise InputError("wrap", f"a mask of length {robot.nq}", describe(wrap))
     sc = np.ones(n) if scale is None else np.array(vector(scale, n, "scale"))
-    job = _Job(robot, controller, x_eq, w, t_final, dt, integrator)
+    job = AttractionJob(robot, controller, x_eq, w, t_final, dt, integrator)
     errors = run_chunks(
-        _run_batch,
+        final_errors,
         job,
         states,
         travelling={"controller": controller},
