@@ -872,6 +872,12 @@ def load(
     locked.update(_locked(full, locked_joints))
     locked_pairs = tuple(locked.items())
     model, _ = _reduce(full, locked_pairs)
+    if locked_pairs and model.nq == 0:
+        raise InputError(
+            "locked_joints",
+            "at least one joint left free (a robot with nq = 0 has no dynamics)",
+            f"all {len(locked_pairs)} joints of {info.name} locked: {', '.join(locked)}",
+        )
     model.gravity.linear = np.array(
         info.gravity if gravity is None else vector(gravity, 3, "gravity")
     )

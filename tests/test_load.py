@@ -180,3 +180,16 @@ def test_a_robot_without_tip_says_how_to_name_one(tmp_path) -> None:
     bare = pinarm.load(pinarm.catalog.info("planar_2r").urdf)
     with pytest.raises(pinarm.MetadataError, match=r"tip=FRAME"):
         bare.tip_position([0.0, 0.0])
+
+
+def test_locking_every_joint_is_refused() -> None:
+    with pytest.raises(InputError, match="locked_joints") as info:
+        pinarm.load("planar_2r", locked_joints=["joint1", "joint2"])
+    assert "all 2 joints of planar_2r locked: joint1, joint2" in str(info.value)
+    assert pinarm.load("panda", locked_joints=list(FINGERS)).nq == 7
+
+
+def test_masses_print_as_numbers() -> None:
+    masses = robot("panda_arm").masses
+    assert masses.dtype == np.float64 and masses.shape == (7,)
+    assert "np.float64" not in repr(masses) and "np.float64" not in str(masses.tolist())

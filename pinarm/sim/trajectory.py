@@ -36,6 +36,18 @@ def _lazy() -> Any:
     return _LAZY
 
 
+_ROBOT = "robot"  # the .npz member naming the robot (UTF-8 bytes)
+
+
+def _robot_source(robot: Robot) -> str:
+    """What :func:`pinarm.load` takes to load ``robot`` again: its catalog name, or its URDF."""
+    from pinarm import catalog
+
+    if robot.name in catalog.robot_names() and catalog.info(robot.name).urdf == robot.info.urdf:
+        return robot.name
+    return str(Path(robot.info.urdf).resolve())
+
+
 def save_npz(path: str | os.PathLike[str], arrays: dict[str, np.ndarray]) -> Path:
     """Write ``arrays`` to a ``.npz`` file (the suffix is added if missing); the path written.
 
@@ -347,7 +359,26 @@ class Trajectory:
         for name in ("tip", "energy"):
             if arrays[name] is None:
                 del arrays[name]
+        if self.robot is not None:  # UTF-8 bytes: the reader accepts numeric arrays only
+            named = np.frombuffer(_robot_source(self.robot).encode("utf-8"), dtype=np.uint8)
+            arrays[_ROBOT] = named
         return save_npz(path, {"format_version": np.array(FORMAT_VERSION), **arrays})
+
+    @staticmethod
+    def saved_robot(path: str | os.PathLike[str], max_bytes: float = MAX_MEMORY) -> str | None:
+        """The robot a ``.npz`` file written by :meth:`save` belongs to: its catalog name, or
+        the path of its URDF (None when it was saved without a robot). The file does not
+        re-attach it by itself (a file from elsewhere loads no URDF); do it with
+        ``Trajectory.load(path, robot=pinarm.load(Trajectory.saved_robot(path)))``."""
+        named = read_npz(path, max_bytes).get(_ROBOT)
+        if named is None:
+            return None
+        try:
+            return bytes(np.asarray(named, dtype=np.uint8)).decode("utf-8")
+        except (UnicodeDecodeError, ValueError, TypeError):
+            raise InputError(
+                "path", "a robot name in UTF-8", f"{path}: member {_ROBOT!r} is not one"
+            ) from None
 
     @classmethod
     def load(
@@ -361,7 +392,9 @@ class Trajectory:
         Args:
             path: the ``.npz`` file.
             robot: the robot it belongs to (gives the limit violations; the tip and energy
-                are the file's when it has them, else computed from the robot).
+                are the file's when it has them, else computed from the robot). The file names
+                the robot it was saved with (:meth:`saved_robot`) but is not attached to it
+                unless given: ``Trajectory.load(path, robot=pinarm.load("panda_arm"))``.
             max_bytes: budget of the inflated arrays [bytes]; a file declaring more is refused
                 before it is decompressed (:func:`read_npz`).
         """

@@ -15,7 +15,6 @@ without starting a server.
 
 from __future__ import annotations
 
-import base64
 import html
 import itertools
 import json
@@ -30,6 +29,7 @@ import pinocchio as pin
 
 from pinarm.errors import DependencyError
 from pinarm.robot import Robot
+from pinarm.viz import _encoding
 from pinarm.viz.overlays import Overlays
 
 ROOT = "pinarm"
@@ -347,7 +347,7 @@ class SceneRecorder:
         import umsgpack
         from meshcat.servers.tree import SceneTree, find_node
 
-        data = command.lower()
+        data = _encoding.compact_command(command.lower())
         kind = data["type"]
         path = [p for p in data["path"].split("/") if p]
         packed = umsgpack.packb(data)
@@ -430,15 +430,12 @@ body {{ margin: 0; font-family: system-ui, sans-serif; }}
 </script>
 <script id="pinarm-commands" type="application/json">{commands}</script>
 <script>
+{decoder}
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
-(function () {{
-  var commands = JSON.parse(document.getElementById("pinarm-commands").textContent);
-  for (var i = 0; i < commands.length; i++) {{
-    var text = atob(commands[i]);
-    var bytes = new Uint8Array(text.length);
-    for (var j = 0; j < text.length; j++) bytes[j] = text.charCodeAt(j);
-    viewer.handle_command_bytearray(bytes);
-  }}
+(async function () {{
+  var items = JSON.parse(document.getElementById("pinarm-commands").textContent);
+  var commands = await Promise.all(items.map(pinarmCommand));
+  for (var i = 0; i < commands.length; i++) viewer.handle_command_bytearray(commands[i]);
   window.pinarm = {meta};
   document.body.setAttribute("data-pinarm-ready", "1");
 }})();
@@ -451,13 +448,14 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 def static_html(
     commands: list[bytes], title: str = "MeshCat", info: str = "", meta: dict | None = None
 ) -> str:
-    """A self-contained page: meshcat's viewer with the commands embedded (no network)."""
-    encoded = json.dumps([base64.b64encode(c).decode("ascii") for c in commands])
+    """A self-contained page: meshcat's viewer with the commands embedded (no network),
+    compressed by :mod:`pinarm.viz._encoding`."""
     return _PAGE.format(
         title=html.escape(title),
         info=info,
         javascript=viewer_javascript(),
-        commands=encoded,
+        decoder=_encoding.JAVASCRIPT,
+        commands=_encoding.encode(commands),
         meta=json.dumps(meta or {}),
     )
 

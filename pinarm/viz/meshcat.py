@@ -20,7 +20,6 @@ file plays offline in any browser (it is checked to reference no network resourc
 from __future__ import annotations
 
 import base64
-import json
 import logging
 import math
 import re
@@ -36,7 +35,7 @@ from pinarm.files import write_text
 from pinarm.robot import Robot
 from pinarm.sim.trajectory import Trajectory
 from pinarm.validation import describe, scalar
-from pinarm.viz import _scene, server
+from pinarm.viz import _encoding, _scene, server
 from pinarm.viz.overlays import Overlays
 
 __all__ = ["FRAME_BUDGET", "Playback", "export_html", "network_references", "play"]
@@ -417,7 +416,7 @@ def _payloads(page: str) -> list[bytes]:
     """The embedded drawing commands of a pinarm page or of meshcat's own static_html."""
     blobs = [base64.b64decode(m) for m in _PAYLOAD.findall(page)]
     for block in _COMMANDS.findall(page):
-        blobs.extend(base64.b64decode(b) for b in json.loads(block))
+        blobs.extend(_encoding.decode(block))
     return blobs
 
 

@@ -329,3 +329,20 @@ def test_object_arrays_are_refused(tmp_path: Path) -> None:
     np.savez(path, t=np.array([{"a": 1}], dtype=object))
     with pytest.raises(InputError, match="no pickled objects"):
         Trajectory.load(path)
+
+
+def test_the_archive_names_its_robot_and_says_how_to_reattach(tmp_path: Path) -> None:
+    t = np.linspace(0.0, 1.0, 5)
+    panda = robot("panda_arm")
+    path = Trajectory.from_samples(t, np.zeros((5, 7)), robot=panda).save(tmp_path / "a.npz")
+    assert Trajectory.saved_robot(path) == "panda_arm"
+    assert Trajectory.load(path).robot is None  # a file loads no robot by itself
+    again = Trajectory.load(path, robot=pinarm.load(Trajectory.saved_robot(path)))
+    assert again.robot is not None and again.robot.name == "panda_arm"
+    assert "pinarm.load" in (Trajectory.saved_robot.__doc__ or "")
+    urdf = Path(__file__).resolve().parents[1] / "data" / "packages" / "mesh_arm" / "urdf"
+    arm = pinarm.load(urdf / "mesh_arm.urdf", package_dirs=urdf.parent.parent)
+    other = Trajectory.from_samples(t, np.zeros((5, 2)), robot=arm).save(tmp_path / "b.npz")
+    assert Trajectory.saved_robot(other) == str(urdf / "mesh_arm.urdf")
+    bare = Trajectory.from_samples(t, np.zeros((5, 2))).save(tmp_path / "c.npz")
+    assert Trajectory.saved_robot(bare) is None
