@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
@@ -53,3 +54,37 @@ def test_your_own_robot_section() -> None:
     assert own.visual_model.ngeoms == 3  # playback works on the reduced robot
     assert pinarm.certify(own, n_states=3).ok
     assert pinarm.check_urdf(path, package_dirs=PACKAGES).ok
+
+
+def _make_test_line(text: str) -> str:
+    return next(line for line in text.splitlines() if line.startswith("make test "))
+
+
+def test_readme_and_getting_started_say_what_make_test_runs() -> None:
+    makefile = (ROOT / "Makefile").read_text(encoding="utf-8")
+    recipe = makefile.split("\ntest:", 1)[1].split("\n\n", 1)[0]
+    tools = [
+        tool
+        for tool, marker in (("ruff", "ruff check"), ("mypy", "mypy"), ("test suite", "pytest"))
+        if marker in recipe
+    ]
+    assert tools == ["ruff", "mypy", "test suite"]
+    guide = (ROOT / "docs" / "getting-started.md").read_text(encoding="utf-8")
+    lines = {_make_test_line(README), _make_test_line(guide)}
+    assert len(lines) == 1, lines  # the two pages say the same
+    (line,) = lines
+    assert "ruff, mypy and the whole test suite" in line
+
+
+def test_the_robots_guide_says_where_example_robot_data_keeps_its_urdfs(capsys) -> None:
+    from pinarm import catalog
+    from pinarm.cli import main
+
+    guide = (ROOT / "docs" / "guide" / "robots.md").read_text(encoding="utf-8")
+    assert "no Python module" in guide and "`pinarm info panda`" in guide
+    assert "catalog.example_robot_data_share()" in guide and "package_dirs=share" in guide
+    share = catalog.example_robot_data_share()
+    assert share is not None
+    assert main(["info", "panda", "--json"]) == 0
+    urdf = Path(json.loads(capsys.readouterr().out)["urdf"])
+    assert urdf.is_relative_to(share / "example-robot-data" / "robots")

@@ -61,7 +61,7 @@ from pinarm.errors import InputError, LimitWarning, SimulationError, Singularity
 from pinarm.parallel import check_normalized
 from pinarm.robot import Robot
 from pinarm.sim.integrators import MAX_MEMORY, rk4, semi_implicit_euler, time_grid
-from pinarm.sim.limits import KINDS, LimitViolation, plant_limits
+from pinarm.sim.limits import KINDS, LimitViolation, hinted, plant_limits
 from pinarm.sim.simulate import (
     RunSettings,
     _Bar,
@@ -572,9 +572,7 @@ def simulate_batch(
             rec_q[s], rec_v[s] = sq[i], sv[i]
             rec_a[s] = rec_tau[s] = np.nan
         partial = result(at)
-        raise SimulationError(
-            exc.reason, exc.t, exc.q, exc.v, partial, exc.kind
-        ) from exc.__cause__
+        raise SimulationError(exc.reason, exc.t, exc.q, exc.v, partial, exc.kind) from exc.__cause__
     finally:
         if bar is not None:
             bar.stop()
@@ -604,7 +602,7 @@ def _warn(per_copy: tuple[tuple[LimitViolation, ...], ...]) -> None:
                 f"{worst.limit:.6g} {worst.unit})"
             )
         copies = _copies(len({i for i, _ in records}))
-        message = f"{copies} exceeded the URDF {kind} limit: " + ", ".join(parts)
+        message = hinted(kind, f"{copies} exceeded the URDF {kind} limit: " + ", ".join(parts))
         warnings.warn(LimitWarning(message, kind, tuple(r for _, r in records)), stacklevel=3)
 
 

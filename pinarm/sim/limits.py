@@ -217,6 +217,20 @@ def plant_limits(robot: Robot) -> PlantLimits:
     return limits
 
 
+GAIN_HINT = (
+    "if the motion oscillates or diverges under a PD law with one gain for all joints, the "
+    "light joints (a wrist's inertia can be a thousandth of the shoulder's) are far stiffer "
+    "than the heavy ones: give per-joint gains scaled by the joint-space inertia, "
+    "Kp = ω² diag(M(q0)), Kv = 2ζω diag(M(q0)) (the guide's Controllers page, gains per joint)"
+)
+"""The hint a velocity or effort limit warning and a diverged simulation carry."""
+
+
+def hinted(kind: str, message: str) -> str:
+    """``message`` with :data:`GAIN_HINT` for a velocity or effort limit."""
+    return f"{message}; {GAIN_HINT}" if kind in ("velocity", "effort") else message
+
+
 def warn(violations: tuple[LimitViolation, ...], stacklevel: int = 2) -> None:
     """One :class:`~pinarm.LimitWarning` per kind of limit among ``violations``."""
     for kind in KINDS:
@@ -224,8 +238,11 @@ def warn(violations: tuple[LimitViolation, ...], stacklevel: int = 2) -> None:
         if records:
             warnings.warn(
                 LimitWarning(
-                    f"the motion exceeded the URDF {kind} limit of "
-                    + ", ".join(str(r) for r in records),
+                    hinted(
+                        kind,
+                        f"the motion exceeded the URDF {kind} limit of "
+                        + ", ".join(str(r) for r in records),
+                    ),
                     kind,
                     records,
                 ),

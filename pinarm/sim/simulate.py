@@ -42,7 +42,14 @@ from pinarm.sim.integrators import (
     integrator_named,
     time_grid,
 )
-from pinarm.sim.limits import PlantLimits, effort_bounds, plant_limits, policy_named, warn
+from pinarm.sim.limits import (
+    GAIN_HINT,
+    PlantLimits,
+    effort_bounds,
+    plant_limits,
+    policy_named,
+    warn,
+)
 from pinarm.sim.trajectory import Trajectory
 from pinarm.validation import FLOAT64, MAGNITUDE, describe, scalar, vector
 
@@ -89,13 +96,17 @@ def _diagnose(
     if bad(tau):
         return _DivergedError(t, q, v, tau, f"the controller returned efforts tau = {tau.tolist()}")
     if bad(q) or bad(v):
-        return _DivergedError(t, q, v, tau, "the motion diverged (the state is not finite)")
+        return _DivergedError(
+            t, q, v, tau, "the motion diverged (the state is not finite); " + GAIN_HINT
+        )
     if bad(force):
         return _DivergedError(
             t, q, v, tau, f"the generalized force is not finite: {force.tolist()}"
         )
     if np.abs(force).max() > 1e50 or np.abs(v).max() > 1e50:
-        return _DivergedError(t, q, v, tau, "the motion diverged (the acceleration overflowed)")
+        return _DivergedError(
+            t, q, v, tau, "the motion diverged (the acceleration overflowed); " + GAIN_HINT
+        )
     cause = SingularityError(
         "M(q)",
         f"the articulated-body algorithm divided by zero at q = {q.tolist()}: the acceleration "

@@ -231,3 +231,24 @@ def test_textbook_robots_declare_no_limits_so_their_laws_run_unwarned() -> None:
     trajectory, caught = collect(simulate, r, law, [0.0, 0.0], [0.0, 0.0], 0.5, 1e-3)
     assert np.abs(trajectory.tau).max() > 200.0  # beyond the URDF's placeholder 200 N m
     assert not caught and trajectory.limit_violations == ()
+
+
+def test_an_arm_with_one_gain_for_all_joints_is_told_to_scale_them() -> None:
+    from pinarm.control import PDGravityCompensation
+
+    panda = pinarm.load("panda_arm")
+    q0 = np.array([0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8])
+    stiff = PDGravityCompensation(panda, q0 + 0.2, Kp=400.0, Kv=40.0)
+    with pytest.raises(SimulationError, match="diverged") as info:
+        simulate(panda, stiff, q0, np.zeros(7), 1.0, 1e-3)
+    assert "Kp = ω² diag(M(q0)), Kv = 2ζω diag(M(q0))" in str(info.value)
+    m = np.diag(panda.M(q0))
+    scaled = PDGravityCompensation(panda, q0 + 0.2, Kp=400.0 * m, Kv=40.0 * m)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        run = simulate(panda, scaled, q0, np.zeros(7), 1.0, 1e-3)
+    assert np.abs(run.q[-1] - (q0 + 0.2)).max() < 1e-3  # the same ω and ζ on every joint
+    limits = [w.message for w in caught if isinstance(w.message, LimitWarning)]
+    assert limits and all(
+        ("diag(M(q0))" in str(w)) == (w.kind in ("velocity", "effort")) for w in limits
+    )

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import logging
 import time
 
 import numpy as np
@@ -409,7 +410,7 @@ def test_too_many_joints_is_an_error_not_a_run_that_never_ends():
 
 
 # ------------------------------------------------------------------------ timing and output
-def test_derivation_times_are_recorded(tmp_path, capsys):
+def test_derivation_times_are_recorded(tmp_path):
     times = {}
     for name in BUNDLED:
         robot = pinarm.load(name)
@@ -423,8 +424,8 @@ def test_derivation_times_are_recorded(tmp_path, capsys):
         assert symbolic.seconds > 0 and numeric.seconds > 0
     out = tmp_path / "derivation_times.json"
     out.write_text(json.dumps(times, indent=2))
-    with capsys.disabled():
-        print("\nderivation times [s]:", json.dumps(times))
+    # Logged, not printed past pytest's capture: `pytest --log-cli-level=INFO` shows them.
+    logging.getLogger("pinarm.tests").info("derivation times [s]: %s", json.dumps(times))
     # the promise: a 4-joint robot derives in under a minute
     assert times["scara"]["joints"] == 4
     assert times["scara"]["symbolic_s"] < 60.0
