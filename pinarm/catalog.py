@@ -22,6 +22,18 @@ from typing import Any
 
 from pinarm.errors import MetadataError, UnknownNameError
 
+__all__ = [
+    "DEFAULT_GRAVITY",
+    "ForceElementSpec",
+    "RobotInfo",
+    "bundled",
+    "example_robot_data_share",
+    "info",
+    "path_info",
+    "robot_names",
+    "robots_dir",
+]
+
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 
 

@@ -33,6 +33,18 @@ from pinarm.errors import InputError, PinarmError, SingularityError
 from pinarm.robot import Robot
 from pinarm.validation import describe, scalar
 
+__all__ = [
+    "FD_TOLERANCE",
+    "IDENTITY_TOLERANCE",
+    "PD_TOLERANCE",
+    "SIM_TOLERANCE",
+    "SIM_TOLERANCE_COULOMB",
+    "SKEW_TOLERANCE",
+    "Certificate",
+    "Property",
+    "certify",
+]
+
 #: Ṁ − 2C skew: ‖N + Nᵀ‖ relative to ‖M‖·‖v‖.
 SKEW_TOLERANCE = 1e-9
 #: Exact identities (rnea = M a + C v + g + f_e, ...), relative to the size of their terms.

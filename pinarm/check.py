@@ -27,6 +27,8 @@ from pinarm import urdf as urdf_module
 from pinarm.errors import ResourceLimitError, URDFError
 from pinarm.urdf import Finding
 
+__all__ = ["FK_TOLERANCE", "UrdfReport", "check_urdf"]
+
 #: Largest acceptable disagreement of the two forward kinematics [m for positions, rad for
 #: rotations].
 FK_TOLERANCE = 1e-9

@@ -31,6 +31,8 @@ from pinarm.errors import InputError, PinarmError
 if TYPE_CHECKING:
     from pinarm.sim import Trajectory
 
+__all__ = ["main"]
+
 _UNITS = {
     "spring": "N/m or N m/rad",
     "damper": "N s/m or N m s/rad",

@@ -42,6 +42,17 @@ from pinarm.errors import InputError, SingularityError, UnreachableError
 from pinarm.robot import Robot
 from pinarm.validation import describe, frozen, scalar, vector
 
+__all__ = [
+    "HolonomicConstraint",
+    "ReducedDynamics",
+    "Slot",
+    "SlotPoint",
+    "printed_gradient",
+    "printed_h",
+    "printed_jacobian",
+    "reduced_dynamics",
+]
+
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 

@@ -4,6 +4,27 @@ from __future__ import annotations
 
 from typing import Any
 
+__all__ = [
+    "SIMULATION_STOPS",
+    "CacheWarning",
+    "DependencyError",
+    "InputError",
+    "LimitWarning",
+    "MeshWarning",
+    "MetadataError",
+    "NotAnEquilibriumError",
+    "NotAnEquilibriumWarning",
+    "PinarmError",
+    "QPError",
+    "ResourceLimitError",
+    "SimulationError",
+    "SingularityError",
+    "URDFError",
+    "UncontrollableError",
+    "UnknownNameError",
+    "UnreachableError",
+]
+
 
 class PinarmError(Exception):
     """Root of every error pinarm raises."""

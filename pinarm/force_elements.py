@@ -21,6 +21,8 @@ import numpy as np
 from pinarm.catalog import ForceElementSpec
 from pinarm.errors import MetadataError
 
+__all__ = ["ForceElements", "JointSlot", "assemble", "force_function", "joint_slots"]
+
 
 @dataclass(frozen=True)
 class ForceElements:

@@ -42,6 +42,18 @@ from pinarm.qp import DenseQP
 from pinarm.robot import Robot
 from pinarm.validation import describe, floats, scalar, vector
 
+__all__ = [
+    "DAMPING",
+    "DAMPING_FLOOR",
+    "MAX_STEPS",
+    "PATIENCE",
+    "STALL",
+    "IKResult",
+    "PositionLimits",
+    "position_limits",
+    "solve",
+]
+
 #: Levenberg–Marquardt damping λ = DAMPING ‖e‖² + DAMPING_FLOOR (Sugihara 2011's w_E and w̄_N).
 DAMPING = 1e-2
 DAMPING_FLOOR = 1e-9

@@ -22,6 +22,8 @@ import pinocchio as pin
 
 from pinarm.validation import frozen
 
+__all__ = ["JointLimits", "coordinate_names", "joint_limits"]
+
 
 @dataclass(frozen=True)
 class JointLimits:

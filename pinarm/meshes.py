@@ -28,6 +28,18 @@ from pinarm.errors import InputError, MeshWarning
 from pinarm.urdf import Finding
 from pinarm.validation import describe
 
+__all__ = [
+    "Reference",
+    "advice",
+    "embedded",
+    "findings",
+    "package_folders",
+    "references",
+    "roots",
+    "unresolved",
+    "warn_unresolved",
+]
+
 _PACKAGE = "package://"
 _SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]+:")
 _MTL_MAPS = ("map_", "bump", "disp", "decal", "refl", "norm")

@@ -23,6 +23,8 @@ import threading
 from collections.abc import Iterator
 from pathlib import Path
 
+__all__ = ["capture"]
+
 _local = threading.local()
 _lock = threading.Lock()
 _installed: list[object] = []  # keeps the handler's ctypes objects alive; [] until installed

@@ -45,6 +45,14 @@ from numpy.typing import ArrayLike, NDArray
 from pinarm.errors import InputError, SingularityError
 from pinarm.validation import describe, rows
 
+__all__ = [
+    "MAX_DEFAULT_THREADS",
+    "ParallelDynamics",
+    "check_normalized",
+    "default_threads",
+    "thread_count",
+]
+
 MAX_DEFAULT_THREADS = 8
 """The default number of threads is the machine's cores, at most this many."""
 

@@ -46,6 +46,19 @@ from proxsuite import proxqp
 from pinarm.errors import InputError, QPError
 from pinarm.validation import FLOAT64, describe, floats, frozen
 
+__all__ = [
+    "STATUSES",
+    "DenseQP",
+    "KKTResiduals",
+    "QPData",
+    "QPResult",
+    "Residuals",
+    "kkt_residuals",
+    "parse_bounds",
+    "raise_for_status",
+    "solve_qp",
+]
+
 # proxsuite's status names without their PROXQP_ prefix, lower case.
 STATUSES: dict[Any, str] = {
     proxqp.QPSolverOutput.PROXQP_SOLVED: "solved",

@@ -65,6 +65,8 @@ from pinarm.limits import JointLimits, joint_limits
 from pinarm.parallel import ParallelDynamics, check_normalized, thread_count
 from pinarm.validation import MAGNITUDE, describe, fast_path, rows, scalar, vector
 
+__all__ = ["Robot", "load", "robots"]
+
 _crba, _rnea, _aba = pin.crba, pin.rnea, pin.aba
 # crba's convention passed explicitly (its default): Boost then skips filling in the default
 # argument, which is measurably cheaper (dynamics benchmark), and the result is the same.

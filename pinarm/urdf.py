@@ -25,6 +25,31 @@ import yourdfpy
 from pinarm import native_log
 from pinarm.errors import ResourceLimitError, URDFError
 
+__all__ = [
+    "INERTIA_TOLERANCE",
+    "MAX_DISTANCE",
+    "MAX_INERTIA",
+    "MAX_JOINTS",
+    "MAX_MASS",
+    "MIN_AXIS_NORM",
+    "Finding",
+    "MasslessBody",
+    "build_model",
+    "findings",
+    "geometry_findings",
+    "inertia_findings",
+    "joint_count_guard",
+    "joint_dynamics",
+    "limit_findings",
+    "massless_moving_links",
+    "moving_links",
+    "quiet",
+    "read",
+    "refuse",
+    "urdfdom_element",
+    "urdfdom_problem",
+]
+
 #: Largest plausible link mass [kg]; above it a URDF is refused as absurd (a typo or a unit
 #: error: 1e308 overflows the dynamics to inf).
 MAX_MASS = 1e6

@@ -20,6 +20,20 @@ from numpy.typing import ArrayLike, NDArray
 
 from pinarm.errors import InputError
 
+__all__ = [
+    "FLOAT64",
+    "MAGNITUDE",
+    "array",
+    "describe",
+    "fast_path",
+    "floats",
+    "frozen",
+    "matrix",
+    "rows",
+    "scalar",
+    "vector",
+]
+
 FLOAT64 = np.dtype(np.float64)
 """The float64 dtype, for the fast paths' ``x.dtype is FLOAT64`` tests."""
 MAGNITUDE = 1e100

@@ -34,6 +34,8 @@ from pinarm.analysis.linearize import Linearization
 from pinarm.errors import InputError, UncontrollableError
 from pinarm.validation import describe, floats, matrix, rows, vector
 
+__all__ = ["LQR", "Controllability", "StateFeedback", "controllability", "lqr", "place"]
+
 
 def _pair(A: ArrayLike, B: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     a = square(A, "A")

@@ -38,6 +38,14 @@ from pinarm.errors import InputError, NotAnEquilibriumError, NotAnEquilibriumWar
 from pinarm.robot import Robot
 from pinarm.validation import vector
 
+__all__ = [
+    "EQUILIBRIUM_TOL",
+    "Linearization",
+    "finite_difference_linearization",
+    "linearize",
+    "state_derivative",
+]
+
 #: Default equilibrium tolerance on ‖ẋ‖∞ = max(‖v‖∞, ‖a‖∞) [m/s, rad/s, m/s², rad/s²].
 EQUILIBRIUM_TOL = 1e-8
 

@@ -30,6 +30,18 @@ from pinarm.errors import InputError
 from pinarm.robot import Robot
 from pinarm.validation import describe, floats, scalar, vector
 
+__all__ = [
+    "EnergyFunction",
+    "LaSalleResult",
+    "LyapunovTrace",
+    "SkewedLyapunov",
+    "energy_function",
+    "lasalle_check",
+    "lyapunov_trace",
+    "power",
+    "skewed_lyapunov",
+]
+
 
 @dataclass(frozen=True)
 class EnergyFunction:

@@ -47,6 +47,17 @@ from pinarm.sim.integrators import integrator_named, time_grid
 from pinarm.sim.simulate import simulate
 from pinarm.validation import describe, scalar, vector
 
+__all__ = [
+    "LEVELS",
+    "METRICS",
+    "MonteCarlo",
+    "Perturbations",
+    "PlantParameters",
+    "draw_plants",
+    "monte_carlo",
+    "perturbed_plant",
+]
+
 #: Quantile levels of the summary unless others are asked for.
 LEVELS = (0.05, 0.25, 0.5, 0.75, 0.95)
 #: Metrics summarized per sample (names of :class:`MonteCarlo` fields).

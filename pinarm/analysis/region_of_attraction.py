@@ -36,6 +36,15 @@ from pinarm.robot import Robot
 from pinarm.sim.integrators import integrator_named
 from pinarm.validation import describe, floats, scalar, vector
 
+__all__ = [
+    "AttractionJob",
+    "RegionOfAttraction",
+    "final_errors",
+    "grid_samples",
+    "random_samples",
+    "region_of_attraction",
+]
+
 
 @dataclass(frozen=True)
 class AttractionJob:

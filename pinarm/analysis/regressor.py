@@ -49,6 +49,22 @@ from pinarm.errors import InputError
 from pinarm.robot import Robot
 from pinarm.validation import describe, scalar, vector
 
+__all__ = [
+    "PARAMETER_NAMES",
+    "RTOL",
+    "Assumptions",
+    "BaseParameters",
+    "base_parameters",
+    "base_regressor",
+    "body_names",
+    "from_barycentric",
+    "parameter_names",
+    "regressor",
+    "stacked_regressor",
+    "standard_parameters",
+    "to_barycentric",
+]
+
 #: Pinocchio's per-body parameter order (``pin.Inertia.toDynamicParameters``).
 PARAMETER_NAMES = ("m", "mc_x", "mc_y", "mc_z", "I_xx", "I_xy", "I_yy", "I_xz", "I_yz", "I_zz")
 

@@ -28,6 +28,8 @@ from numpy.typing import ArrayLike, NDArray
 from pinarm.analysis._arrays import square
 from pinarm.validation import scalar
 
+__all__ = ["RTOL", "Stability", "classify"]
+
 #: Default relative tolerance for "on the imaginary axis".
 RTOL = 1e-9
 

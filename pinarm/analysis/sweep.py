@@ -44,6 +44,18 @@ from pinarm.errors import InputError, SimulationError
 from pinarm.robot import Robot
 from pinarm.validation import describe
 
+__all__ = [
+    "CONTROLLER_FAILURE",
+    "MAX_CHUNK",
+    "MIN_TASKS",
+    "check_travelling",
+    "chunk_size",
+    "diverged",
+    "private_copy",
+    "resolve_executor",
+    "run_chunks",
+]
+
 #: simulate_batch's reason for a copy whose controller raised says "the controller raised
 #: <Error>: ..." (pinarm.sim.simulate.raised).
 CONTROLLER_FAILURE = "the controller raised "

@@ -15,6 +15,8 @@ from pinarm.force_elements import assemble, joint_slots
 from pinarm.robot import Robot
 from pinarm.validation import describe
 
+__all__ = ["viscous_damping", "with_force_elements"]
+
 _KINDS = ("spring", "damper", "viscous", "coulomb")
 
 

@@ -34,6 +34,8 @@ from pinarm.closed_form import (
     vector,
 )
 
+__all__ = ["ERRATA", "JOINTS", "NAME", "PARAMETERS", "SOURCE", "C", "M", "christoffel", "g", "rnea"]
+
 NAME = "elbow_3r"
 SOURCE = "mls-ch4-robot-dynamics-and-control.txt, §3.2, Example 4.3 and eq. (4.25)"
 JOINTS = ("joint1", "joint2", "joint3")

@@ -24,6 +24,20 @@ from numpy.typing import ArrayLike, NDArray
 
 from pinarm.closed_form import Erratum, g0_along, matrix, matvec, require, state, vector
 
+__all__ = [
+    "ERRATA",
+    "JOINTS",
+    "NAME",
+    "PARAMETERS",
+    "SOURCE",
+    "C",
+    "M",
+    "christoffel",
+    "coefficients",
+    "g",
+    "rnea",
+]
+
 NAME = "pendubot"
 SOURCE = "robotics2-exam-2024-07-08.txt, Exercise 4, eqs. (20)–(22)"
 JOINTS = ("joint1", "joint2")

@@ -26,6 +26,20 @@ from numpy.typing import ArrayLike, NDArray
 
 from pinarm.closed_form import Erratum, g0_along, matrix, matvec, require, state, vector
 
+__all__ = [
+    "ERRATA",
+    "JOINTS",
+    "NAME",
+    "PARAMETERS",
+    "SOURCE",
+    "C",
+    "M",
+    "christoffel",
+    "coefficients",
+    "g",
+    "rnea",
+]
+
 NAME = "planar_2r"
 SOURCE = "mls-ch4-robot-dynamics-and-control.txt, §2.3, eqs. (4.10)–(4.11); Example 4.2"
 JOINTS = ("joint1", "joint2")

@@ -23,6 +23,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from pinarm.closed_form import Erratum, g0_along, matrix, matvec, require, state, vector
 
+__all__ = ["ERRATA", "JOINTS", "NAME", "PARAMETERS", "SOURCE", "C", "M", "christoffel", "g", "rnea"]
+
 NAME = "planar_2r_point_mass"
 SOURCE = "planar-2dof-arm-notes.txt, §4–§7 (model), §22 (M, C, G written out)"
 JOINTS = ("joint1", "joint2")

@@ -31,6 +31,22 @@ from numpy.typing import ArrayLike, NDArray
 
 from pinarm.closed_form import Erratum, g0_along, matrix, matvec, require, state, vector
 
+__all__ = [
+    "ERRATA",
+    "JOINTS",
+    "NAME",
+    "PARAMETERS",
+    "SOURCE",
+    "C",
+    "M",
+    "c",
+    "christoffel",
+    "coefficients",
+    "g",
+    "regressor",
+    "rnea",
+]
+
 NAME = "prr"
 SOURCE = "robotics2-exam-2024-07-08.txt, Exercise 1, M(q) and eqs. (1)–(3)"
 JOINTS = ("joint1", "joint2", "joint3")

@@ -31,6 +31,20 @@ from numpy.typing import ArrayLike, NDArray
 
 from pinarm.closed_form import Erratum, g0_along, matrix, matvec, require, state, vector
 
+__all__ = [
+    "ERRATA",
+    "JOINTS",
+    "NAME",
+    "PARAMETERS",
+    "SOURCE",
+    "C",
+    "M",
+    "christoffel",
+    "coefficients",
+    "g",
+    "rnea",
+]
+
 NAME = "scara"
 SOURCE = "mls-ch4-robot-dynamics-and-control.txt, §3.3, Example 4.4"
 JOINTS = ("joint1", "joint2", "joint3", "joint4")

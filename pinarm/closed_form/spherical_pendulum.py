@@ -28,6 +28,21 @@ from numpy.typing import ArrayLike, NDArray
 
 from pinarm.closed_form import Erratum, g0_along, matrix, matvec, require, state, vector
 
+__all__ = [
+    "ERRATA",
+    "JOINTS",
+    "NAME",
+    "PARAMETERS",
+    "PERMUTATION",
+    "SOURCE",
+    "C",
+    "M",
+    "christoffel",
+    "g",
+    "rnea",
+    "to_book",
+]
+
 NAME = "spherical_pendulum"
 SOURCE = "mls-ch4-robot-dynamics-and-control.txt, §2.1, Example 4.1, eqs. (4.6)–(4.7)"
 JOINTS = ("phi", "theta")

@@ -25,6 +25,21 @@ from numpy.typing import ArrayLike, NDArray
 from pinarm.closed_form import Erratum, g0_along, matrix, matvec, require, state, vector
 from pinarm.errors import InputError
 
+__all__ = [
+    "ERRATA",
+    "JOINTS",
+    "NAME",
+    "PARAMETERS",
+    "SOURCE",
+    "C",
+    "M",
+    "christoffel",
+    "f_e",
+    "g",
+    "inverse_dynamics",
+    "rnea",
+]
+
 NAME = "two_mass_elastic"
 SOURCE = "robotics2-exam-2024-07-08.txt, Exercise 3, eqs. (7)–(8)"
 JOINTS = ("B_theta", "M_q")

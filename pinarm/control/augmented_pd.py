@@ -16,6 +16,8 @@ from numpy.typing import NDArray
 
 from pinarm.control.base import TrackingController
 
+__all__ = ["AugmentedPD"]
+
 
 class AugmentedPD(TrackingController):
     """Augmented PD, MLS eq. (4.53).

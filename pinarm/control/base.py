@@ -52,6 +52,22 @@ from pinarm.parallel import check_normalized
 from pinarm.robot import Robot
 from pinarm.validation import describe, fast_path, rows, vector
 
+__all__ = [
+    "BatchController",
+    "Controller",
+    "JointSpaceController",
+    "Rebuilt",
+    "TrackingController",
+    "UncheckedController",
+    "apply_gain",
+    "apply_gain_rows",
+    "checked_state",
+    "checked_states",
+    "force_element_function",
+    "gain_matrix",
+    "vectorized",
+]
+
 
 @runtime_checkable
 class Controller(Protocol):

@@ -20,6 +20,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from pinarm.control.base import TrackingController, checked_states
 
+__all__ = ["ComputedTorque"]
+
 
 class ComputedTorque(TrackingController):
     """Joint-space computed torque, MLS eq. (4.49).

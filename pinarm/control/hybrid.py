@@ -39,6 +39,8 @@ from pinarm.qp import DenseQP, QPResult, parse_bounds
 from pinarm.robot import Robot
 from pinarm.validation import describe, scalar
 
+__all__ = ["HybridCommand", "HybridForcePosition", "HybridQP"]
+
 
 def _force_function(force: Any) -> Callable[[float], float]:
     if callable(force):

@@ -25,6 +25,8 @@ from pinarm.errors import InputError
 from pinarm.robot import Robot
 from pinarm.validation import frozen, matrix
 
+__all__ = ["NaiveStateFeedback"]
+
 
 class NaiveStateFeedback(JointSpaceController):
     """u = −K x with x = (q − q_d, v) through the feedback linearization (notes §19).

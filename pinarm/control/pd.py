@@ -18,6 +18,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from pinarm.control.base import TrackingController, checked_states
 
+__all__ = ["PD", "PDGravityCompensation"]
+
 _gravity = pin.computeGeneralizedGravity
 
 

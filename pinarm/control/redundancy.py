@@ -51,6 +51,17 @@ from pinarm.qp import DenseQP, QPResult, parse_bounds
 from pinarm.robot import Robot
 from pinarm.validation import FLOAT64, MAGNITUDE, describe, vector
 
+__all__ = [
+    "RedundancyController",
+    "Task",
+    "TaskAccelerationQP",
+    "TaskAccelerationResult",
+    "TaskKinematics",
+    "TipTask",
+    "closed_form_acceleration",
+    "pd_task_command",
+]
+
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 # J_r W⁻¹ J_rᵀ is treated as singular when its smallest Cholesky pivot (squared) is below this
 # fraction of max(1, its largest diagonal entry): σ_min(J_r) below about 1e-10 m.

@@ -24,6 +24,18 @@ from scipy.interpolate import make_interp_spline
 from pinarm.errors import InputError
 from pinarm.validation import array, describe, frozen, matrix, scalar, vector
 
+__all__ = [
+    "Analytic",
+    "Constant",
+    "Quintic",
+    "Reference",
+    "Sinusoid",
+    "Step",
+    "Waypoints",
+    "as_reference",
+    "notes_reference",
+]
+
 Triple = tuple[np.ndarray, np.ndarray, np.ndarray]
 
 

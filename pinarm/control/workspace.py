@@ -36,6 +36,8 @@ from pinarm.errors import InputError, MetadataError, SingularityError
 from pinarm.robot import Robot
 from pinarm.validation import describe
 
+__all__ = ["WorkspaceComputedTorque"]
+
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 

@@ -44,6 +44,34 @@ from pinarm.analysis import (
 from pinarm.examples.report import Motion, Report, Row, compare, computed
 from pinarm.sim import Trajectory, simulate
 
+__all__ = [
+    "BISECTIONS",
+    "GAINS",
+    "KEY",
+    "KP_BRACKET",
+    "LOCUS_GAINS",
+    "NC_PERTURBATION",
+    "PLAYED_BOUND",
+    "PLAYED_GAIN",
+    "Q_D",
+    "ROBOT",
+    "T_UNSTABLE",
+    "Collocated",
+    "Feedforward",
+    "NonCollocated",
+    "desired",
+    "exam_V",
+    "exam_Vdot",
+    "growth_rate",
+    "loop_polynomials",
+    "routh_critical_gain",
+    "run",
+    "tau_derived",
+    "tau_printed",
+    "theta_reference",
+    "until_bound",
+]
+
 KEY = "elastic_two_mass"
 ROBOT = "two_mass_elastic"
 Q_D = 0.3  # desired height of mass M [m] (q positive downward)

@@ -37,6 +37,18 @@ from pinarm.analysis import (
 from pinarm.examples.report import Motion, Report, Row, compare, computed
 from pinarm.sim import Trajectory, decay_rate, simulate
 
+__all__ = [
+    "DAMPING",
+    "KEY",
+    "PERTURBATION",
+    "ROBOT",
+    "STEP",
+    "T_DAMPED",
+    "gravity_jacobian",
+    "notes_gravity_jacobian",
+    "run",
+]
+
 KEY = "hanging_equilibrium"
 ROBOT = "planar_2r_point_mass"
 PERTURBATION = np.array([0.2, -0.1])  # initial θ − θ* of the simulations [rad]

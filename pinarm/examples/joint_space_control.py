@@ -39,6 +39,20 @@ from pinarm.control import (
 from pinarm.examples.report import Motion, Report, computed, save_trajectories
 from pinarm.sim import Trajectory, decay_rate, simulate
 
+__all__ = [
+    "GRAVITY",
+    "KEY",
+    "OMEGA",
+    "ROBOT",
+    "SET_POINT",
+    "errors",
+    "lag",
+    "linearized_rate",
+    "measured_rate",
+    "run",
+    "steady_error",
+]
+
 KEY = "joint_space_control"
 ROBOT = "planar_2r"
 KP, KV = 100.0, 25.0

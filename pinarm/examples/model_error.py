@@ -27,6 +27,8 @@ from pinarm.control import ComputedTorque, notes_reference
 from pinarm.examples.report import Motion, Report, computed, save_trajectories
 from pinarm.sim import simulate
 
+__all__ = ["KEY", "ROBOT", "SCALE", "SETTLED", "predicted_error", "run"]
+
 KEY = "model_error"
 ROBOT = "planar_2r_point_mass"
 SCALE = 1.1

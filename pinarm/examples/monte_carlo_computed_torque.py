@@ -22,6 +22,8 @@ from pinarm.analysis import Perturbations, monte_carlo
 from pinarm.control import ComputedTorque, Sinusoid
 from pinarm.examples.report import Report, computed
 
+__all__ = ["KEY", "PERTURBATIONS", "READY", "ROBOT", "run"]
+
 KEY = "monte_carlo_computed_torque"
 ROBOT = "panda_arm"
 READY = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])  # [rad]

@@ -21,6 +21,19 @@ from pinarm import symbolic
 from pinarm.closed_form import MODULES, for_robot
 from pinarm.examples.report import Report, Row, computed
 
+__all__ = [
+    "KEY",
+    "ROBOTS",
+    "SEED",
+    "STATES",
+    "SYMBOLIC_STATES",
+    "TOLERANCE",
+    "book_formulas_hold",
+    "compare_robot",
+    "run",
+    "symbolic_routes",
+]
+
 KEY = "open_chain_models"
 ROBOTS = (
     "planar_2r",

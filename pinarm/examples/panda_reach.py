@@ -38,6 +38,30 @@ from pinarm.examples.report import Motion, Report, computed, tip_positions
 from pinarm.files import writer
 from pinarm.sim import Trajectory, simulate
 
+__all__ = [
+    "ABOVE",
+    "DOWN",
+    "DT",
+    "GRASP",
+    "IK_OPTIONS",
+    "KEY",
+    "LINE_TIME",
+    "OFFSET",
+    "READY",
+    "ROBOT",
+    "SETTLE",
+    "VIA_RISE",
+    "WAYPOINT_TIMES",
+    "ZOOM",
+    "effort_ratio",
+    "line_distance",
+    "poses",
+    "run",
+    "solve_poses",
+    "violations",
+    "waypoint_reference",
+]
+
 KEY = "panda_reach"
 ROBOT = "panda_arm"
 READY = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])

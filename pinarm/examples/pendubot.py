@@ -42,6 +42,22 @@ from pinarm.examples.report import Motion, Report, Row, compare, computed
 from pinarm.files import writer
 from pinarm.sim import Trajectory, simulate
 
+__all__ = [
+    "KEY",
+    "PERTURBATION",
+    "POLES",
+    "Q_FORCED",
+    "Q_WEIGHT",
+    "ROA_TOL",
+    "ROBOT",
+    "R_WEIGHT",
+    "exam_a4_a5",
+    "exam_model",
+    "exam_state_space",
+    "family_deviation",
+    "run",
+]
+
 KEY = "pendubot"
 ROBOT = "pendubot"
 Q_FORCED = np.array([np.pi / 4, np.pi / 4])  # link 2 vertical up, link 1 at 45°

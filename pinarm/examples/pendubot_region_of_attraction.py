@@ -27,6 +27,8 @@ from pinarm.analysis import (
 from pinarm.examples import pendubot
 from pinarm.examples.report import Report, computed
 
+__all__ = ["KEY", "POINTS", "ROBOT", "run"]
+
 KEY = "pendubot_region_of_attraction"
 ROBOT = "pendubot"
 POINTS = 3 * (pendubot.ROA_POINTS - 1) + 1  # 25: every coarse point is a fine one

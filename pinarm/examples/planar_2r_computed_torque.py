@@ -20,6 +20,8 @@ from pinarm.control import ComputedTorque
 from pinarm.control.references import notes_reference
 from pinarm.examples.report import Report, compare, computed
 
+__all__ = ["AGREE", "KEY", "THETA", "THETA_DOT", "TIME", "run"]
+
 KEY = "planar_2r_computed_torque"
 TIME = 1.0
 THETA = np.array([0.5, 0.2])

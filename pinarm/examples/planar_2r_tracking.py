@@ -18,6 +18,8 @@ from pinarm.control import ComputedTorque, notes_reference
 from pinarm.examples.report import Motion, Report, computed, save_trajectories
 from pinarm.sim import simulate
 
+__all__ = ["KEY", "SAMPLES", "analytic_error", "run"]
+
 KEY = "planar_2r_tracking"
 KP, KV = 100.0, 20.0
 T_FINAL, DT = 5.0, 1e-3

@@ -40,6 +40,17 @@ from pinarm.analysis import (
 )
 from pinarm.examples.report import Report, Row, compare, computed
 
+__all__ = [
+    "AXES",
+    "KEY",
+    "N_STATES",
+    "SEED",
+    "exam_coefficients",
+    "exam_regressor",
+    "run",
+    "scaled_singular_values",
+]
+
 KEY = "prr_regressor"
 AXES = ("z", "y", "x")  # each link's axis carrying its CoM, in its joint frame
 N_STATES = 20  # random states for the regressor checks

@@ -33,6 +33,22 @@ from pinarm.examples.report import (
 from pinarm.qp import QPData, kkt_residuals
 from pinarm.sim import simulate
 
+__all__ = [
+    "AGREE",
+    "BOUND_FEASIBLE",
+    "BOUND_INFEASIBLE",
+    "KEY",
+    "KV",
+    "QDOT",
+    "RDD",
+    "ROBOT",
+    "TORQUE_LIMIT",
+    "L",
+    "Q",
+    "exam_formula",
+    "run",
+]
+
 KEY = "redundant_task"
 ROBOT = "planar_2r_unit"
 Q = np.array([math.pi / 4, -math.pi / 2])  # [rad]

@@ -21,6 +21,17 @@ from pinarm.errors import InputError
 if TYPE_CHECKING:
     from pinarm.sim import Trajectory
 
+__all__ = [
+    "Motion",
+    "Report",
+    "Row",
+    "compare",
+    "computed",
+    "matches_printed",
+    "save_trajectories",
+    "tip_positions",
+]
+
 
 @dataclass(frozen=True)
 class Row:

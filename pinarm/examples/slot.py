@@ -36,6 +36,19 @@ from pinarm.sim.constrained import (
 )
 from pinarm.sim.trajectory import save_npz
 
+__all__ = [
+    "ALPHA",
+    "AMPLITUDE",
+    "KEY",
+    "MASS_SCALE",
+    "POINT",
+    "ROBOT",
+    "SETTLED",
+    "TORQUE_LIMIT",
+    "force_desired",
+    "run",
+]
+
 KEY = "slot"
 ROBOT = "planar_2r"
 POINT = (1.2, 0.0)  # (l, 0) [m]

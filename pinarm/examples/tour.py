@@ -54,6 +54,18 @@ from pinarm.sim import Trajectory
 if TYPE_CHECKING:
     from pinarm.viz.site import Section
 
+__all__ = [
+    "ORDER",
+    "Media",
+    "examples",
+    "play_command",
+    "render",
+    "run_example",
+    "show_motion",
+    "tour",
+    "write_media",
+]
+
 # The sources' order (the notes, the exam, then MLS ch. 4); examples not listed here follow in
 # alphabetical order.
 ORDER = (

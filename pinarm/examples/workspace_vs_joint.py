@@ -29,6 +29,8 @@ from pinarm.control import ComputedTorque, Step, WorkspaceComputedTorque
 from pinarm.examples.report import Motion, Report, computed, save_trajectories, tip_positions
 from pinarm.sim import simulate
 
+__all__ = ["KEY", "THETA0", "THETA1", "line_deviation", "run"]
+
 KEY = "workspace_vs_joint"
 THETA0 = np.array([-0.5, 1.8])
 THETA1 = np.array([0.6, 1.1])

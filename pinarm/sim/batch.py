@@ -78,6 +78,8 @@ from pinarm.validation import FLOAT64, MAGNITUDE, describe, rows
 if TYPE_CHECKING:
     from pinarm.control.base import BatchController, Controller
 
+__all__ = ["FAILURE", "BatchTrajectory", "simulate_batch"]
+
 FAILURE = ("raise", "continue")
 """What ``simulate_batch`` does when a copy fails."""
 

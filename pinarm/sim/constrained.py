@@ -46,6 +46,14 @@ from pinarm.sim.simulate import control_of, plant_of, raised, record_trajectory
 from pinarm.sim.trajectory import Trajectory, save_npz
 from pinarm.validation import FLOAT64, describe, scalar, vector
 
+__all__ = [
+    "ConstrainedDynamics",
+    "ConstrainedTrajectory",
+    "ReducedTrajectory",
+    "simulate_constrained",
+    "simulate_reduced",
+]
+
 # A consistent initial state: |h(q0)| and |G v0| below this; projected to rounding level then.
 _CONSISTENT = 1e-6
 

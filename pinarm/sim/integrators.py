@@ -36,6 +36,17 @@ import pinocchio as pin
 from pinarm.errors import InputError, UnknownNameError
 from pinarm.validation import describe
 
+__all__ = [
+    "ALIASES",
+    "INTEGRATORS",
+    "MAX_MEMORY",
+    "ONE_EVALUATION",
+    "integrator_named",
+    "rk4",
+    "semi_implicit_euler",
+    "time_grid",
+]
+
 Dynamics = Callable[[float, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 StepResult = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 Step = Callable[[Dynamics, float, np.ndarray, np.ndarray], StepResult]

@@ -32,6 +32,19 @@ from pinarm.errors import InputError, LimitWarning, UnknownNameError
 from pinarm.robot import Robot
 from pinarm.validation import describe, scalar, vector
 
+__all__ = [
+    "GAIN_HINT",
+    "KINDS",
+    "POLICIES",
+    "LimitViolation",
+    "PlantLimits",
+    "effort_bounds",
+    "hinted",
+    "plant_limits",
+    "policy_named",
+    "warn",
+]
+
 POLICIES = ("warn", "saturate", "stop", "ignore")
 """The values of ``limits=``."""
 

@@ -61,6 +61,18 @@ SQUARED_MAGNITUDE = MAGNITUDE**2
 if TYPE_CHECKING:
     from pinarm.control.base import Controller
 
+__all__ = [
+    "BLOCK",
+    "SQUARED_MAGNITUDE",
+    "RunSettings",
+    "closed_loop",
+    "control_of",
+    "plant_of",
+    "raised",
+    "record_trajectory",
+    "simulate",
+]
+
 
 class _DivergedError(Exception):
     """Raised inside the loop; :func:`simulate` turns it into a SimulationError of this

@@ -23,6 +23,17 @@ from pinarm.sim.integrators import MAX_MEMORY
 from pinarm.sim.limits import LimitViolation, plant_limits
 from pinarm.validation import array, describe, frozen
 
+__all__ = [
+    "FORMAT_VERSION",
+    "MAX_CSV_BYTES",
+    "MAX_ROWS",
+    "Trajectory",
+    "decay_rate",
+    "read_npz",
+    "save_npz",
+    "tip_and_energy",
+]
+
 FORMAT_VERSION = 1
 MAX_CSV_BYTES = 2**28
 """Largest CSV file :meth:`Trajectory.read_csv` reads by default [bytes] (256 MiB)."""

@@ -75,6 +75,16 @@ from pinarm.robot import Robot
 from pinarm.symbolic.derivation import Derivation
 from pinarm.symbolic.derive import DEFAULT_MAX_JOINTS, derive, model_digest
 
+__all__ = [
+    "FORMAT",
+    "GeneratedDynamics",
+    "cache_directory",
+    "cache_key",
+    "compile_dynamics",
+    "generate",
+    "generate_source",
+]
+
 FORMAT = 1
 """Version of the generated code; part of the cache key."""
 

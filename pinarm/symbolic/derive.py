@@ -70,6 +70,18 @@ from pinarm.errors import InputError
 from pinarm.robot import Robot
 from pinarm.symbolic.derivation import Derivation, exact_rational
 
+__all__ = [
+    "DEFAULT_MAX_JOINTS",
+    "SNAP_TOLERANCE",
+    "TRIGSIMP_MAX_OPS",
+    "Link",
+    "derive",
+    "is_zero",
+    "links",
+    "model_digest",
+    "trig_polynomial",
+]
+
 DEFAULT_MAX_JOINTS = 6
 """More joints than this are refused by :func:`derive` unless ``max_joints`` is raised."""
 

@@ -33,6 +33,17 @@ from pinarm.robot import Robot
 from pinarm.symbolic.derive import links
 from pinarm.validation import vector
 
+__all__ = [
+    "PoEModel",
+    "adjoint",
+    "bracket",
+    "hat",
+    "inverse",
+    "poe_mass_matrix",
+    "poe_model",
+    "twist_exp",
+]
+
 
 # ------------------------------------------------------------------------- SE(3) helpers
 def hat(w: np.ndarray) -> NDArray[np.float64]:

@@ -12,6 +12,8 @@ import sympy as sp
 
 from pinarm.symbolic.derivation import Derivation, nonzero_christoffel
 
+__all__ = ["latex", "text"]
+
 _PATTERNS = (
     (re.compile(r"^qdd(\d+)$"), r"\\ddot{q}_{\1}"),
     (re.compile(r"^qd(\d+)$"), r"\\dot{q}_{\1}"),

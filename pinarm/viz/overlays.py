@@ -14,6 +14,8 @@ from numpy.typing import ArrayLike, NDArray
 from pinarm.errors import InputError
 from pinarm.validation import describe, scalar
 
+__all__ = ["Overlays", "points"]
+
 
 def points(x: ArrayLike, name: str, rows: int | None = None) -> NDArray[np.float64]:
     """``x`` as a finite float64 array of shape (rows, 3) (any number of rows when None)."""
