@@ -93,3 +93,33 @@ def test_index_and_playback_render(chromium, site: str) -> None:
     assert errors == []
     assert foreign == []
     page.close()
+
+
+def test_a_playback_without_meshes_draws_its_joints_and_links(chromium, tmp_path: Path) -> None:
+    import warnings
+
+    import pinarm
+    from pinarm.errors import MeshWarning
+    from pinarm.sim import Trajectory
+    from pinarm.viz import export_html
+
+    urdf = Path(__file__).resolve().parents[1] / "data/packages/mesh_arm/urdf/mesh_arm.urdf"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MeshWarning)  # the point: its meshes do not resolve
+        robot = pinarm.load(urdf, package_dirs=tmp_path)
+    t = np.linspace(0.0, 1.0, 11)
+    trajectory = Trajectory.from_samples(t, np.column_stack([t, t]), robot=robot)
+    export_html(robot, trajectory, tmp_path / "bare.html", meshes=False)
+    errors: list[str] = []
+    with browser.serve(tmp_path) as base:
+        page = chromium.new_page(viewport={"width": 800, "height": 600})
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.goto(f"{base}/bare.html")
+        page.wait_for_selector("body[data-pinarm-ready='1']", timeout=30_000)
+        kinds = page.evaluate(
+            "() => { const k = []; viewer.scene.getObjectByName('robot').traverse("
+            "o => { if (o.isMesh) k.push(o.geometry.type); }); return k.sort(); }"
+        )
+        page.close()
+    assert kinds == ["CylinderGeometry", "SphereGeometry", "SphereGeometry"]
+    assert errors == []
