@@ -10,6 +10,8 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
+import subprocess
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -28,6 +30,8 @@ from pinarm.errors import InputError, PinarmError
 
 if TYPE_CHECKING:
     from pinarm.sim import Trajectory
+
+__all__ = ["main"]
 
 _UNITS = {
     "spring": "N/m or N m/rad",
@@ -263,7 +267,7 @@ def _play(args: argparse.Namespace, console: Console) -> int:
     if args.file is not None:
         if args.motion is not None:
             raise InputError("--motion", "no --motion with --file", repr(args.motion))
-        robot = pinarm.load(args.example)
+        robot = pinarm.load(args.example, package_dirs=args.package_dir)
         trajectory = _motion_file(Path(args.file), robot)
         return show_motion(
             robot,
@@ -274,7 +278,10 @@ def _play(args: argparse.Namespace, console: Console) -> int:
             html=args.html,
             host=args.host,
             console=console,
+            meshes=not args.no_meshes,
         )
+    if args.package_dir is not None:
+        raise InputError("--package-dir", "--package-dir with --file ROBOT", repr(args.package_dir))
     return play_command(
         args.example,
         motion=args.motion,
@@ -283,6 +290,7 @@ def _play(args: argparse.Namespace, console: Console) -> int:
         html=args.html,
         host=args.host,
         console=console,
+        meshes=not args.no_meshes,
     )
 
 
@@ -299,16 +307,22 @@ def _motion_file(path: Path, robot: pinarm.Robot) -> Trajectory:
 
 
 # ------------------------------------------------------------------------------ bench
-def _bench(args: argparse.Namespace, console: Console) -> int:
+def _benchmarks_folder() -> Path:
+    """The ``benchmarks/`` folder of the source checkout pinarm runs from; PinarmError when
+    pinarm is installed from a wheel (which carries no benchmarks)."""
     root = Path(pinarm.__file__).resolve().parent.parent
-    if not (root / "benchmarks" / "run.py").is_file():
+    folder = root / "benchmarks"
+    if not (folder / "run.py").is_file():
         raise PinarmError(
-            f"pinarm bench needs a source checkout: no benchmarks/run.py beside {root / 'pinarm'}"
+            "pinarm bench needs a source checkout of pinarm (an installed wheel carries no "
+            f"benchmarks): there is no benchmarks/run.py beside {root / 'pinarm'}; clone the "
+            "repository, `pip install -e .` there and run `pinarm bench` (or `make bench`)"
         )
-    if str(root) not in sys.path:
-        sys.path.insert(0, str(root))
-    from benchmarks.run import main as bench_main
+    return folder
 
+
+def _bench(args: argparse.Namespace, console: Console) -> int:
+    folder = _benchmarks_folder()
     argv = ["--quick"] if args.quick else []
     for name in args.only or []:
         argv += ["--only", name]
@@ -316,7 +330,11 @@ def _bench(args: argparse.Namespace, console: Console) -> int:
         argv += ["--out", str(args.out)]
     if args.update_results:
         argv.append("--update-results")
-    return bench_main(argv)
+    # The checkout's benchmarks package in a process of its own (-P: not a `benchmarks` folder
+    # of the current directory), so that this process's import path stays as it is.
+    path = os.pathsep.join(filter(None, [str(folder.parent), os.environ.get("PYTHONPATH")]))
+    command = [sys.executable, "-P", "-m", "benchmarks.run", *argv]
+    return subprocess.run(command, env={**os.environ, "PYTHONPATH": path}, check=False).returncode
 
 
 # ------------------------------------------------------------------------------ derive
@@ -418,12 +436,26 @@ def _parser() -> argparse.ArgumentParser:
         default="127.0.0.1",
         help="address the viewer listens on (default 127.0.0.1: this machine only)",
     )
+    play.add_argument(
+        "--package-dir",
+        action="append",
+        metavar="DIR",
+        help=_PACKAGE_HELP + "; with --file",
+    )
+    play.add_argument(
+        "--no-meshes",
+        action="store_true",
+        help="draw the robot without its meshes (joints and links as lines)",
+    )
     play.set_defaults(run=_play)
 
     bench = sub.add_parser(
         "bench",
         help="time Pinocchio, pinarm, the closed forms and the peers; write the results and "
-        "RESULTS.md into --out DIR (default: a new folder here)",
+        "RESULTS.md into --out DIR (default: a new folder here); needs a source checkout "
+        "(not in an installed wheel)",
+        description="Run the benchmarks of a source checkout of pinarm (its benchmarks/ "
+        "folder; an installed wheel carries none).",
     )
     bench.add_argument("--quick", action="store_true", help="a short run (under a minute)")
     bench.add_argument("--only", action="append", metavar="NAME", help="run only this benchmark")

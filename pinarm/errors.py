@@ -4,6 +4,27 @@ from __future__ import annotations
 
 from typing import Any
 
+__all__ = [
+    "SIMULATION_STOPS",
+    "CacheWarning",
+    "DependencyError",
+    "InputError",
+    "LimitWarning",
+    "MeshWarning",
+    "MetadataError",
+    "NotAnEquilibriumError",
+    "NotAnEquilibriumWarning",
+    "PinarmError",
+    "QPError",
+    "ResourceLimitError",
+    "SimulationError",
+    "SingularityError",
+    "URDFError",
+    "UncontrollableError",
+    "UnknownNameError",
+    "UnreachableError",
+]
+
 
 class PinarmError(Exception):
     """Root of every error pinarm raises.
@@ -185,6 +206,21 @@ class NotAnEquilibriumWarning(UserWarning):
 class CacheWarning(UserWarning):
     """A disk cache pinarm cannot trust (a folder owned by someone else or writable by others)
     or cannot write: the work goes on without it."""
+
+
+class MeshWarning(UserWarning):
+    """A robot loaded whose visual meshes (or the files they reference) do not all resolve: the
+    dynamics do not need them, playback does (or draws the robot without meshes when asked).
+
+    Attributes:
+        uri: the first unresolved mesh URI or path, as the URDF writes it.
+        count: how many references do not resolve.
+    """
+
+    def __init__(self, message: str, uri: str = "", count: int = 0) -> None:
+        super().__init__(message)
+        self.uri = uri
+        self.count = count
 
 
 class LimitWarning(UserWarning):

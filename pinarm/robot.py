@@ -66,6 +66,8 @@ from pinarm.limits import JointLimits, joint_limits
 from pinarm.parallel import ParallelDynamics, check_normalized, thread_count
 from pinarm.validation import MAGNITUDE, describe, fast_path, rows, scalar, vector
 
+__all__ = ["Robot", "load", "robots"]
+
 _crba, _rnea, _aba = pin.crba, pin.rnea, pin.aba
 # crba's convention passed explicitly (its default): Boost then skips filling in the default
 # argument, which is measurably cheaper (dynamics benchmark), and the result is the same.
@@ -781,8 +783,13 @@ def _visual_geometry(info: RobotInfo) -> tuple[pin.GeometryModel, tuple[Path, ..
     parsed = urdf.parse(document)
     references = meshes.references(parsed, info.urdf, info.package_dirs)
     # Missing meshes are warnings of `pinarm check`, but playback cannot do without them.
-    problems = [r.finding() for r in references if r.severity]
-    urdf.refuse(info.urdf, problems, "cannot load the visual geometry: ")
+    errors = [r.finding() for r in references if r.severity == "error"]
+    urdf.refuse(info.urdf, errors, "cannot load the visual geometry: ")
+    missing = meshes.unresolved(references)
+    if missing:
+        raise URDFError(
+            str(info.urdf), "cannot load the visual geometry: " + meshes.advice(missing)
+        )
     full = urdf.build_model(document)
     try:
         with urdf.quiet():
@@ -943,6 +950,10 @@ def load(
             values, an ``<inertial>`` that urdfdom would drop, a mesh outside the package).
         ResourceLimitError: more joint degrees of freedom than ``max_joints``.
         InputError: bad gravity, package folders, locked values or max_joints.
+
+    Warns:
+        MeshWarning: a visual mesh (or a file it references) resolves to no file; the warning
+            names the first and the folder layout ``package_dirs`` must have.
     """
     if isinstance(max_joints, bool) or not isinstance(max_joints, int | np.integer):
         raise InputError("max_joints", "an integer >= 1", describe(max_joints))
@@ -963,14 +974,22 @@ def load(
         raise InputError("source", "a robot name or a URDF path", describe(source))
     extra_dirs = meshes.package_folders(package_dirs)
     dirs = extra_dirs + tuple(p for p in info.package_dirs if p not in extra_dirs)
-    found = urdf.findings(parsed, document) + meshes.findings(parsed, info.urdf, dirs)
+    references = meshes.references(parsed, info.urdf, dirs)
+    found = urdf.findings(parsed, document) + [r.finding() for r in references if r.severity]
     urdf.refuse(info.urdf, urdf.located([f for f in found if f.severity == "error"], document))
+    meshes.warn_unresolved(references)
     full = urdf.build_model(document)
     urdf.refuse(info.urdf, urdf.located(urdf.model_findings(full), document))
     locked = dict(info.locked_joints)
     locked.update(_locked(full, locked_joints))
     locked_pairs = tuple(locked.items())
     model, _ = _reduce(full, locked_pairs)
+    if locked_pairs and model.nq == 0:
+        raise InputError(
+            "locked_joints",
+            "at least one joint left free (a robot with nq = 0 has no dynamics)",
+            f"all {len(locked_pairs)} joints of {info.name} locked: {', '.join(locked)}",
+        )
     model.gravity.linear = np.array(
         info.gravity if gravity is None else vector(gravity, 3, "gravity")
     )

@@ -33,6 +33,19 @@ from xml.sax.saxutils import quoteattr
 
 from pinarm.errors import ResourceLimitError, URDFError
 
+__all__ = [
+    "JOINT_DOFS",
+    "MAX_ELEMENTS",
+    "MAX_TREE_DEPTH",
+    "MAX_URDF_BYTES",
+    "MAX_URDF_JOINTS",
+    "CanonicalURDF",
+    "Refusal",
+    "canonical",
+    "read_bytes",
+    "refusals",
+]
+
 #: Largest URDF file read [bytes] (the largest of example-robot-data's, TIAGo dual, is 0.2 MB).
 MAX_URDF_BYTES = 16 * 2**20
 #: Largest number of joints of any type, fixed ones included. urdfdom's time grows

@@ -33,6 +33,13 @@ from pinarm.geometry.constraints import damper
 from pinarm.robot import Robot
 from pinarm.validation import describe, scalar
 
+__all__ = [
+    "AVOIDANCE_TASK_WEIGHT",
+    "AvoidanceRows",
+    "AvoidanceSettings",
+    "avoidance_settings",
+]
+
 AVOIDANCE_TASK_WEIGHT = 1e4
 """The task's weight (in the joint weight's units) while a pair is within the influence distance:
 damped least squares with damping 1e-4, soft enough that the arm brakes and slides instead of

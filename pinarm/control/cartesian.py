@@ -24,6 +24,10 @@ from pinarm.errors import InputError
 from pinarm.ik import pose as rigid_transform
 from pinarm.validation import describe, floats, scalar
 
+__all__ = [
+    "CartesianLine",
+]
+
 
 class CartesianLine(Reference):
     """The straight line of a frame from ``start`` to ``goal``, its orientation on the geodesic.

@@ -15,6 +15,11 @@ from scipy.interpolate import CubicSpline
 from pinarm.errors import InputError
 from pinarm.validation import array, describe, floats, frozen, matrix, vector
 
+__all__ = [
+    "MIN_SEGMENT",
+    "JointPath",
+]
+
 MIN_SEGMENT = 1e-9
 """Consecutive waypoints closer than this (Euclidean norm [rad, m]) are refused as repeated."""
 

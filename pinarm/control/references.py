@@ -29,6 +29,17 @@ WAYPOINT_MEMORY = 2**30
 _BYTES_PER_VALUE = 256
 """Peak memory of the spline per waypoint coordinate [bytes] (measured: 250–255 B for 10⁵ and
 4·10⁵ waypoints of 7 joints)."""
+__all__ = [
+    "Analytic",
+    "Constant",
+    "Quintic",
+    "Reference",
+    "Sinusoid",
+    "Step",
+    "Waypoints",
+    "as_reference",
+    "notes_reference",
+]
 
 Triple = tuple[np.ndarray, np.ndarray, np.ndarray]
 

@@ -37,6 +37,20 @@ from pinarm.errors import InputError
 from pinarm.robot import Robot
 from pinarm.validation import describe, floats, frozen
 
+__all__ = [
+    "CHECK_DT",
+    "GRIDPOINTS",
+    "KINDS",
+    "ROUNDING",
+    "ROUNDS",
+    "STRETCH",
+    "BindingPart",
+    "LimitRatios",
+    "TimeOptimal",
+    "fastest_waypoints",
+    "time_optimal",
+]
+
 GRIDPOINTS = 401
 """Default number of toppra gridpoints along s (the waypoints' s are added to them)."""
 CHECK_DT = 1e-3

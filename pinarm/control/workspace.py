@@ -44,6 +44,8 @@ from pinarm.qp import DenseQP
 from pinarm.robot import Robot
 from pinarm.validation import describe
 
+__all__ = ["WorkspaceComputedTorque"]
+
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 

@@ -50,6 +50,26 @@ from pinarm.identification import (
 from pinarm.identification.report import write_report
 from pinarm.sim import Trajectory, simulate
 
+__all__ = [
+    "COULOMB",
+    "DT",
+    "ITERATIONS",
+    "KEY",
+    "LOG_SEED",
+    "PERIOD",
+    "ROBOT",
+    "SAMPLES",
+    "SCALE",
+    "SEED",
+    "SHIFT",
+    "VALIDATION_SEED",
+    "VISCOUS",
+    "joint_log",
+    "run",
+    "track",
+    "true_arm",
+]
+
 KEY = "panda_identification"
 ROBOT = "panda_arm"
 SEED = 2019  # the true arm's draw

@@ -34,6 +34,30 @@ from pinarm.examples.report import Motion, Report, computed
 from pinarm.geometry import Box
 from pinarm.sim import Trajectory, simulate
 
+__all__ = [
+    "CHECKED_SAMPLES",
+    "DOWN",
+    "DT",
+    "DURATION",
+    "GOAL",
+    "IK_OPTIONS",
+    "KEY",
+    "MAX_REJECTIONS",
+    "READY",
+    "ROBOT",
+    "SETTLE",
+    "START",
+    "TABLE",
+    "VIA_HEIGHTS",
+    "WALL",
+    "around_the_box",
+    "clearance",
+    "collision_free_ik",
+    "first_contact",
+    "run",
+    "scene",
+]
+
 KEY = "panda_obstacle"
 ROBOT = "panda_arm"
 READY = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])

@@ -21,6 +21,17 @@ from pinarm.errors import InputError
 if TYPE_CHECKING:
     from pinarm.sim import Trajectory
 
+__all__ = [
+    "Motion",
+    "Report",
+    "Row",
+    "compare",
+    "computed",
+    "matches_printed",
+    "save_trajectories",
+    "tip_positions",
+]
+
 
 @dataclass(frozen=True)
 class Row:
@@ -93,7 +104,8 @@ class Report:
         source: document and section.
         rows: the quantities.
         checks: named boolean checks the example asserts about itself (two routes agree...).
-        figures: paths of figures written, if any.
+        figures: paths of figures written, if any (absolute, or relative to the example's
+            folder).
         motions: simulated motions to play and plot (:class:`Motion`), if any.
     """
 

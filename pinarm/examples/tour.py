@@ -54,6 +54,18 @@ from pinarm.sim import Trajectory
 if TYPE_CHECKING:
     from pinarm.viz.site import Section
 
+__all__ = [
+    "ORDER",
+    "Media",
+    "examples",
+    "play_command",
+    "render",
+    "run_example",
+    "show_motion",
+    "tour",
+    "write_media",
+]
+
 # The sources' order (the notes, the exam, then MLS ch. 4); examples not listed here follow in
 # alphabetical order.
 ORDER = (
@@ -87,7 +99,11 @@ def examples() -> dict[str, ModuleType]:
 
 
 def run_example(key: str, out: Path | None = None) -> Report:
-    """Run one example by key; figures (if any) go to ``out / key``."""
+    """Run one example by key; figures (if any) go to ``out / key``.
+
+    ``out`` is made absolute first: an example returns the paths of the figures it wrote, and a
+    relative path would later be read against another folder than the one it was written in.
+    """
     available = examples()
     if key not in available:
         raise UnknownNameError(
@@ -95,7 +111,7 @@ def run_example(key: str, out: Path | None = None) -> Report:
         )
     module = available[key]
     if out is not None and "out" in inspect.signature(module.run).parameters:
-        return module.run(out=_folder(out / key))
+        return module.run(out=_folder(Path(out).absolute() / key))
     return module.run()
 
 
@@ -312,6 +328,7 @@ def write_media(report: Report, out_dir: Path, playbacks: bool = True) -> Media:
     """Playbacks and figures of one example in ``out_dir / report.key`` (see the module doc)."""
     from pinarm.viz import export_html
 
+    out_dir = Path(out_dir).absolute()
     folder = _folder(out_dir / report.key)
     media = Media()
     for figure in report.figures:
@@ -414,7 +431,8 @@ def tour(
     console = console or Console()
     out_dir = None
     if out is not None:
-        out_dir = _folder(Path(out), probe=True)
+        # Absolute from here on, so that every path an example returns means one file.
+        out_dir = _folder(Path(out).absolute(), probe=True)
     keys = list(names) if names else list(examples())
     available = examples()
     for key in keys:
@@ -483,6 +501,7 @@ def play_command(
     wait: bool = True,
     host: str = "127.0.0.1",
     console: Console | None = None,
+    meshes: bool = True,
 ) -> int:
     """``pinarm play EXAMPLE``: run the example and play its motion in a live meshcat viewer.
 
@@ -494,6 +513,7 @@ def play_command(
         html: write a self-contained HTML playback there instead of starting a viewer.
         wait: keep the viewer running until Ctrl-C (the server stops with the process).
         host: the address the viewer listens on (``127.0.0.1``: this machine only).
+        meshes: False draws the robot without its meshes (joints and links as lines).
 
     Returns:
         0 (errors raise a PinarmError).
@@ -530,6 +550,7 @@ def play_command(
         host=host,
         console=console,
         note=others,
+        meshes=meshes,
     )
 
 
@@ -546,18 +567,22 @@ def show_motion(
     host: str = "127.0.0.1",
     console: Console | None = None,
     note: str | None = None,
+    meshes: bool = True,
 ) -> int:
     """Play ``trajectory`` in a live meshcat viewer (printing its URL, then waiting for
-    Ctrl-C when ``wait``), or with ``html`` write a self-contained HTML playback there; the
-    shared end of ``pinarm play EXAMPLE`` and ``pinarm play --file FILE ROBOT``. Returns 0."""
+    Ctrl-C when ``wait``), or with ``html`` write a self-contained HTML playback there (the
+    robot without its meshes when not ``meshes``); the shared end of ``pinarm play EXAMPLE``
+    and ``pinarm play --file FILE ROBOT``. Returns 0."""
     from pinarm.viz import export_html, play
 
     console = console or Console()
     if html is not None:
-        playback = export_html(robot, trajectory, html, overlays=overlays, title=title, speed=speed)
+        playback = export_html(
+            robot, trajectory, html, overlays=overlays, title=title, speed=speed, meshes=meshes
+        )
         console.print(escape(f"wrote {playback.path} ({playback.message})"))
         return 0
-    playback = play(robot, trajectory, speed=speed, overlays=overlays, host=host)
+    playback = play(robot, trajectory, speed=speed, overlays=overlays, host=host, meshes=meshes)
     console.print(escape(f"{title}: {playback.message}"))
     console.print(escape(f"meshcat viewer: {playback.url}"))
     if note:

@@ -36,6 +36,14 @@ from pinarm import catalog, meshes, urdf, urdf_canonical
 from pinarm.errors import PinarmError, URDFError
 from pinarm.geometry.shapes import hull
 
+__all__ = [
+    "MAX_SRDF_BYTES",
+    "CollisionGeometry",
+    "build",
+    "default_srdf",
+    "disabled_pairs",
+]
+
 MAX_SRDF_BYTES = 8 * 2**20
 """The largest SRDF file read [bytes]."""
 

@@ -36,6 +36,14 @@ from pinarm.geometry.build import CollisionGeometry
 from pinarm.geometry.shapes import Box, Cylinder, Mesh, Shape, Sphere, placement
 from pinarm.validation import describe, frozen
 
+__all__ = [
+    "GJK_TOLERANCE",
+    "MARGIN",
+    "CollisionModel",
+    "Distance",
+    "Obstacle",
+]
+
 _SHAPES = (Box, Sphere, Cylinder, Mesh)
 GJK_TOLERANCE = 1e-9
 """GJK's tolerance in every request (coal's default: 1e-6)."""

@@ -32,6 +32,13 @@ from pinarm.validation import scalar, vector
 if TYPE_CHECKING:
     from pinarm.robot import Robot
 
+__all__ = [
+    "DistanceConstraints",
+    "damper",
+    "distance_constraints",
+    "point_jacobian",
+]
+
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 

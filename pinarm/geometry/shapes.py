@@ -22,6 +22,16 @@ from numpy.typing import NDArray
 from pinarm.errors import InputError, ResourceLimitError
 from pinarm.validation import describe, scalar
 
+__all__ = [
+    "MAX_MESH_BYTES",
+    "Box",
+    "Cylinder",
+    "Mesh",
+    "Sphere",
+    "hull",
+    "placement",
+]
+
 MAX_MESH_BYTES = 64 * 2**20
 """The largest obstacle mesh file read [bytes]."""
 _ROTATION_TOLERANCE = 1e-6

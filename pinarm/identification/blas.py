@@ -17,6 +17,10 @@ from pathlib import Path
 import numpy as np
 import scipy
 
+__all__ = [
+    "one_blas_thread",
+]
+
 
 @contextmanager
 def one_blas_thread() -> Iterator[None]:

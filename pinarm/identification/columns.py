@@ -57,6 +57,20 @@ from pinarm.force_elements import assemble, joint_slots
 from pinarm.robot import Robot
 from pinarm.validation import describe, floats, frozen, rows
 
+__all__ = [
+    "FRICTION",
+    "BaseColumns",
+    "base_columns",
+    "column_names",
+    "condition_number",
+    "friction_joints",
+    "friction_kinds",
+    "identification_regressor",
+    "known_torque",
+    "nominal_parameters",
+    "states",
+]
+
 #: The friction kinds, in their column order, and the default of every ``friction=`` argument.
 FRICTION = ("viscous", "coulomb", "offset")
 

@@ -35,6 +35,13 @@ from numpy.typing import NDArray
 from pinarm.errors import IdentificationError
 from pinarm.identification.physical import PSEUDO_INERTIA_MAP, BodyScales, pseudo_inertia
 
+__all__ = [
+    "MARGIN",
+    "PRIOR_WEIGHT",
+    "SOLVED",
+    "solve_consistent",
+]
+
 #: Default weight λ of the prior (module docstring).
 PRIOR_WEIGHT = 1.0
 #: Default margin ε of the pseudo-inertia inequalities, relative to each body's scale.

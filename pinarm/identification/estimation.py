@@ -61,6 +61,14 @@ from pinarm.robot import Robot
 from pinarm.sim.integrators import MAX_MEMORY
 from pinarm.validation import describe, scalar, vector
 
+__all__ = [
+    "AS_PREPARED",
+    "MAX_CONDITION",
+    "METHODS",
+    "SIGMA_FLOOR",
+    "identify",
+]
+
 #: The estimation methods.
 METHODS = ("ols", "wls", "consistent")
 #: ``cutoff`` default of :func:`identify`: each log as its Measurements prepared it.

@@ -66,6 +66,16 @@ from pinarm.identification.columns import (
 from pinarm.robot import Robot
 from pinarm.validation import describe, floats, frozen, scalar, vector
 
+__all__ = [
+    "ACCELERATION",
+    "FINE_SAMPLES",
+    "OMEGA",
+    "REPORT_SAMPLES",
+    "Excitation",
+    "excitation",
+    "scaled_condition_number",
+]
+
 #: Default acceleration bound [rad/s²] on every joint (module docstring).
 ACCELERATION = 7.5
 

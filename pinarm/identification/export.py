@@ -31,6 +31,10 @@ from pinarm.errors import IdentificationError, InputError
 from pinarm.files import write_text
 from pinarm.robot import Robot
 
+__all__ = [
+    "write_urdf",
+]
+
 
 def _number(x: float) -> str:
     return f"{float(x):.17g}"

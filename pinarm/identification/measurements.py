@@ -53,6 +53,17 @@ from pinarm.robot import Robot
 from pinarm.sim.trajectory import MAX_CSV_BYTES, MAX_ROWS, Trajectory, read_csv_columns
 from pinarm.validation import describe, floats, frozen, rows, scalar
 
+__all__ = [
+    "CUTOFF",
+    "EDGE_PERIODS",
+    "ORDER",
+    "RATE",
+    "Measurements",
+    "RawLog",
+    "as_logs",
+    "raw_log",
+]
+
 #: Default low-pass cutoff [Hz].
 CUTOFF = 10.0
 #: Order of the Butterworth filter (applied twice by ``sosfiltfilt``).

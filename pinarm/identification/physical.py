@@ -30,6 +30,16 @@ from pinarm.errors import InputError
 from pinarm.robot import Robot
 from pinarm.validation import vector
 
+__all__ = [
+    "MIN_LENGTH",
+    "PSEUDO_INERTIA_MAP",
+    "BodyScales",
+    "body_scales",
+    "check_physical",
+    "pseudo_inertia",
+    "smallest_eigenvalues",
+]
+
 #: The smallest length scale of a body [m].
 MIN_LENGTH = 0.01
 

@@ -36,6 +36,15 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
+__all__ = [
+    "WrittenReport",
+    "markdown",
+    "parameter_figure",
+    "residual_figure",
+    "torque_figure",
+    "write_report",
+]
+
 _COLORS = ("tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink", "tab:olive")
 _KIND_UNITS = {"viscous": "N m s/rad", "coulomb": "N m", "offset": "N m", "armature": "kg m²"}
 

@@ -45,6 +45,11 @@ from pinarm.identification.measurements import Measurements, as_logs
 from pinarm.identification.physical import pseudo_inertia
 from pinarm.robot import Robot
 
+__all__ = [
+    "Identification",
+    "friction_table",
+]
+
 _KINDS = {"f_v": "viscous", "f_c": "coulomb", "f_o": "offset", "I_a": "armature"}
 
 

@@ -38,6 +38,16 @@ from pinarm.validation import describe, scalar
 if TYPE_CHECKING:
     from pinarm.ik.solver import PositionLimits
 
+__all__ = [
+    "DAMPER_GAIN",
+    "INFLUENCE_DISTANCE",
+    "MAX_DOUBLINGS",
+    "SAFETY_DISTANCE",
+    "Avoidance",
+    "avoidance",
+    "bounded_step",
+]
+
 #: The damper's default distances [m] and its gain ξ (the fraction of the gap one step closes).
 SAFETY_DISTANCE = 0.01
 INFLUENCE_DISTANCE = 0.05

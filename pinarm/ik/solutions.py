@@ -21,6 +21,11 @@ from pinarm.ik.targets import pose
 from pinarm.robot import Robot
 from pinarm.validation import describe, floats, scalar
 
+__all__ = [
+    "SEPARATION",
+    "solve_all",
+]
+
 #: Answers closer than this in every joint count as one [rad, m].
 SEPARATION = 0.1
 

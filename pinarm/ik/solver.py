@@ -64,6 +64,20 @@ from pinarm.ik.targets import pose, reach_hint
 from pinarm.robot import Robot
 from pinarm.validation import describe, scalar, vector
 
+__all__ = [
+    "DAMPING",
+    "DAMPING_FLOOR",
+    "MAX_STEPS",
+    "PATIENCE",
+    "POSTURE_STEP",
+    "POSTURE_STEPS",
+    "STALL",
+    "IKResult",
+    "PositionLimits",
+    "position_limits",
+    "solve",
+]
+
 #: Levenberg–Marquardt damping λ = DAMPING ‖e‖² + DAMPING_FLOOR (Sugihara 2011's w_E and w̄_N).
 DAMPING = 1e-2
 DAMPING_FLOOR = 1e-9

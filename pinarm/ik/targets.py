@@ -12,6 +12,13 @@ from pinarm.errors import InputError
 from pinarm.robot import Robot
 from pinarm.validation import describe, floats, vector
 
+__all__ = [
+    "ORTHONORMAL",
+    "pose",
+    "reach",
+    "reach_hint",
+]
+
 #: A 4×4 target's rotation must be orthonormal to this tolerance.
 ORTHONORMAL = 1e-9
 

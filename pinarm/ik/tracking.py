@@ -26,6 +26,12 @@ from pinarm.ik.targets import pose
 from pinarm.robot import Robot
 from pinarm.validation import describe, scalar
 
+__all__ = [
+    "MAX_STEP",
+    "IKTrack",
+    "track",
+]
+
 #: Default bound on the joint step between consecutive samples [rad, m] (∞-norm).
 MAX_STEP = 0.2
 

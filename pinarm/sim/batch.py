@@ -71,7 +71,7 @@ from pinarm.robot import Robot
 from pinarm.sim.collisions import Contact, contacts
 from pinarm.sim.collisions import policy_named as collision_policy
 from pinarm.sim.integrators import MAX_MEMORY, rk4, semi_implicit_euler, time_grid
-from pinarm.sim.limits import KINDS, LimitViolation, plant_limits
+from pinarm.sim.limits import KINDS, LimitViolation, hinted, plant_limits
 from pinarm.sim.simulate import (
     RunSettings,
     _Bar,
@@ -87,6 +87,8 @@ from pinarm.validation import FLOAT64, MAGNITUDE, describe, rows
 
 if TYPE_CHECKING:
     from pinarm.control.base import BatchController, Controller
+
+__all__ = ["FAILURE", "BatchTrajectory", "simulate_batch"]
 
 FAILURE = ("raise", "continue")
 """What ``simulate_batch`` does when a copy fails."""
@@ -615,9 +617,7 @@ def simulate_batch(
             rec_q[s], rec_v[s] = sq[i], sv[i]
             rec_a[s] = rec_tau[s] = np.nan
         partial = result(at)
-        raise SimulationError(
-            exc.reason, exc.t, exc.q, exc.v, partial, exc.kind
-        ) from exc.__cause__
+        raise SimulationError(exc.reason, exc.t, exc.q, exc.v, partial, exc.kind) from exc.__cause__
     finally:
         if bar is not None:
             bar.stop()
@@ -672,7 +672,7 @@ def _warn(per_copy: tuple[tuple[LimitViolation, ...], ...]) -> None:
                 f"{worst.limit:.6g} {worst.unit})"
             )
         copies = _copies(len({i for i, _ in records}))
-        message = f"{copies} exceeded the URDF {kind} limit: " + ", ".join(parts)
+        message = hinted(kind, f"{copies} exceeded the URDF {kind} limit: " + ", ".join(parts))
         warnings.warn(LimitWarning(message, kind, tuple(r for _, r in records)), stacklevel=3)
 
 

@@ -35,6 +35,14 @@ from pinarm.errors import CollisionWarning, InputError, UnknownNameError
 from pinarm.robot import Robot
 from pinarm.validation import describe
 
+__all__ = [
+    "POLICIES",
+    "Contact",
+    "contacts",
+    "policy_named",
+    "warn",
+]
+
 POLICIES = ("warn", "stop", "ignore")
 """The values of ``collisions=`` (and None: ``"warn"`` with obstacles, else ``"ignore"``)."""
 

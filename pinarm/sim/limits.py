@@ -32,6 +32,19 @@ from pinarm.errors import InputError, LimitWarning, UnknownNameError
 from pinarm.robot import Robot
 from pinarm.validation import describe, scalar, vector
 
+__all__ = [
+    "GAIN_HINT",
+    "KINDS",
+    "POLICIES",
+    "LimitViolation",
+    "PlantLimits",
+    "effort_bounds",
+    "hinted",
+    "plant_limits",
+    "policy_named",
+    "warn",
+]
+
 POLICIES = ("warn", "saturate", "stop", "ignore")
 """The values of ``limits=``."""
 
@@ -217,6 +230,20 @@ def plant_limits(robot: Robot) -> PlantLimits:
     return limits
 
 
+GAIN_HINT = (
+    "if the motion oscillates or diverges under a PD law with one gain for all joints, the "
+    "light joints (a wrist's inertia can be a thousandth of the shoulder's) are far stiffer "
+    "than the heavy ones: give per-joint gains scaled by the joint-space inertia, "
+    "Kp = ω² diag(M(q0)), Kv = 2ζω diag(M(q0)) (the guide's Controllers page, gains per joint)"
+)
+"""The hint a velocity or effort limit warning and a diverged simulation carry."""
+
+
+def hinted(kind: str, message: str) -> str:
+    """``message`` with :data:`GAIN_HINT` for a velocity or effort limit."""
+    return f"{message}; {GAIN_HINT}" if kind in ("velocity", "effort") else message
+
+
 def warn(violations: tuple[LimitViolation, ...], stacklevel: int = 2) -> None:
     """One :class:`~pinarm.LimitWarning` per kind of limit among ``violations``."""
     for kind in KINDS:
@@ -224,8 +251,11 @@ def warn(violations: tuple[LimitViolation, ...], stacklevel: int = 2) -> None:
         if records:
             warnings.warn(
                 LimitWarning(
-                    f"the motion exceeded the URDF {kind} limit of "
-                    + ", ".join(str(r) for r in records),
+                    hinted(
+                        kind,
+                        f"the motion exceeded the URDF {kind} limit of "
+                        + ", ".join(str(r) for r in records),
+                    ),
                     kind,
                     records,
                 ),

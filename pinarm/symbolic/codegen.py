@@ -86,6 +86,16 @@ from pinarm.robot import Robot
 from pinarm.symbolic.derivation import Derivation
 from pinarm.symbolic.derive import DEFAULT_MAX_JOINTS, derive, model_digest
 
+__all__ = [
+    "FORMAT",
+    "GeneratedDynamics",
+    "cache_directory",
+    "cache_key",
+    "compile_dynamics",
+    "generate",
+    "generate_source",
+]
+
 FORMAT = 2
 """Version of the generated code; part of the cache key (2: names only as data, so that no entry
 written by an earlier pinarm from a hostile name is served)."""

@@ -16,7 +16,6 @@ without starting a server.
 
 from __future__ import annotations
 
-import base64
 import html
 import itertools
 import json
@@ -31,7 +30,7 @@ import pinocchio as pin
 
 from pinarm.errors import DependencyError
 from pinarm.robot import Robot
-from pinarm.viz import collision
+from pinarm.viz import _encoding, collision
 from pinarm.viz.overlays import Overlays
 
 ROOT = "pinarm"
@@ -249,11 +248,58 @@ def _local_corners(geometry_object: Any) -> np.ndarray:
     return corners * scale
 
 
-def compute_poses(robot: Robot, q: np.ndarray, tip: np.ndarray | None) -> Poses:
-    """Placements of the visual geometries at the configurations ``q`` (shape (K, nq))."""
+SKELETON_COLOR = np.array([0.25, 0.35, 0.55, 1.0])
+
+
+def skeleton(robot: Robot) -> pin.GeometryModel:
+    """The robot drawn without meshes: a sphere at each joint and at the tip frame, a thin
+    cylinder from each joint to its children's joints and to the tip (sizes from the arm's
+    extent at the neutral configuration)."""
+    import coal
+
     model = robot.model
     data = model.createData()
-    visual = robot.visual_model
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    origins = np.array([oMi.translation for oMi in data.oMi])
+    extent = float(np.linalg.norm(origins - origins[0], axis=1).max())
+    radius = max(0.004, 0.012 * extent)
+    # (name, parent joint, segment end in the parent joint's frame)
+    ends = [
+        (f"link_{model.names[c]}", int(model.parents[c]), model.jointPlacements[c].translation)
+        for c in range(1, model.njoints)
+        if model.parents[c] > 0
+    ]
+    if robot.tip is not None:
+        frame = model.frames[model.getFrameId(robot.tip)]
+        if frame.parentJoint > 0:
+            ends.append(("link_tip", int(frame.parentJoint), frame.placement.translation))
+    geometry = pin.GeometryModel()
+
+    def add(name: str, joint: int, placement: pin.SE3, shape: Any) -> None:
+        obj = pin.GeometryObject(name, joint, placement, shape)
+        obj.meshColor = SKELETON_COLOR
+        geometry.addGeometryObject(obj)
+
+    for j in range(1, model.njoints):
+        add(f"joint_{model.names[j]}", j, pin.SE3.Identity(), coal.Sphere(2.0 * radius))
+    for name, joint, end in ends:
+        length = float(np.linalg.norm(end))
+        if length < 1e-9:
+            continue
+        R = pin.Quaternion.FromTwoVectors(np.array([0.0, 0.0, 1.0]), end / length)
+        placement = pin.SE3(R.toRotationMatrix(), 0.5 * np.asarray(end))
+        add(name, joint, placement, coal.Cylinder(radius, length))
+    return geometry
+
+
+def compute_poses(
+    robot: Robot, q: np.ndarray, tip: np.ndarray | None, visual: pin.GeometryModel | None = None
+) -> Poses:
+    """Placements of the visual geometries (default ``robot.visual_model``) at the
+    configurations ``q`` (shape (K, nq))."""
+    model = robot.model
+    data = model.createData()
+    visual = robot.visual_model if visual is None else visual
     geometry_data = visual.createData()
     objects = list(visual.geometryObjects)
     corners = [_local_corners(g) for g in objects]
@@ -308,7 +354,7 @@ class SceneRecorder:
         import umsgpack
         from meshcat.servers.tree import SceneTree, find_node
 
-        data = command.lower()
+        data = _encoding.compact_command(command.lower())
         kind = data["type"]
         path = [p for p in data["path"].split("/") if p]
         packed = umsgpack.packb(data)
@@ -391,15 +437,12 @@ body {{ margin: 0; font-family: system-ui, sans-serif; }}
 </script>
 <script id="pinarm-commands" type="application/json">{commands}</script>
 <script>
+{decoder}
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
-(function () {{
-  var commands = JSON.parse(document.getElementById("pinarm-commands").textContent);
-  for (var i = 0; i < commands.length; i++) {{
-    var text = atob(commands[i]);
-    var bytes = new Uint8Array(text.length);
-    for (var j = 0; j < text.length; j++) bytes[j] = text.charCodeAt(j);
-    viewer.handle_command_bytearray(bytes);
-  }}
+(async function () {{
+  var items = JSON.parse(document.getElementById("pinarm-commands").textContent);
+  var commands = await Promise.all(items.map(pinarmCommand));
+  for (var i = 0; i < commands.length; i++) viewer.handle_command_bytearray(commands[i]);
   window.pinarm = {meta};
   document.body.setAttribute("data-pinarm-ready", "1");
 }})();
@@ -412,13 +455,14 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 def static_html(
     commands: list[bytes], title: str = "MeshCat", info: str = "", meta: dict | None = None
 ) -> str:
-    """A self-contained page: meshcat's viewer with the commands embedded (no network)."""
-    encoded = json.dumps([base64.b64encode(c).decode("ascii") for c in commands])
+    """A self-contained page: meshcat's viewer with the commands embedded (no network),
+    compressed by :mod:`pinarm.viz._encoding`."""
     return _PAGE.format(
         title=html.escape(title),
         info=info,
         javascript=viewer_javascript(),
-        commands=encoded,
+        decoder=_encoding.JAVASCRIPT,
+        commands=_encoding.encode(commands),
         meta=json.dumps(meta or {}),
     )
 
@@ -589,15 +633,20 @@ def build_scene(
     overlays: Overlays,
     force: np.ndarray | None,
     marks: tuple[collision.ContactMark, ...] = (),
+    meshes: bool = True,
 ) -> Scene:
     """Load the robot, its obstacles and the overlays into ``viewer`` (``marks``: the contacts
-    to highlight) and pose them at the first frame."""
+    to highlight) and pose them at the first frame; the robot as its visual meshes, or with
+    ``meshes=False`` as its :func:`skeleton`."""
     require_meshcat()
     import meshcat.geometry as mg
 
     from pinarm.viz._meshfiles import visualizer as checked_visualizer
 
-    poses = compute_poses(robot, q[frames.indices], None if tip is None else tip[frames.indices])
+    visual = robot.visual_model if meshes else skeleton(robot)
+    poses = compute_poses(
+        robot, q[frames.indices], None if tip is None else tip[frames.indices], visual
+    )
     extra = [poses.points]
     if overlays.desired_tip is not None:
         extra.append(overlays.desired_tip)
@@ -629,7 +678,7 @@ def build_scene(
     viewer["/Cameras/default"].set_transform(np.eye(4))
     viewer["/Cameras/default/rotated/<object>"].set_property("position", [x, z, -y])
 
-    visualizer = checked_visualizer(robot, robot.visual_model)  # meshes read by pinarm
+    visualizer = checked_visualizer(robot, visual)  # meshes read by pinarm
     visualizer.initViewer(viewer=viewer)
     visualizer.loadViewerModel(rootNodeName=ROBOT)
 

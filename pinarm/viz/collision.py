@@ -25,6 +25,21 @@ from pinarm.robot import Robot
 from pinarm.sim.collisions import contacts
 from pinarm.sim.trajectory import Trajectory
 
+__all__ = [
+    "COLLISION",
+    "COLLISION_COLOR",
+    "CONTACTS",
+    "CONTACT_COLOR",
+    "OBSTACLES",
+    "OBSTACLE_COLOR",
+    "CollisionShapes",
+    "ContactMark",
+    "contact_marks",
+    "draw_collision_geometry",
+    "draw_contacts",
+    "draw_obstacles",
+]
+
 OBSTACLES = "pinarm/obstacles"
 COLLISION = "pinarm/collision"
 COLLISION_COLOR = 0x1F77B4
