@@ -27,6 +27,7 @@ unknowns and seven 4 × 4 inequalities, whatever the log length).
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
@@ -106,7 +107,11 @@ def solve_consistent(
         constraints.append(prior[index] + cp.multiply(scale[index], x[index]) >= 0)
     problem = cp.Problem(cp.Minimize(objective), constraints)
     try:
-        problem.solve(solver=cp.CLARABEL)
+        with warnings.catch_warnings():
+            # "optimal_inaccurate" is accepted and the answer verified below (every body's
+            # pseudo-inertia positive definite): cvxpy's warning about it says nothing more
+            warnings.filterwarnings("ignore", "Solution may be inaccurate", UserWarning)
+            problem.solve(solver=cp.CLARABEL)
     except cp.error.SolverError as exc:
         raise IdentificationError(
             f"consistent identification: Clarabel failed ({exc})", None, "solver_error"

@@ -116,19 +116,22 @@ def test_wls_weighs_the_noisy_joints_down(truth: Any) -> None:
 
 @pytest.mark.slow
 def test_consistent_estimates_are_physical(truth: Any) -> None:
-    """Five noisy draws (not 100: each solves an SDP): every body's pseudo-inertia positive
-    definite, friction coefficients non-negative, the base parameters close to the truth."""
+    """100 noisy draws: every body's pseudo-inertia positive definite and the friction
+    coefficients non-negative in every one; for the first five also the base parameters close to
+    the truth and to least squares, and the identified robot predicting like the estimate."""
     Q, V, A = truth.states(truth.robot, 150, seed=11)
     clean = truth.torque(Q, V, A)
     rng = np.random.default_rng(12)
     expected = base_columns(truth.nominal).base(truth.parameters)
-    for _ in range(5):
+    for draw in range(100):
         noisy = clean + 0.05 * rng.standard_normal(clean.shape)
         data = Measurements(np.arange(150) * 1e-3, Q, noisy, V, A, cutoff=None)
         result = identify(truth.nominal, data, method="consistent")
-        assert (_bodies_physical(result) > 0).all()
+        assert (_bodies_physical(result) > 0).all(), draw
         for values in result.friction.values():
-            assert values["viscous"] >= -1e-9 and values["coulomb"] >= -1e-9
+            assert values["viscous"] >= -1e-9 and values["coulomb"] >= -1e-9, draw
+        if draw >= 5:
+            continue
         assert np.allclose(result.base_parameters, result.base.base(result.parameters))
         ols = identify(truth.nominal, data)
         # the constraints are inactive at the truth: consistent ≈ ols, within their noise
