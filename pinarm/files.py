@@ -35,7 +35,7 @@ from contextlib import contextmanager, suppress
 from pathlib import Path
 from typing import BinaryIO
 
-__all__ = ["make_folder", "write_bytes", "write_text", "writer"]
+__all__ = ["READ_NO_FOLLOW", "file_kind", "make_folder", "write_bytes", "write_text", "writer"]
 
 _NEW = os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_CLOEXEC | getattr(os, "O_NOFOLLOW", 0)
 _FOLDER = os.O_RDONLY | os.O_CLOEXEC | getattr(os, "O_DIRECTORY", 0)
@@ -107,7 +107,7 @@ def _replaceable(path: Path, folder: int) -> None:
     except FileNotFoundError:
         return
     if not (stat.S_ISREG(mode) or stat.S_ISLNK(mode)):
-        kind = _KINDS.get(stat.S_IFMT(mode), "not a regular file")
+        kind = file_kind(mode)
         code = errno.EISDIR if stat.S_ISDIR(mode) else errno.EEXIST
         raise OSError(code, f"{kind} is in place of the file to write: refused", str(path))
 
@@ -119,6 +119,16 @@ _KINDS = {
     stat.S_IFSOCK: "a socket",
     stat.S_IFDIR: "a folder",
 }
+
+READ_NO_FOLLOW = os.O_RDONLY | os.O_CLOEXEC | os.O_NONBLOCK | getattr(os, "O_NOFOLLOW", 0)
+"""``os.open`` flags for reading a file pinarm checked: never through a symbolic link, never
+blocking on a named pipe (its ``fstat`` then refuses it)."""
+
+
+def file_kind(mode: int) -> str:
+    """What a file of ``st_mode`` ``mode`` that is not a regular file is, for messages ("a named
+    pipe", "a character device"...)."""
+    return _KINDS.get(stat.S_IFMT(mode), "not a regular file")
 
 
 def write_bytes(

@@ -34,6 +34,7 @@ from pathlib import Path
 import yourdfpy
 
 from pinarm.errors import InputError, MeshWarning, ResourceLimitError, URDFError
+from pinarm.files import READ_NO_FOLLOW, file_kind
 from pinarm.urdf import Finding
 from pinarm.validation import describe
 
@@ -63,14 +64,6 @@ MAX_TOTAL_BYTES = 256 * 2**20
 the Panda's visual meshes have 11 MB)."""
 
 _PACKAGE = "package://"
-_READ = os.O_RDONLY | os.O_CLOEXEC | os.O_NONBLOCK | getattr(os, "O_NOFOLLOW", 0)
-_KINDS = {
-    stat.S_IFCHR: "a character device",
-    stat.S_IFBLK: "a block device",
-    stat.S_IFIFO: "a named pipe",
-    stat.S_IFSOCK: "a socket",
-    stat.S_IFDIR: "a folder",
-}
 _SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]+:")
 _MTL_MAPS = ("map_", "bump", "disp", "decal", "refl", "norm")
 
@@ -160,7 +153,7 @@ def _resolve(
         except OSError:
             continue
         if not stat.S_ISREG(info.st_mode):
-            kind = _KINDS.get(stat.S_IFMT(info.st_mode), "not a regular file")
+            kind = file_kind(info.st_mode)
             return None, "error", f"{name!r} resolves to {resolved}, {kind}: refused"
         if info.st_size > MAX_FILE_BYTES:
             return None, "warning", f"{name!r}: {_too_large(resolved, info.st_size)}"
@@ -199,13 +192,13 @@ def read(path: str | Path, allowed: Sequence[Path]) -> bytes:
     if not _inside(resolved, allowed):
         raise URDFError(str(path), f"resolves to {resolved}, outside {_folders(allowed)}: refused")
     try:
-        fd = os.open(resolved, _READ)
+        fd = os.open(resolved, READ_NO_FOLLOW)
     except OSError as exc:
         raise URDFError(str(path), f"cannot be read ({exc})") from None
     with os.fdopen(fd, "rb") as fh:
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):
-            kind = _KINDS.get(stat.S_IFMT(info.st_mode), "not a regular file")
+            kind = file_kind(info.st_mode)
             raise URDFError(str(path), f"{resolved} is {kind}: refused")
         opened = _opened(fd)
         if opened is not None and not _inside(opened, allowed):

@@ -81,7 +81,7 @@ from sympy.printing.numpy import NumPyPrinter
 from sympy.printing.pycode import PythonCodePrinter
 
 from pinarm.errors import CacheWarning, InputError, PinarmError
-from pinarm.files import write_bytes
+from pinarm.files import READ_NO_FOLLOW, write_bytes
 from pinarm.robot import Robot
 from pinarm.symbolic.derivation import Derivation
 from pinarm.symbolic.derive import DEFAULT_MAX_JOINTS, derive, model_digest
@@ -101,7 +101,6 @@ FORMAT = 2
 written by an earlier pinarm from a hostile name is served)."""
 
 _FUNCTIONS = ("M", "C", "g", "tau", "M_batch", "C_batch", "g_batch", "tau_batch")
-_READ = os.O_RDONLY | os.O_CLOEXEC | os.O_NONBLOCK | getattr(os, "O_NOFOLLOW", 0)
 
 log = logging.getLogger("pinarm.symbolic")
 log.addHandler(logging.NullHandler())
@@ -507,7 +506,7 @@ def _read_entry(folder_fd: int, name: str, key: str) -> str | None:
     """The source in the cache file ``name`` if it is a regular file of the user's, writable by
     no one else, whose whole content matches its recorded digest for ``key``; else None."""
     try:
-        fd = os.open(name, _READ, dir_fd=folder_fd)
+        fd = os.open(name, READ_NO_FOLLOW, dir_fd=folder_fd)
     except OSError as exc:  # missing, or a symbolic link (ELOOP): regenerate
         if not isinstance(exc, FileNotFoundError):
             log.info("code cache %s: not read (%s)", name, exc)
