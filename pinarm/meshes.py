@@ -31,11 +31,13 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+import pinocchio as pin
 import yourdfpy
 
 from pinarm.errors import InputError, MeshWarning, ResourceLimitError, URDFError
 from pinarm.files import READ_NO_FOLLOW, file_kind
-from pinarm.urdf import Finding
+from pinarm.urdf import Finding, quiet
+from pinarm.urdf_canonical import CanonicalURDF
 from pinarm.validation import describe
 
 __all__ = [
@@ -44,6 +46,7 @@ __all__ = [
     "Budget",
     "Reference",
     "advice",
+    "build_geometry",
     "collada_images",
     "embedded",
     "findings",
@@ -413,3 +416,36 @@ def warn_unresolved(references: Sequence[Reference], stacklevel: int = 3) -> Non
     if missing:
         message = "the robot loads, but its playback needs the meshes: " + advice(missing)
         warnings.warn(MeshWarning(message, missing[0].name, len(missing)), stacklevel=stacklevel)
+
+
+def build_geometry(
+    model: pin.Model,
+    document: CanonicalURDF,
+    kind: pin.GeometryType,
+    urdf: str | Path,
+    package_dirs: Iterable[str | Path],
+) -> pin.GeometryModel:
+    """Pinocchio's visual or collision geometry of ``model``, built from the canonical document's
+    text (never the file), every mesh it resolved checked to lie below the robot's folders.
+
+    Raises:
+        URDFError: Pinocchio cannot build it, or resolved a mesh outside :func:`roots`.
+    """
+    what = "visual" if kind == pin.GeometryType.VISUAL else "collision"
+    dirs = [str(p) for p in package_dirs]
+    try:
+        with quiet():
+            geometry = pin.buildGeomFromUrdfString(model, document.text, kind, package_dirs=dirs)
+    except (RuntimeError, ValueError) as exc:
+        raise URDFError(str(urdf), f"cannot load the {what} geometry: {exc}") from None
+    allowed = roots(urdf, package_dirs)
+    for g in geometry.geometryObjects:
+        # Primitives carry their shape's name ("BOX"); a mesh, the file Pinocchio resolved.
+        resolved = Path(g.meshPath).resolve() if "/" in g.meshPath else None
+        if resolved is not None and not any(resolved.is_relative_to(r) for r in allowed):
+            raise URDFError(
+                str(urdf),
+                f"Pinocchio resolved the {what} mesh of {g.name!r} to {resolved}, outside the "
+                f"robot's folders {', '.join(map(str, allowed))}: refused",
+            )
+    return geometry

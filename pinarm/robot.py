@@ -56,7 +56,6 @@ from pinarm.catalog import ForceElementSpec, RobotInfo
 from pinarm.errors import (
     InputError,
     MetadataError,
-    PinarmError,
     SingularityError,
     UnknownNameError,
     URDFError,
@@ -791,26 +790,9 @@ def _visual_geometry(info: RobotInfo) -> tuple[pin.GeometryModel, tuple[Path, ..
             str(info.urdf), "cannot load the visual geometry: " + meshes.advice(missing)
         )
     full = urdf.build_model(document)
-    try:
-        with urdf.quiet():
-            geometry = pin.buildGeomFromUrdfString(
-                full,
-                document.text,
-                pin.GeometryType.VISUAL,
-                package_dirs=[str(p) for p in info.package_dirs],
-            )
-    except (RuntimeError, ValueError) as exc:
-        raise PinarmError(f"{info.urdf}: cannot load the visual geometry: {exc}") from None
-    allowed = meshes.roots(info.urdf, info.package_dirs)
-    for g in geometry.geometryObjects:
-        # Primitives carry their shape's name ("BOX"); a mesh, the file Pinocchio resolved.
-        resolved = Path(g.meshPath).resolve() if "/" in g.meshPath else None
-        if resolved is not None and not any(resolved.is_relative_to(r) for r in allowed):
-            raise URDFError(
-                str(info.urdf),
-                f"Pinocchio resolved the mesh of geometry {g.name!r} to {resolved}, outside the "
-                f"robot's folders {', '.join(map(str, allowed))}: refused",
-            )
+    geometry = meshes.build_geometry(
+        full, document, pin.GeometryType.VISUAL, info.urdf, info.package_dirs
+    )
     _, reduced = _reduce(full, info.locked_joints, geometry)
     return reduced, meshes.embedded(references)
 

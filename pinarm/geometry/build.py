@@ -161,17 +161,7 @@ def build(
     references = meshes.references(parsed, urdf_path, dirs, "collisions")
     problems = [r.finding() for r in references if r.severity and r.source is None]
     urdf.refuse(urdf_path, problems, "cannot load the collision geometry: ")
-    try:
-        with urdf.quiet():
-            geometry = pin.buildGeomFromUrdfString(
-                model,
-                document.text,
-                pin.GeometryType.COLLISION,
-                package_dirs=[str(p) for p in dirs],
-            )
-    except (RuntimeError, ValueError) as exc:
-        raise URDFError(str(urdf_path), f"cannot load the collision geometry: {exc}") from None
-    _check_resolved(geometry, urdf_path, meshes.roots(urdf_path, dirs))
+    geometry = meshes.build_geometry(model, document, pin.GeometryType.COLLISION, urdf_path, dirs)
     reduced, exact = _reduce(model, geometry, locked)
     geometry = exact.copy()  # the objects' shapes are shared until replaced by their hulls
     for obj in geometry.geometryObjects:
@@ -183,19 +173,6 @@ def build(
     for model_ in (geometry, exact):
         _add_pairs(reduced, model_, links, {frozenset(p) for p in disabled})
     return CollisionGeometry(reduced, geometry, exact, links, disabled)
-
-
-def _check_resolved(geometry: pin.GeometryModel, urdf_path: Path, allowed: Sequence[Path]) -> None:
-    """Refuse a mesh Pinocchio resolved outside the robot's folders."""
-    for obj in geometry.geometryObjects:
-        # Primitives carry their shape's name ("BOX"); a mesh, the file Pinocchio resolved.
-        resolved = Path(obj.meshPath).resolve() if "/" in obj.meshPath else None
-        if resolved is not None and not any(resolved.is_relative_to(r) for r in allowed):
-            raise URDFError(
-                str(urdf_path),
-                f"Pinocchio resolved the collision mesh of {obj.name!r} to {resolved}, outside "
-                f"the robot's folders {', '.join(map(str, allowed))}: refused",
-            )
 
 
 def _reduce(
