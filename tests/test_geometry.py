@@ -15,6 +15,7 @@ from sphere_arm import URDF, centres, rigid
 from sphere_arm import load as load_arm
 
 import pinarm
+from benchmarks.geometry import raw_coal
 from pinarm.geometry import Box, Cylinder, Mesh, Sphere, distance_constraints
 
 
@@ -54,31 +55,10 @@ def test_panda_pairs_follow_the_srdf(panda_arm):
 @pytest.fixture(scope="module")
 def raw_panda(panda_arm):
     """Coal on the Panda's URDF meshes as they are (no hulls), the fingers locked as in
-    panda_arm, checking the same geometry pairs: built here without pinarm.geometry."""
-    info = panda_arm.info
-    full = pin.buildModelFromUrdf(str(info.urdf))
-    meshes = pin.buildGeomFromUrdf(
-        full,
-        str(info.urdf),
-        pin.GeometryType.COLLISION,
-        package_dirs=[str(p) for p in info.package_dirs],
-    )
-    q_ref = pin.neutral(full)
-    ids = []
-    for name, values in info.locked_joints:
-        jid = full.getJointId(name)
-        q_ref[full.idx_qs[jid]] = values[0]
-        ids.append(jid)
-    model, (meshes,) = pin.buildReducedModel(full, [meshes], ids, q_ref)
-    ours = panda_arm.collision_model.geometry
-    names = [g.name for g in ours.geometryObjects]
-    for pair in ours.collisionPairs:
-        meshes.addCollisionPair(
-            pin.CollisionPair(
-                meshes.getGeometryId(names[pair.first]), meshes.getGeometryId(names[pair.second])
-            )
-        )
-    return model, model.createData(), meshes, pin.GeometryData(meshes)
+    panda_arm, checking the same geometry pairs: built without pinarm.geometry (the geometry
+    benchmark's reference, benchmarks.geometry.raw_coal)."""
+    raw = raw_coal(panda_arm)
+    return (raw["model"], raw["data"], *raw["meshes"])
 
 
 def _mesh_contact(raw, q):
