@@ -72,6 +72,13 @@ def inertial(mass=1.0, ixx=0.1, iyy=0.1, izz=0.1, ixy=0.0):
 
 
 @functools.cache
+def edit(path: Path, old: str, new: str) -> None:
+    """Replace ``old`` (which must be there) by ``new`` in the text file ``path``."""
+    text = path.read_text()
+    assert old in text
+    path.write_text(text.replace(old, new))
+
+
 def robot(name: str) -> pinarm.Robot:
     """A robot loaded once per session (do not mutate it)."""
     return pinarm.load(name)

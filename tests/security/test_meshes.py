@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import edit
 
 import pinarm
 from pinarm.check import check_urdf
@@ -36,12 +37,6 @@ def package(tmp_path: Path) -> Path:
 
 def urdf_of(package: Path) -> Path:
     return package / "mesh_arm" / "urdf" / "mesh_arm.urdf"
-
-
-def edit(path: Path, old: str, new: str) -> None:
-    text = path.read_text()
-    assert old in text
-    path.write_text(text.replace(old, new))
 
 
 def motion(robot: pinarm.Robot) -> Trajectory:

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import edit
 
 import pinarm
 from pinarm import meshes
@@ -51,12 +52,6 @@ def _texture(package: Path) -> Path:
     return package / "mesh_arm" / "textures" / "checker.png"
 
 
-def _edit(path: Path, old: str, new: str) -> None:
-    text = path.read_text()
-    assert old in text
-    path.write_text(text.replace(old, new))
-
-
 def _motion(robot: pinarm.Robot) -> Trajectory:
     t = np.linspace(0.0, 0.2, 3)
     return Trajectory.from_samples(t, np.outer(t, np.ones(robot.nq)))
@@ -76,7 +71,7 @@ def _export(package: Path, out: Path) -> Path:
 def test_a_tag_that_only_contains_init_from_is_never_read(package: Path, tmp_path: Path) -> None:
     secret = tmp_path / "secret" / "passwd.png"
     planted = f'{IMAGE}<extra><technique profile="x"><init_from_x>{secret}</init_from_x>'
-    _edit(_dae(package), IMAGE, planted + "</technique></extra>")
+    edit(_dae(package), IMAGE, planted + "</technique></extra>")
     assert check_urdf(_urdf(package), package_dirs=package).ok
     page = _export(package, tmp_path / "arm.html")
     assert not _leaks(page), "a tag named init_from_x was embedded"
@@ -88,7 +83,7 @@ def test_a_name_with_a_trailing_space_is_judged_as_written(package: Path, tmp_pa
     (package / "mesh_arm" / "textures" / "checker.png ").symlink_to(
         tmp_path / "secret" / "passwd.png"
     )
-    _edit(_dae(package), IMAGE, "<init_from>../textures/checker.png </init_from>")
+    edit(_dae(package), IMAGE, "<init_from>../textures/checker.png </init_from>")
     report = check_urdf(_urdf(package), package_dirs=package)
     (error,) = report.errors
     assert "'../textures/checker.png '" in error.element and "outside" in error.message
