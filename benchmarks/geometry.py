@@ -46,9 +46,12 @@ TARGET_DISTANCE_NS = 200e3
 BOX = np.array([[1.0, 0, 0, 0.5], [0, 1, 0, 0.0], [0, 0, 1, 0.35], [0, 0, 0, 1]])
 
 
-def raw_coal(robot: pinarm.Robot) -> dict[str, Any]:
+def raw_coal(
+    robot: pinarm.Robot, obstacles: Sequence[tuple[str, Any, pin.SE3]] = ()
+) -> dict[str, Any]:
     """Coal on the URDF's meshes as they are and on their convex hulls, built here from the URDF
-    without pinarm.geometry, the fingers locked as in panda_arm, the robot's geometry pairs."""
+    without pinarm.geometry, the fingers locked as in panda_arm, the robot's geometry pairs;
+    ``obstacles`` (name, coal shape, placement) are added first, for robots that carry them."""
     info = robot.info
     full = pin.buildModelFromUrdf(str(info.urdf))
     meshes = pin.buildGeomFromUrdf(
@@ -64,6 +67,8 @@ def raw_coal(robot: pinarm.Robot) -> dict[str, Any]:
         q_ref[full.idx_qs[jid] : full.idx_qs[jid] + full.nqs[jid]] = values
         ids.append(jid)
     model, (meshes,) = pin.buildReducedModel(full, [meshes], ids, q_ref)
+    for name, shape, placement in obstacles:
+        meshes.addGeometryObject(pin.GeometryObject(name, 0, 0, placement, shape))
     ours = robot.collision_model.geometry
     names = [g.name for g in ours.geometryObjects]
     for pair in ours.collisionPairs:

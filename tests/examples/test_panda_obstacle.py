@@ -8,6 +8,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from benchmarks.geometry import raw_coal
 from pinarm.examples import panda_obstacle as example
 from pinarm.examples.report import Report
 
@@ -24,30 +25,14 @@ def raw():
     """coal on the raw meshes of panda_arm plus the table and the box as coal boxes; every pair
     of the example's robot (self pairs after the SRDF, obstacle pairs), matched by name."""
     robot = example.scene()
-    info = robot.info
-    full = pin.buildModelFromUrdf(str(info.urdf))
-    geometry = pin.buildGeomFromUrdf(
-        full,
-        str(info.urdf),
-        pin.GeometryType.COLLISION,
-        package_dirs=[str(p) for p in info.package_dirs],
-    )
-    q_ref = pin.neutral(full)
-    ids = [full.getJointId(name) for name, _ in info.locked_joints]
-    model, (geometry,) = pin.buildReducedModel(full, [geometry], ids, q_ref)
-    for name, (shape, centre) in (("table", example.TABLE), ("box", example.WALL)):
-        box = coal.Box(shape.sx, shape.sy, shape.sz)
-        geometry.addGeometryObject(pin.GeometryObject(name, 0, 0, pin.SE3(np.eye(3), centre), box))
-    ours = robot.collision_model.geometry
-    names = [g.name for g in ours.geometryObjects]
-    for pair in ours.collisionPairs:
-        geometry.addCollisionPair(
-            pin.CollisionPair(
-                geometry.getGeometryId(names[pair.first]),
-                geometry.getGeometryId(names[pair.second]),
-            )
-        )
-    data, geometry_data = model.createData(), pin.GeometryData(geometry)
+    obstacles = [
+        (name, coal.Box(shape.sx, shape.sy, shape.sz), pin.SE3(np.eye(3), centre))
+        for name, (shape, centre) in (("table", example.TABLE), ("box", example.WALL))
+    ]
+    built = raw_coal(robot, obstacles)
+    model, data = built["model"], built["data"]
+    geometry, geometry_data = built["meshes"]
+    names = [g.name for g in geometry.geometryObjects]
 
     def contacts(q):
         pin.computeCollisions(model, data, geometry, geometry_data, q, False)
